@@ -1,0 +1,12 @@
+//! Threat-aware path planning for fixed-wing UAVs.
+#![allow(missing_docs)]
+pub mod geometry;
+pub mod objective;
+pub mod planner;
+pub mod scenario;
+pub mod sim;
+pub mod solver;
+pub mod threat;
+pub mod trajectory;
+pub mod units;
+pub mod vehicle;

@@ -1,0 +1,681 @@
+//! The nonlinear program of one receding horizon (paper eqs. 5–9 and 16).
+//!
+//! Decision vector and C1 chain: see [`chain`]. Objective, in metres of equivalent flight:
+//!
+//! - the exact mission cost of the horizon's segments, each flattened into chords
+//!   ([`terms::ChordCost`]), up to the arrival circle;
+//! - a terminal cost-to-go at the horizon's end ([`Terminal`]): the global search's remaining
+//!   cost (default) or the straight distance to the arrival circle (the paper's `d_last-f`);
+//! - weak preferences for the cruise speed and the nominal segment duration, which only break
+//!   ties along directions the mission cost does not see;
+//! - while a moving threat is a risk, the paper's eq. 16 avoidance costs: `β·|sin Δη|` (RMS
+//!   heading change from the horizon's start) and `γ·|Δv|/(v_max − v_min)` (speed changes),
+//!   scaled by the area diagonal as the paper normalises its distance term.
+//!
+//! Inequality constraints, all scaled to order one: speed within `[v_min, v_max]` over each
+//! whole segment (exactly: `|B'|²` is a convex quadratic in `u`), tangential acceleration
+//! within `[a_min, a_max]` (exactly: it is monotone along a segment), acceleration magnitude
+//! and lateral acceleration (bank) limits, the fence (the control points stay inside it, so the
+//! convex-hull property keeps the whole curve inside), clearance from predicted moving
+//! threats at sample times, and clearance from the static threats that are to be evaded.
+//!
+//! The last is the paper's eq. 9, read as it is written: threats the global route does not
+//! cross are to be evaded, `d > r`, a hard constraint (a soft minimum over each segment's
+//! sample points of the signed distance stays above a small clearance); threats the route
+//! must cross are left to the exposure cost, which drives the crossing to its cheapest,
+//! `d → r`. Evading by constraint rather than by cost matters for the solver: the exact
+//! exposure of a path grazing a threat grows like the square root of the penetration, a wall
+//! that SQP handles poorly, while a distance constraint is smooth and linearises well.
+
+pub mod chain;
+pub mod terms;
+
+use crate::geometry::{QuadBezier, Vec2};
+use crate::scenario::Fence;
+use crate::solver::NlpProblem;
+use crate::threat::Shape;
+use crate::vehicle::VehicleLimits;
+use chain::{ChainFrame, ChainSegment, MAX_VARS};
+use std::cell::RefCell;
+use terms::ChordCost;
+
+/// Cost-to-go from the end of a horizon.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Terminal {
+    /// Straight distance to the arrival circle (the paper's literal eq. 5 term).
+    GoalDistance {
+        /// Centre of the arrival circle, m.
+        center_m: Vec2,
+        /// Arrival radius, m.
+        radius_m: f64,
+    },
+    /// Remaining cost along the global route: the least of `cost(p → q_k) + R_k` over a
+    /// window of route points `q_k` with remaining costs `R_k`, and of flying straight into
+    /// the arrival circle.
+    Route {
+        /// Route points, m.
+        points: Vec<Vec2>,
+        /// Remaining mission cost from each point, m.
+        remaining_m: Vec<f64>,
+    },
+}
+
+impl Terminal {
+    /// Cost-to-go from `p`; adds its gradient into `grad` when given.
+    pub fn eval(&self, cost: &ChordCost, p: Vec2, grad: Option<&mut Vec2>) -> f64 {
+        match self {
+            Terminal::GoalDistance { center_m, radius_m } => {
+                let d = p - *center_m;
+                let len = d.length();
+                if len <= *radius_m {
+                    return 0.0;
+                }
+                if let Some(g) = grad {
+                    *g += d / len;
+                }
+                len - radius_m
+            }
+            Terminal::Route {
+                points,
+                remaining_m,
+            } => {
+                let mut best_grad = Vec2::ZERO;
+                let mut best = cost.to_goal(p, Some(&mut best_grad));
+                for (q, r) in points.iter().zip(remaining_m) {
+                    let mut g = Vec2::ZERO;
+                    let mut unused = Vec2::ZERO;
+                    let c = cost.chord(p, *q, Some((&mut g, &mut unused))) + r;
+                    if c < best {
+                        best = c;
+                        best_grad = g;
+                    }
+                }
+                if let Some(g) = grad {
+                    *g += best_grad;
+                }
+                best
+            }
+        }
+    }
+}
+
+/// A moving threat as the planner predicts it: constant velocity from its present state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PredictedMover {
+    /// Centre at `t_ref_s`, m.
+    pub position_m: Vec2,
+    /// Velocity, m/s.
+    pub velocity_mps: Vec2,
+    /// Radius plus safety margin, m.
+    pub clearance_m: f64,
+    /// Growth of the required clearance per second of prediction, m/s (manoeuvre allowance).
+    pub growth_mps: f64,
+    /// Largest manoeuvre allowance, m.
+    pub growth_cap_m: f64,
+    /// Time of the observation, s.
+    pub t_ref_s: f64,
+}
+
+impl PredictedMover {
+    fn required_m(&self, t_s: f64) -> (f64, f64) {
+        let g = self.growth_mps * (t_s - self.t_ref_s).max(0.0);
+        if g >= self.growth_cap_m {
+            (self.clearance_m + self.growth_cap_m, 0.0)
+        } else {
+            (self.clearance_m + g, self.growth_mps)
+        }
+    }
+}
+
+/// The eq. 16 avoidance costs, active while a moving threat is a risk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Avoidance {
+    /// β: weight of heading change.
+    pub heading_weight: f64,
+    /// γ: weight of speed change.
+    pub speed_weight: f64,
+    /// Length that turns the dimensionless eq. 16 terms into metres (the area diagonal).
+    pub scale_m: f64,
+    /// Unit vector of the heading at the start of the horizon.
+    pub heading0: Vec2,
+}
+
+/// Tuning of the horizon program.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HorizonSettings {
+    /// Chords per segment for the cost.
+    pub chords: usize,
+    /// Sample points per segment for moving-threat clearance.
+    pub mover_samples: usize,
+    /// Preferred airspeed, m/s.
+    pub cruise_speed_mps: f64,
+    /// Weight of the cruise-speed preference, m per unit squared relative deviation.
+    pub speed_preference_m: f64,
+    /// Weight of the nominal-duration preference, m per unit squared relative deviation.
+    pub duration_preference_m: f64,
+    /// Shortest and longest segment duration, s.
+    pub duration_bounds_s: (f64, f64),
+}
+
+/// Everything one horizon needs.
+#[derive(Debug, Clone)]
+pub struct HorizonSpec {
+    /// Start state and scaling of the chain.
+    pub frame: ChainFrame,
+    /// Vehicle limits.
+    pub limits: VehicleLimits,
+    /// Exact cost over the nearby static threats, with λ and the arrival circle.
+    pub cost: ChordCost,
+    /// Cost-to-go at the horizon's end.
+    pub terminal: Terminal,
+    /// Predicted moving threats to keep clear of.
+    pub movers: Vec<PredictedMover>,
+    /// Hard inclusion boundary.
+    pub fence: Option<Fence>,
+    /// Static threats to evade (keep at least `keep_out_clearance_m` outside).
+    pub keep_out: Vec<Shape>,
+    /// Clearance from the threats to evade, m.
+    pub keep_out_clearance_m: f64,
+    /// Eq. 16 costs, when avoidance is active.
+    pub avoidance: Option<Avoidance>,
+    /// Tuning.
+    pub settings: HorizonSettings,
+}
+
+const PER_SEGMENT: usize = 6;
+/// Temperature of the soft minimum over sample points, m.
+const SOFTMIN_M: f64 = 20.0;
+
+/// [`HorizonSpec`] as a [`NlpProblem`].
+#[derive(Debug)]
+pub struct HorizonProblem {
+    spec: HorizonSpec,
+    chain: RefCell<Vec<ChainSegment>>,
+}
+
+/// Partial derivatives of a scalar with respect to one segment's `a = B'(0)`, `b = B'(1)` and
+/// duration.
+#[derive(Debug, Clone, Copy, Default)]
+struct SegGrad {
+    a: Vec2,
+    b: Vec2,
+    t: f64,
+}
+
+impl HorizonProblem {
+    /// Wraps a spec.
+    #[must_use]
+    pub fn new(spec: HorizonSpec) -> Self {
+        Self {
+            spec,
+            chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)),
+        }
+    }
+
+    /// The spec.
+    #[must_use]
+    pub fn spec(&self) -> &HorizonSpec {
+        &self.spec
+    }
+
+    /// The chain of segments for decision vector `x`.
+    #[must_use]
+    pub fn segments(&self, x: &[f64]) -> Vec<ChainSegment> {
+        let mut out = Vec::new();
+        self.spec.frame.build(x, &mut out);
+        out
+    }
+
+    fn n_segments(&self) -> usize {
+        self.spec.frame.segments
+    }
+
+    fn fence_rows(&self) -> usize {
+        self.spec
+            .fence
+            .as_ref()
+            .map_or(0, |f| 2 * f.halfplanes().len())
+    }
+
+    fn rows_per_segment(&self) -> usize {
+        PER_SEGMENT + self.fence_rows() + self.spec.movers.len() * self.spec.settings.mover_samples
+    }
+
+    /// Adds `∂/∂(a, b, T)` of one segment into a gradient row through the chain Jacobians.
+    fn chain_seg_grad(&self, seg: &ChainSegment, index: usize, g: &SegGrad, row: &mut [f64]) {
+        // a = 2(P1 − P0), b = 2(P2 − P1)
+        seg.j0.accumulate(-2.0 * g.a, row);
+        seg.j1.accumulate(2.0 * g.a - 2.0 * g.b, row);
+        seg.j2.accumulate(2.0 * g.b, row);
+        row[ChainFrame::var(index) + 2] += g.t * self.spec.frame.time_scale_s;
+    }
+
+    fn chain_point_grad(seg: &ChainSegment, grads: &[Vec2; 3], row: &mut [f64]) {
+        seg.j0.accumulate(grads[0], row);
+        seg.j1.accumulate(grads[1], row);
+        seg.j2.accumulate(grads[2], row);
+    }
+
+    fn with_chain<R>(&self, x: &[f64], f: impl FnOnce(&[ChainSegment]) -> R) -> R {
+        let mut chain = self.chain.borrow_mut();
+        self.spec.frame.build(x, &mut chain);
+        f(&chain)
+    }
+}
+
+/// Segment kinematics: `a = B'(0)`, `b = B'(1)`, `c = B''`, and the minimum of `|B'|²`.
+struct Kin {
+    a: Vec2,
+    b: Vec2,
+    c: Vec2,
+    m: f64,
+    u_min: f64,
+    q: Vec2,
+}
+
+fn kinematics(seg: &ChainSegment) -> Kin {
+    let a = 2.0 * (seg.p1 - seg.p0);
+    let b = 2.0 * (seg.p2 - seg.p1);
+    let c = b - a;
+    let cc = c.length_squared();
+    let u_min = if cc <= f64::MIN_POSITIVE {
+        0.0
+    } else {
+        (-a.dot(c) / cc).clamp(0.0, 1.0)
+    };
+    let q = a + u_min * c;
+    Kin {
+        a,
+        b,
+        c,
+        m: q.length_squared(),
+        u_min,
+        q,
+    }
+}
+
+impl NlpProblem for HorizonProblem {
+    fn dimension(&self) -> usize {
+        self.spec.frame.dimension()
+    }
+
+    fn constraint_count(&self) -> usize {
+        let n = self.n_segments();
+        n * self.rows_per_segment() + self.spec.keep_out.len()
+    }
+
+    fn bounds(&self) -> Vec<(f64, f64)> {
+        let s = &self.spec;
+        let (tmin, tmax) = s.settings.duration_bounds_s;
+        let reach =
+            s.frame.segments as f64 * tmax * s.limits.speed_max_mps * 1.5 / s.frame.length_scale_m;
+        (0..s.frame.segments)
+            .flat_map(|_| {
+                [
+                    (-reach, reach),
+                    (-reach, reach),
+                    (tmin / s.frame.time_scale_s, tmax / s.frame.time_scale_s),
+                ]
+            })
+            .collect()
+    }
+
+    fn objective(&self, x: &[f64], gradient: Option<&mut [f64]>) -> f64 {
+        let s = &self.spec;
+        let set = &s.settings;
+        let want_grad = gradient.is_some();
+        let mut row = [0.0; MAX_VARS];
+        let n = self.dimension();
+        let total = self.with_chain(x, |chain| {
+            let mut total = 0.0;
+            let mut arrived = false;
+            for (i, seg) in chain.iter().enumerate() {
+                let t = seg.duration_s;
+                let vi = ChainFrame::var(i) + 2;
+                let tau = t / s.frame.time_scale_s - 1.0;
+                total += set.duration_preference_m * tau * tau;
+                if want_grad {
+                    row[vi] += 2.0 * set.duration_preference_m * tau;
+                }
+                if arrived {
+                    continue;
+                }
+                let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
+                let mut gc = [Vec2::ZERO; 3];
+                let mut gl = [Vec2::ZERO; 3];
+                let sc = s
+                    .cost
+                    .bezier(&curve, set.chords, want_grad.then_some((&mut gc, &mut gl)));
+                total += sc.cost_m;
+                // cruise-speed preference on the mean speed length/T
+                let rel = sc.length_m / (t * set.cruise_speed_mps) - 1.0;
+                total += set.speed_preference_m * rel * rel;
+                if want_grad {
+                    Self::chain_point_grad(seg, &gc, &mut row[..n]);
+                    let k = 2.0 * set.speed_preference_m * rel / (t * set.cruise_speed_mps);
+                    let gls = [k * gl[0], k * gl[1], k * gl[2]];
+                    Self::chain_point_grad(seg, &gls, &mut row[..n]);
+                    row[vi] += -2.0 * set.speed_preference_m * rel * sc.length_m
+                        / (t * t * set.cruise_speed_mps)
+                        * s.frame.time_scale_s;
+                }
+                arrived = sc.arrived;
+            }
+            if let (Some(last), false) = (chain.last(), arrived) {
+                let mut gp = Vec2::ZERO;
+                total += s
+                    .terminal
+                    .eval(&s.cost, last.p2, want_grad.then_some(&mut gp));
+                if want_grad {
+                    last.j2.accumulate(gp, &mut row[..n]);
+                }
+            }
+            if let Some(av) = &s.avoidance {
+                total += self.avoidance_cost(av, chain, want_grad.then_some(&mut row[..n]));
+            }
+            total
+        });
+        let scale = 1.0 / s.frame.length_scale_m;
+        for g in &mut row[..n] {
+            *g *= scale;
+        }
+        let total = total * scale;
+        if let Some(g) = gradient {
+            g.copy_from_slice(&row[..n]);
+        }
+        total
+    }
+
+    fn constraints(&self, x: &[f64], values: &mut [f64], mut jacobian: Option<&mut [f64]>) {
+        let s = &self.spec;
+        let l = &s.limits;
+        let n = self.dimension();
+        if let Some(j) = jacobian.as_deref_mut() {
+            j.fill(0.0);
+        }
+        self.with_chain(x, |chain| {
+            let mut r = 0;
+            let a_mag = l.accel_magnitude_max_mps2();
+            let a_lat = l.lateral_accel_max_mps2();
+            let mut t_start = s.frame.t0_s;
+            for (i, seg) in chain.iter().enumerate() {
+                let k = kinematics(seg);
+                let t = seg.duration_s;
+                let (t2, t3) = (t * t, t * t * t);
+                let (t4, t5) = (t2 * t2, t2 * t3);
+                let mut rows: [(f64, SegGrad); PER_SEGMENT] =
+                    [(0.0, SegGrad::default()); PER_SEGMENT];
+                // speed at the end ≤ v_max (the start is the previous end, or the given state)
+                let vmax2 = l.speed_max_mps * l.speed_max_mps;
+                rows[0] = (
+                    k.b.length_squared() / (t2 * vmax2) - 1.0,
+                    SegGrad {
+                        a: Vec2::ZERO,
+                        b: 2.0 * k.b / (t2 * vmax2),
+                        t: -2.0 * k.b.length_squared() / (t3 * vmax2),
+                    },
+                );
+                // slowest speed over the segment ≥ v_min
+                let vmin2 = l.speed_min_mps * l.speed_min_mps;
+                rows[1] = (
+                    1.0 - k.m / (t2 * vmin2),
+                    SegGrad {
+                        a: -2.0 * (1.0 - k.u_min) * k.q / (t2 * vmin2),
+                        b: -2.0 * k.u_min * k.q / (t2 * vmin2),
+                        t: 2.0 * k.m / (t3 * vmin2),
+                    },
+                );
+                // acceleration magnitude
+                let am2 = a_mag * a_mag;
+                let cc = k.c.length_squared();
+                rows[2] = (
+                    cc / (t4 * am2) - 1.0,
+                    SegGrad {
+                        a: -2.0 * k.c / (t4 * am2),
+                        b: 2.0 * k.c / (t4 * am2),
+                        t: -4.0 * cc / (t5 * am2),
+                    },
+                );
+                // lateral acceleration |a×b| / (T²·min|B'|) ≤ g·tan φ
+                let m_floor = (0.1 * l.speed_min_mps * t).powi(2);
+                let m = k.m.max(m_floor);
+                let xab = k.a.perp_dot(k.b);
+                let al2 = a_lat * a_lat;
+                let dm_live = k.m >= m_floor;
+                let coef = 2.0 * xab / (t4 * m * al2);
+                let coef_m = if dm_live {
+                    -xab * xab / (t4 * m * m * al2)
+                } else {
+                    0.0
+                };
+                rows[3] = (
+                    xab * xab / (t4 * m * al2) - 1.0,
+                    SegGrad {
+                        a: coef * Vec2::new(k.b.y, -k.b.x) + coef_m * 2.0 * (1.0 - k.u_min) * k.q,
+                        b: coef * Vec2::new(-k.a.y, k.a.x) + coef_m * 2.0 * k.u_min * k.q,
+                        t: -4.0 * xab * xab / (t5 * m * al2),
+                    },
+                );
+                // tangential acceleration is monotone along a segment: max at the end, min at the start
+                let bl = k.b.length().max(1e-9);
+                let f1 = k.b.dot(k.c) / bl;
+                let df1_db = k.c / bl - k.b.dot(k.c) * k.b / (bl * bl * bl) + k.b / bl;
+                let df1_da = -k.b / bl;
+                rows[4] = (
+                    (f1 / t2 - l.accel_max_mps2) / a_mag,
+                    SegGrad {
+                        a: df1_da / (t2 * a_mag),
+                        b: df1_db / (t2 * a_mag),
+                        t: -2.0 * f1 / (t3 * a_mag),
+                    },
+                );
+                let al = k.a.length().max(1e-9);
+                let f0 = k.a.dot(k.c) / al;
+                let df0_da = k.c / al - k.a.dot(k.c) * k.a / (al * al * al) - k.a / al;
+                let df0_db = k.a / al;
+                rows[5] = (
+                    (l.accel_min_mps2 - f0 / t2) / a_mag,
+                    SegGrad {
+                        a: -df0_da / (t2 * a_mag),
+                        b: -df0_db / (t2 * a_mag),
+                        t: 2.0 * f0 / (t3 * a_mag),
+                    },
+                );
+                for (v, g) in rows {
+                    values[r] = v;
+                    if let Some(j) = jacobian.as_deref_mut() {
+                        self.chain_seg_grad(seg, i, &g, &mut j[r * n..(r + 1) * n]);
+                    }
+                    r += 1;
+                }
+                // fence: control points P1, P2 inside every half-plane
+                if let Some(f) = &s.fence {
+                    let ls = s.frame.length_scale_m;
+                    for (normal, off) in f.halfplanes() {
+                        for (p, jp) in [(seg.p1, &seg.j1), (seg.p2, &seg.j2)] {
+                            values[r] = (normal.dot(p) - off) / ls;
+                            if let Some(j) = jacobian.as_deref_mut() {
+                                jp.accumulate(*normal / ls, &mut j[r * n..(r + 1) * n]);
+                            }
+                            r += 1;
+                        }
+                    }
+                }
+                // moving threats: clearance at sample times (u = 0 is the previous segment's end)
+                let ms = s.settings.mover_samples;
+                for mv in &s.movers {
+                    for jj in 1..=ms {
+                        let u = jj as f64 / ms as f64;
+                        let tau = t_start + u * t;
+                        let p = seg.timed().curve.point(u);
+                        let c = mv.position_m + (tau - mv.t_ref_s) * mv.velocity_mps;
+                        let d = p - c;
+                        let (req, dreq) = mv.required_m(tau);
+                        let dd = d.length_squared();
+                        values[r] = 1.0 - dd / (req * req);
+                        if let Some(j) = jacobian.as_deref_mut() {
+                            let row = &mut j[r * n..(r + 1) * n];
+                            let gp = -2.0 * d / (req * req);
+                            let v = 1.0 - u;
+                            Self::chain_point_grad(
+                                seg,
+                                &[v * v * gp, 2.0 * u * v * gp, u * u * gp],
+                                row,
+                            );
+                            // d/dτ: position of the threat moves, and the required clearance grows
+                            let g_tau = 2.0 * d.dot(mv.velocity_mps) / (req * req)
+                                + 2.0 * dd * dreq / (req * req * req);
+                            for prev in 0..i {
+                                row[ChainFrame::var(prev) + 2] += g_tau * s.frame.time_scale_s;
+                            }
+                            row[ChainFrame::var(i) + 2] += g_tau * u * s.frame.time_scale_s;
+                        }
+                        r += 1;
+                    }
+                }
+                t_start += t;
+            }
+            // static threats to evade: soft minimum of the signed distance over the sample
+            // points of the whole horizon, one row per threat
+            let chords = s.settings.chords.clamp(1, 64);
+            let ls = s.frame.length_scale_m;
+            let mut samples: Vec<(f64, Vec2, usize, f64)> =
+                Vec::with_capacity(chain.len() * chords);
+            for shape in &s.keep_out {
+                samples.clear();
+                let mut lo = f64::INFINITY;
+                for (i, seg) in chain.iter().enumerate() {
+                    let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
+                    for jj in 1..=chords {
+                        let u = jj as f64 / chords as f64;
+                        let (sd, grad) = shape.signed_distance_with_gradient(curve.point(u));
+                        samples.push((sd, grad, i, u));
+                        lo = lo.min(sd);
+                    }
+                }
+                let sum: f64 = samples
+                    .iter()
+                    .map(|smp| (-(smp.0 - lo) / SOFTMIN_M).exp())
+                    .sum();
+                let softmin = lo - SOFTMIN_M * sum.ln();
+                values[r] = (s.keep_out_clearance_m - softmin) / ls;
+                if let Some(j) = jacobian.as_deref_mut() {
+                    let row = &mut j[r * n..(r + 1) * n];
+                    for &(sd, grad, i, u) in &samples {
+                        let w = (-(sd - lo) / SOFTMIN_M).exp() / sum;
+                        if w < 1e-12 {
+                            continue;
+                        }
+                        let v = 1.0 - u;
+                        let g = -w * grad / ls;
+                        Self::chain_point_grad(
+                            &chain[i],
+                            &[v * v * g, 2.0 * u * v * g, u * u * g],
+                            row,
+                        );
+                    }
+                }
+                r += 1;
+            }
+            debug_assert_eq!(r, values.len());
+        });
+    }
+}
+
+impl HorizonProblem {
+    /// Largest violation of the vehicle and fence constraints, and of the moving-threat
+    /// clearances, at `x` (each ≤ 0 when met; `-∞` for an empty group).
+    #[must_use]
+    pub fn violations(&self, x: &[f64]) -> (f64, f64) {
+        let m = self.constraint_count();
+        let mut values = vec![0.0; m];
+        self.constraints(x, &mut values, None);
+        let per_seg = PER_SEGMENT + self.fence_rows();
+        let clear = self.spec.movers.len() * self.spec.settings.mover_samples;
+        let mut vehicle = f64::NEG_INFINITY;
+        let mut clearance = f64::NEG_INFINITY;
+        for i in 0..self.n_segments() {
+            let base = i * (per_seg + clear);
+            for v in &values[base..base + per_seg] {
+                vehicle = vehicle.max(*v);
+            }
+            for v in &values[base + per_seg..base + per_seg + clear] {
+                clearance = clearance.max(*v);
+            }
+        }
+        for v in &values[self.n_segments() * (per_seg + clear)..] {
+            vehicle = vehicle.max(*v);
+        }
+        (vehicle, clearance)
+    }
+
+    /// Eq. 16 avoidance costs with gradient.
+    fn avoidance_cost(
+        &self,
+        av: &Avoidance,
+        chain: &[ChainSegment],
+        row: Option<&mut [f64]>,
+    ) -> f64 {
+        const HEADING_SAMPLES: usize = 4;
+        const EPS_MPS: f64 = 0.1;
+        let l = &self.spec.limits;
+        let span = (l.speed_max_mps - l.speed_min_mps).max(1e-9);
+        let h0p = Vec2::new(-av.heading0.y, av.heading0.x);
+        let mut sum_sin2 = 0.0;
+        let mut count = 0usize;
+        let mut speed_sum = 0.0;
+        // first pass: values; keep per-sample data for the gradient
+        let mut sins: Vec<(usize, f64, f64, Vec2)> =
+            Vec::with_capacity(chain.len() * HEADING_SAMPLES);
+        let mut dvs: Vec<(f64, f64)> = Vec::with_capacity(chain.len());
+        for (i, seg) in chain.iter().enumerate() {
+            let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
+            for jj in 1..=HEADING_SAMPLES {
+                let u = jj as f64 / HEADING_SAMPLES as f64;
+                let d = curve.deriv(u);
+                let len = d.length().max(1e-9);
+                let t = d / len;
+                let s = t.dot(h0p);
+                sum_sin2 += s * s;
+                count += 1;
+                sins.push((i, u, s, (h0p - s * t) / len));
+            }
+            let k = kinematics(seg);
+            let dv = (k.b.length() - k.a.length()) / seg.duration_s;
+            let smooth = (dv * dv + EPS_MPS * EPS_MPS).sqrt();
+            speed_sum += smooth / span;
+            dvs.push((dv, smooth));
+        }
+        let rms = (sum_sin2 / count as f64 + 1e-12).sqrt();
+        let n_seg = chain.len() as f64;
+        let value = av.scale_m * (av.heading_weight * rms + av.speed_weight * speed_sum / n_seg);
+        if let Some(row) = row {
+            let kh = av.scale_m * av.heading_weight / (rms * count as f64);
+            for &(i, u, s, ds_dd) in &sins {
+                let seg = &chain[i];
+                let g = kh * s * ds_dd;
+                // B'(u) = Σ P_c β'_c(u)
+                let db = [-2.0 * (1.0 - u), 2.0 * (1.0 - 2.0 * u), 2.0 * u];
+                Self::chain_point_grad(seg, &[db[0] * g, db[1] * g, db[2] * g], row);
+            }
+            for (i, seg) in chain.iter().enumerate() {
+                let (dv, smooth) = dvs[i];
+                let k = kinematics(seg);
+                let coef = av.scale_m * av.speed_weight / n_seg / span * dv / smooth;
+                let t = seg.duration_s;
+                let bl = k.b.length().max(1e-9);
+                let al = k.a.length().max(1e-9);
+                let g = SegGrad {
+                    a: -coef * k.a / (al * t),
+                    b: coef * k.b / (bl * t),
+                    t: -coef * dv / t,
+                };
+                self.chain_seg_grad(seg, i, &g, row);
+            }
+        }
+        value
+    }
+}
+
+#[cfg(test)]
+mod tests;

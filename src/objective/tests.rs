@@ -1,0 +1,160 @@
+//! Analytic gradients of the horizon program against central finite differences.
+
+use super::*;
+use crate::scenario::Goal;
+use crate::threat::{Circle, Sector, Shape};
+use crate::units::kmh_to_mps;
+use approx::assert_relative_eq;
+
+fn spec(with_avoidance: bool) -> HorizonSpec {
+    let limits = VehicleLimits {
+        speed_min_mps: kmh_to_mps(100.0),
+        speed_max_mps: kmh_to_mps(150.0),
+        accel_min_mps2: -3.0,
+        accel_max_mps2: 5.0,
+        max_bank_rad: 25f64.to_radians(),
+    };
+    let goal = Goal {
+        center_m: Vec2::new(30_000.0, 30_000.0),
+        radius_m: 5_000.0,
+    };
+    let cost = ChordCost::new(
+        vec![
+            Shape::Circle(Circle::new(Vec2::new(6_000.0, 3_000.0), 3_000.0)),
+            Shape::Sector(Sector::new(Vec2::new(12_000.0, 9_000.0), 6_000.0, 3.8, 2.0)),
+        ],
+        10.0,
+        goal,
+    );
+    let frame = ChainFrame {
+        p0_m: Vec2::new(0.0, 0.0),
+        v0_mps: Vec2::new(30.0, 18.0),
+        t0_s: 40.0,
+        segments: 3,
+        length_scale_m: 5_000.0,
+        time_scale_s: 150.0,
+    };
+    let points = vec![Vec2::new(16_000.0, 15_000.0), Vec2::new(22_000.0, 21_000.0)];
+    HorizonSpec {
+        frame,
+        limits,
+        cost,
+        terminal: Terminal::Route {
+            points,
+            remaining_m: vec![25_000.0, 17_000.0],
+        },
+        movers: vec![PredictedMover {
+            position_m: Vec2::new(9_000.0, 11_000.0),
+            velocity_mps: Vec2::new(-6.0, -6.0),
+            clearance_m: 5_500.0,
+            growth_mps: 2.0,
+            growth_cap_m: 400.0,
+            t_ref_s: 40.0,
+        }],
+        fence: Some(Fence::rectangle(
+            Vec2::new(-5_000.0, -5_000.0),
+            Vec2::new(50_000.0, 50_000.0),
+        )),
+        keep_out: vec![
+            Shape::Circle(Circle::new(Vec2::new(4_000.0, 9_000.0), 2_000.0)),
+            Shape::Sector(Sector::new(Vec2::new(15_000.0, 3_000.0), 5_000.0, 2.5, 1.5)),
+        ],
+        keep_out_clearance_m: 30.0,
+        avoidance: with_avoidance.then_some(Avoidance {
+            heading_weight: 5.0,
+            speed_weight: 10.0,
+            scale_m: 1_000.0,
+            heading0: Vec2::new(30.0, 18.0).normalize(),
+        }),
+        settings: HorizonSettings {
+            chords: 16,
+            mover_samples: 6,
+            cruise_speed_mps: 34.7,
+            speed_preference_m: 50.0,
+            duration_preference_m: 20.0,
+            duration_bounds_s: (10.0, 300.0),
+        },
+    }
+}
+
+fn x0() -> Vec<f64> {
+    vec![1.0, 0.5, 1.05, 1.8, 1.4, 0.9, 2.6, 2.3, 1.2]
+}
+
+#[test]
+fn objective_gradient_matches_finite_differences() {
+    for avoid in [false, true] {
+        let p = HorizonProblem::new(spec(avoid));
+        let x = x0();
+        let mut g = vec![0.0; p.dimension()];
+        p.objective(&x, Some(&mut g));
+        for k in 0..p.dimension() {
+            let h = 1e-6;
+            let mut xp = x.clone();
+            xp[k] += h;
+            let mut xm = x.clone();
+            xm[k] -= h;
+            let fd = (p.objective(&xp, None) - p.objective(&xm, None)) / (2.0 * h);
+            assert_relative_eq!(g[k], fd, epsilon = 1e-2, max_relative = 1e-4);
+        }
+    }
+}
+
+#[test]
+fn constraint_jacobian_matches_finite_differences() {
+    let p = HorizonProblem::new(spec(false));
+    let x = x0();
+    let m = p.constraint_count();
+    let n = p.dimension();
+    let mut c = vec![0.0; m];
+    let mut j = vec![0.0; m * n];
+    p.constraints(&x, &mut c, Some(&mut j));
+    let h = 1e-7;
+    for k in 0..n {
+        let mut xp = x.clone();
+        xp[k] += h;
+        let mut xm = x.clone();
+        xm[k] -= h;
+        let (mut cp, mut cm) = (vec![0.0; m], vec![0.0; m]);
+        p.constraints(&xp, &mut cp, None);
+        p.constraints(&xm, &mut cm, None);
+        for r in 0..m {
+            let fd = (cp[r] - cm[r]) / (2.0 * h);
+            assert_relative_eq!(j[r * n + k], fd, epsilon = 1e-5, max_relative = 1e-4);
+        }
+    }
+}
+
+#[test]
+fn constraints_measure_the_true_kinematics() {
+    // A straight segment at exactly v_max is on the speed bound; half-speed violates v_min.
+    let mut s = spec(false);
+    s.movers.clear();
+    s.fence = None;
+    s.keep_out.clear();
+    s.frame.segments = 1;
+    let vmax = s.limits.speed_max_mps;
+    s.frame.v0_mps = Vec2::new(vmax, 0.0);
+    let p = HorizonProblem::new(s.clone());
+    let x = s.frame.encode(&[Vec2::new(vmax * 100.0, 0.0)], &[100.0]);
+    let mut c = vec![0.0; p.constraint_count()];
+    p.constraints(&x, &mut c, None);
+    assert_relative_eq!(c[0], 0.0, epsilon = 1e-12);
+    assert!(c[1] < 0.0 && c[2] < 0.0 && c[3] < 0.0);
+    let slow = s.frame.encode(&[Vec2::new(vmax * 100.0, 0.0)], &[300.0]);
+    p.constraints(&slow, &mut c, None);
+    assert!(
+        c[1] > 0.0,
+        "the curve doubles back, so its slowest speed violates v_min"
+    );
+    // Braking from v_max to v_min within 4 s along a line: 3.5 m/s² exceeds a_min = −3.
+    let vmin = s.limits.speed_min_mps;
+    let brake = s
+        .frame
+        .encode(&[Vec2::new(2.0 * vmax + 2.0 * vmin, 0.0)], &[4.0]);
+    p.constraints(&brake, &mut c, None);
+    assert_relative_eq!(c[1], 0.0, epsilon = 1e-12);
+    assert!(c[0] < 0.0);
+    assert_relative_eq!(c[5], (-3.0 + (vmax - vmin) / 4.0) / 5.0, epsilon = 1e-12);
+    assert!(c[5] > 0.0);
+}

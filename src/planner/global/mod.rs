@@ -1,0 +1,173 @@
+//! The global view: a near-optimal route for the whole mission under the same cost.
+//!
+//! A receding horizon that only sees three segments goes left or right around a cluster by
+//! accident. Before the first horizon, the planner therefore solves the whole mission as a
+//! weighted-region shortest path, `min ∫ (1 + λ·n(x)) ds` with `n(x)` the number of static
+//! threats covering `x`, ending on the arrival circle:
+//!
+//! 1. [`graph`]: Dijkstra over a graph of grid nodes, nodes just outside every threat
+//!    boundary (so gaps narrower than the grid are still seen and routes can hug a boundary)
+//!    and nodes on the arrival circle, with edges whose cost is exact (every segment is clipped
+//!    against the true shapes);
+//! 2. [`refine`]: the graph path is shortcut, given a vertex at every boundary crossing, and
+//!    relaxed by a pattern search on the exact cost, so crossing points slide to where the
+//!    weighted length is least (Snell's law at threat boundaries) and arcs around threats
+//!    tighten.
+//!
+//! The result, a [`Route`], seeds every horizon and supplies its cost-to-go.
+
+pub mod graph;
+pub mod refine;
+
+use crate::geometry::{Aabb, Vec2};
+use crate::scenario::{Fence, Goal};
+use crate::threat::ThreatField;
+
+/// The cost model shared by the graph search and the refinement.
+#[derive(Debug, Clone, Copy)]
+pub struct RouteProblem<'a> {
+    /// Static threats.
+    pub field: &'a ThreatField,
+    /// λ; `f64::INFINITY` forbids entering any threat.
+    pub exposure_weight: f64,
+    /// Arrival circle.
+    pub goal: Goal,
+    /// Hard boundary.
+    pub fence: Option<&'a Fence>,
+    /// Where the route starts, m.
+    pub start_m: Vec2,
+    /// Region searched, m.
+    pub region: Aabb,
+}
+
+impl RouteProblem<'_> {
+    /// Exact cost of the straight segment `a`–`b`, m: length plus λ times the length inside
+    /// threats; infinite when it leaves the fence or, with infinite λ, enters a threat.
+    #[must_use]
+    pub fn edge_cost(&self, a: Vec2, b: Vec2) -> f64 {
+        if let Some(f) = self.fence {
+            if !f.contains(a) || !f.contains(b) {
+                return f64::INFINITY;
+            }
+        }
+        let inside = self.field.inside_length_m(a, b);
+        if self.exposure_weight.is_infinite() {
+            return if inside > 0.0 {
+                f64::INFINITY
+            } else {
+                a.distance(b)
+            };
+        }
+        a.distance(b) + self.exposure_weight * inside
+    }
+
+    /// Exact cost of a polyline, m.
+    #[must_use]
+    pub fn polyline_cost(&self, points: &[Vec2]) -> f64 {
+        points.windows(2).map(|w| self.edge_cost(w[0], w[1])).sum()
+    }
+
+    /// Default region: the area, the start and the arrival circle, with a margin.
+    #[must_use]
+    pub fn default_region(area: Aabb, start_m: Vec2, goal: Goal, fence: Option<&Fence>) -> Aabb {
+        let core = area
+            .including(start_m)
+            .union(Aabb::around(goal.center_m, goal.radius_m));
+        let margin = 0.15 * core.size().max_element();
+        let region = core.inflated(margin);
+        match fence {
+            Some(f) => {
+                let fb = f.bounding_box();
+                Aabb {
+                    min: region.min.max(fb.min),
+                    max: region.max.min(fb.max),
+                }
+            }
+            None => region,
+        }
+    }
+}
+
+/// A polyline route from the start to the arrival circle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route {
+    /// Vertices, m; the first is the start, the last lies on the arrival circle.
+    pub points: Vec<Vec2>,
+    /// Exact mission cost of the route, m.
+    pub cost_m: f64,
+    /// Length, m.
+    pub length_m: f64,
+}
+
+impl Route {
+    /// Builds a route from its vertices.
+    #[must_use]
+    pub fn new(problem: &RouteProblem<'_>, points: Vec<Vec2>) -> Self {
+        let cost_m = problem.polyline_cost(&points);
+        let length_m = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        Self {
+            points,
+            cost_m,
+            length_m,
+        }
+    }
+
+    /// The route with extra vertices so that no edge is longer than `spacing_m`.
+    #[must_use]
+    pub fn densified(&self, spacing_m: f64) -> Vec<Vec2> {
+        let mut out = Vec::with_capacity(self.points.len() * 2);
+        for w in self.points.windows(2) {
+            let n = ((w[0].distance(w[1]) / spacing_m).ceil() as usize).max(1);
+            for k in 0..n {
+                out.push(w[0].lerp(w[1], k as f64 / n as f64));
+            }
+        }
+        out.extend(self.points.last());
+        out
+    }
+
+    /// Point at arc length `s_m` from the start (clamped to the ends).
+    #[must_use]
+    pub fn point_at(&self, s_m: f64) -> Vec2 {
+        let mut left = s_m.max(0.0);
+        for w in self.points.windows(2) {
+            let l = w[0].distance(w[1]);
+            if left <= l && l > 0.0 {
+                return w[0].lerp(w[1], left / l);
+            }
+            left -= l;
+        }
+        self.points.last().copied().unwrap_or(Vec2::ZERO)
+    }
+
+    /// Arc length of the point of the route closest to `p`, searching from `from_s_m` on.
+    #[must_use]
+    pub fn project(&self, p: Vec2, from_s_m: f64) -> f64 {
+        let mut s0 = 0.0;
+        let mut best = (f64::INFINITY, from_s_m);
+        for w in self.points.windows(2) {
+            let l = w[0].distance(w[1]);
+            if s0 + l >= from_s_m {
+                let (q, t) = crate::geometry::closest_point_on_segment(p, w[0], w[1]);
+                let s = (s0 + t * l).max(from_s_m);
+                let d = p.distance(q);
+                if d < best.0 {
+                    best = (d, s);
+                }
+            }
+            s0 += l;
+        }
+        best.1
+    }
+}
+
+/// Plans the route for `problem`: graph search, then refinement.
+///
+/// `None` when no route reaches the arrival circle (only possible with a fence, or with
+/// infinite λ when the arrival circle is covered or walled off).
+#[must_use]
+pub fn plan_route(problem: &RouteProblem<'_>) -> Option<Route> {
+    let path = graph::search(problem)?;
+    let refined = refine::refine(problem, path, graph::grid_spacing_m(&problem.region));
+    Some(Route::new(problem, refined))
+}

@@ -1,0 +1,83 @@
+//! The published scenarios, embedded in the binary.
+//!
+//! Each preset is a scenario file under `scenarios/`, compiled in with `include_str!`, so
+//! `uavplan scenario show <name>` prints exactly the file a user would start from.
+
+use super::Scenario;
+use super::load::{Format, ScenarioError, from_str};
+
+/// A built-in scenario.
+#[derive(Debug, Clone, Copy)]
+pub struct Preset {
+    /// Name used on the command line.
+    pub name: &'static str,
+    /// The scenario file (TOML).
+    pub source: &'static str,
+    /// Planning time reported by the paper for this scene, s, where it gives one.
+    pub paper_time_s: Option<f64>,
+}
+
+impl Preset {
+    /// Parses and validates the preset.
+    ///
+    /// # Errors
+    /// Never for the shipped presets (a test checks every one).
+    pub fn load(&self) -> Result<Scenario, ScenarioError> {
+        from_str(self.source, Format::Toml)
+    }
+}
+
+/// Every built-in scenario.
+pub const PRESETS: &[Preset] = &[
+    Preset {
+        name: "static-1",
+        source: include_str!("../../scenarios/static-1.toml"),
+        paper_time_s: Some(5.875),
+    },
+    Preset {
+        name: "static-2",
+        source: include_str!("../../scenarios/static-2.toml"),
+        paper_time_s: Some(8.254),
+    },
+    Preset {
+        name: "dynamic-1",
+        source: include_str!("../../scenarios/dynamic-1.toml"),
+        paper_time_s: Some(7.33),
+    },
+    Preset {
+        name: "dynamic-2",
+        source: include_str!("../../scenarios/dynamic-2.toml"),
+        paper_time_s: Some(9.56),
+    },
+    Preset {
+        name: "dynamic-2x",
+        source: include_str!("../../scenarios/dynamic-2x.toml"),
+        paper_time_s: None,
+    },
+];
+
+/// The preset called `name`.
+#[must_use]
+pub fn preset(name: &str) -> Option<&'static Preset> {
+    PRESETS.iter().find(|p| p.name == name)
+}
+
+/// Names of all presets.
+#[must_use]
+pub fn preset_names() -> Vec<&'static str> {
+    PRESETS.iter().map(|p| p.name).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_loads_and_keeps_its_name() {
+        for p in PRESETS {
+            let s = p.load().unwrap_or_else(|e| panic!("{}: {e}", p.name));
+            assert_eq!(s.name, p.name);
+            assert!(s.description.is_some(), "{} needs a description", p.name);
+        }
+    }
+}

@@ -1,0 +1,299 @@
+//! Scenarios: what the mission is (area, start, goal, vehicle, threats, planner settings).
+//!
+//! A [`Scenario`] is the validated, SI-unit form of a [`ScenarioFile`]. It keeps the file it
+//! came from, so writing a scenario back out reproduces exactly what was read.
+
+mod builtin;
+mod file;
+mod load;
+
+pub use builtin::{PRESETS, Preset, preset, preset_names};
+pub use file::{
+    AreaFile, FenceFile, GoalFile, MotionFile, PlannerFile, ScenarioFile, StartFile, ThreatFile,
+    VehicleFile,
+};
+pub use load::{
+    FieldProblem, MAX_AREA_SIDE_KM, MAX_THREAT_SPEED_KMH, MAX_THREATS, ScenarioError, from_file,
+    from_path, from_str, resolve,
+};
+
+use crate::geometry::{Aabb, Vec2};
+use crate::threat::{MotionModel, MovingCircle, Shape, ThreatField};
+use crate::vehicle::{VehicleLimits, VehicleState};
+
+/// The arrival circle: the mission ends when the UAV enters it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Goal {
+    /// Centre, m.
+    pub center_m: Vec2,
+    /// Arrival radius, m.
+    pub radius_m: f64,
+}
+
+impl Goal {
+    /// Signed distance to the arrival circle, m (negative inside).
+    #[must_use]
+    pub fn signed_distance_m(&self, p: Vec2) -> f64 {
+        p.distance(self.center_m) - self.radius_m
+    }
+
+    /// Whether `p` has arrived (is in the closed circle).
+    #[must_use]
+    pub fn contains(&self, p: Vec2) -> bool {
+        self.signed_distance_m(p) <= 0.0
+    }
+}
+
+/// A convex inclusion boundary the UAV must not leave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fence {
+    vertices_m: Vec<Vec2>,
+    /// Outward unit normal `n` and offset `c` of each edge: inside is `n·p ≤ c`.
+    halfplanes: Vec<(Vec2, f64)>,
+}
+
+impl Fence {
+    /// Fence through the vertices of a convex polygon (either orientation).
+    #[must_use]
+    pub fn new(mut vertices_m: Vec<Vec2>) -> Self {
+        let n = vertices_m.len();
+        let area: f64 = (0..n)
+            .map(|i| vertices_m[i].perp_dot(vertices_m[(i + 1) % n]))
+            .sum();
+        if area < 0.0 {
+            vertices_m.reverse();
+        }
+        let halfplanes = (0..n)
+            .map(|i| {
+                let a = vertices_m[i];
+                let e = (vertices_m[(i + 1) % n] - a).normalize_or_zero();
+                let normal = Vec2::new(e.y, -e.x);
+                (normal, normal.dot(a))
+            })
+            .collect();
+        Self {
+            vertices_m,
+            halfplanes,
+        }
+    }
+
+    /// Rectangular fence.
+    #[must_use]
+    pub fn rectangle(min_m: Vec2, max_m: Vec2) -> Self {
+        Self::new(vec![
+            min_m,
+            Vec2::new(max_m.x, min_m.y),
+            max_m,
+            Vec2::new(min_m.x, max_m.y),
+        ])
+    }
+
+    /// Vertices, counter-clockwise, m.
+    #[must_use]
+    pub fn vertices_m(&self) -> &[Vec2] {
+        &self.vertices_m
+    }
+
+    /// Edge half-planes `(n, c)`: inside is `n·p ≤ c`.
+    #[must_use]
+    pub fn halfplanes(&self) -> &[(Vec2, f64)] {
+        &self.halfplanes
+    }
+
+    /// Whether `p` is inside or on the fence.
+    #[must_use]
+    pub fn contains(&self, p: Vec2) -> bool {
+        self.halfplanes.iter().all(|(n, c)| n.dot(p) <= c + 1e-9)
+    }
+
+    /// Bounding box.
+    #[must_use]
+    pub fn bounding_box(&self) -> Aabb {
+        Aabb::from_points(self.vertices_m.iter().copied())
+    }
+}
+
+/// One threat of the scenario, in file order.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ThreatSpec {
+    /// A static threat area.
+    Static {
+        /// Optional label.
+        name: Option<String>,
+        /// Its shape.
+        shape: Shape,
+    },
+    /// A moving threat.
+    Moving {
+        /// Optional label.
+        name: Option<String>,
+        /// Its initial state and motion model.
+        threat: MovingCircle,
+    },
+}
+
+impl ThreatSpec {
+    /// Label given in the file, if any.
+    #[must_use]
+    pub fn name(&self) -> Option<&str> {
+        match self {
+            ThreatSpec::Static { name, .. } | ThreatSpec::Moving { name, .. } => name.as_deref(),
+        }
+    }
+}
+
+/// Planner settings in SI units, with the documented defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerSettings {
+    /// λ (the paper's α): cost of one metre inside a threat, in metres of flight.
+    pub exposure_weight: f64,
+    /// Bézier segments per horizon (the paper: 3).
+    pub horizon_segments: usize,
+    /// Nominal flight time of one segment, s.
+    pub segment_time_s: f64,
+    /// Preferred airspeed, m/s.
+    pub cruise_speed_mps: f64,
+    /// Give up after this many horizons.
+    pub max_horizons: usize,
+    /// Give up after this much planning wall time, s.
+    pub max_planning_time_s: f64,
+    /// Clearance kept from moving threats, m.
+    pub safety_margin_m: f64,
+    /// β of eq. 16: weight of heading changes while avoiding.
+    pub heading_change_weight: f64,
+    /// γ of eq. 16: weight of speed changes while avoiding.
+    pub speed_change_weight: f64,
+    /// μ(cpa) above which a moving threat must be avoided.
+    pub risk_threshold: f64,
+    /// Seed and guide horizons with the global search.
+    pub global_guidance: bool,
+    /// World step of the closed loop, s.
+    pub world_step_s: f64,
+}
+
+impl PlannerSettings {
+    /// Defaults for a vehicle starting at `start_speed_mps`.
+    #[must_use]
+    pub fn defaults(start_speed_mps: f64) -> Self {
+        Self {
+            exposure_weight: 10.0,
+            horizon_segments: 3,
+            segment_time_s: 150.0,
+            cruise_speed_mps: start_speed_mps,
+            max_horizons: 2000,
+            max_planning_time_s: 30.0,
+            safety_margin_m: 500.0,
+            heading_change_weight: 5.0,
+            speed_change_weight: 10.0,
+            risk_threshold: 0.6,
+            global_guidance: true,
+            world_step_s: 0.1,
+        }
+    }
+
+    /// Same settings with another exposure weight.
+    #[must_use]
+    pub fn with_exposure_weight(mut self, weight: f64) -> Self {
+        self.exposure_weight = weight;
+        self
+    }
+
+    /// Same settings with another planning-time budget.
+    #[must_use]
+    pub fn with_max_planning_time_s(mut self, seconds: f64) -> Self {
+        self.max_planning_time_s = seconds;
+        self
+    }
+}
+
+/// A validated scenario in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Name.
+    pub name: String,
+    /// One line on what the scene shows.
+    pub description: Option<String>,
+    /// Map extent, m.
+    pub area: Aabb,
+    /// Hard inclusion boundary, if any.
+    pub fence: Option<Fence>,
+    /// Initial state.
+    pub start: VehicleState,
+    /// Arrival circle.
+    pub goal: Goal,
+    /// Vehicle limits.
+    pub vehicle: VehicleLimits,
+    /// Sensing range for moving threats, m.
+    pub sensing_range_m: f64,
+    /// Threats in file order (their index is their id).
+    pub threats: Vec<ThreatSpec>,
+    /// Default motion model of moving threats.
+    pub threat_motion: MotionModel,
+    /// Planner settings.
+    pub planner: PlannerSettings,
+    file: ScenarioFile,
+}
+
+impl Scenario {
+    /// The file this scenario was read from (writing it back reproduces the input).
+    #[must_use]
+    pub fn file(&self) -> &ScenarioFile {
+        &self.file
+    }
+
+    /// The static threats, indexed for fast queries.
+    #[must_use]
+    pub fn static_field(&self) -> ThreatField {
+        ThreatField::new(
+            self.threats
+                .iter()
+                .enumerate()
+                .filter_map(|(i, t)| match t {
+                    ThreatSpec::Static { shape, .. } => Some((i, shape.clone())),
+                    ThreatSpec::Moving { .. } => None,
+                })
+                .collect(),
+        )
+    }
+
+    /// The moving threats with their ids.
+    #[must_use]
+    pub fn moving_threats(&self) -> Vec<(usize, MovingCircle)> {
+        self.threats
+            .iter()
+            .enumerate()
+            .filter_map(|(i, t)| match t {
+                ThreatSpec::Moving { threat, .. } => Some((i, *threat)),
+                ThreatSpec::Static { .. } => None,
+            })
+            .collect()
+    }
+
+    /// Whether any threat moves.
+    #[must_use]
+    pub fn has_moving_threats(&self) -> bool {
+        self.threats
+            .iter()
+            .any(|t| matches!(t, ThreatSpec::Moving { .. }))
+    }
+
+    /// Length of the area's diagonal, m (the paper's `√2·L`).
+    #[must_use]
+    pub fn area_diagonal_m(&self) -> f64 {
+        self.area.size().length()
+    }
+
+    /// Same scenario with other planner settings.
+    #[must_use]
+    pub fn with_planner(mut self, planner: PlannerSettings) -> Self {
+        self.planner = planner;
+        self
+    }
+
+    /// Same scenario with another default threat motion model.
+    #[must_use]
+    pub fn with_threat_motion(mut self, model: MotionModel) -> Self {
+        self.threat_motion = model;
+        self
+    }
+}

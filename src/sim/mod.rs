@@ -1,0 +1,456 @@
+//! The closed loop: the world advances in fixed steps, the UAV flies its plan, the planner
+//! replans from the present state.
+//!
+//! Time runs in ticks `t_k = k·Δt` (the paper's Δt = 0.1 s). Moving threats advance one step
+//! per tick whatever the UAV does, so their tracks depend only on the scenario and the seed
+//! and anyone can recompute them. At a tick the UAV is wherever its plan puts it; the planner
+//! replans from that state (which keeps the flown path C1) when
+//!
+//! - the next tick would pass the end of the plan's first segment ("fly the first segment,
+//!   then replan", the paper's receding horizon);
+//! - a moving threat comes into sensing range;
+//! - on a periodic check, the rest of the plan would pass closer than the safety margin to
+//!   a known threat predicted at constant velocity from its present state;
+//! - while a known threat is a risk (μ above the threshold), every few seconds.
+//!
+//! The planner only ever sees threats within sensing range, and only their present position
+//! and velocity. The mission ends on entering the arrival circle (the entry time is found by
+//! bisection within the tick), or when the horizon or wall-time budget is spent.
+
+pub mod metrics;
+
+use crate::geometry::{TimedBezier, Vec2};
+use crate::planner::PlanOptions;
+use crate::planner::velocity_obstacle::risk;
+use crate::scenario::Scenario;
+use crate::threat::{MotionModel, MovingState, ThreatTracks};
+use crate::trajectory::Trajectory;
+use crate::vehicle::VehicleState;
+use std::time::{Duration, Instant};
+
+/// A planner as the closed loop drives it.
+pub trait Pilot {
+    /// Plans a horizon from `state` at `t_s`. `known` are the moving threats in sensing range;
+    /// `previous` is the rest of the last plan from `t_s` on (empty at the start).
+    fn plan(
+        &mut self,
+        state: VehicleState,
+        t_s: f64,
+        known: &[MovingState],
+        previous: &[TimedBezier],
+    ) -> HorizonPlan;
+}
+
+/// One planned horizon.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HorizonPlan {
+    /// The planned C1 chain, starting at the state it was planned from.
+    pub segments: Vec<TimedBezier>,
+    /// Objective evaluations spent.
+    pub evaluations: usize,
+    /// Whether the plan meets every constraint of its program.
+    pub feasible: bool,
+    /// Whether it is a fallback (no solve succeeded).
+    pub fallback: bool,
+}
+
+/// Why a horizon was planned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Trigger {
+    /// First horizon.
+    Start,
+    /// The first segment of the previous plan was flown.
+    SegmentEnd,
+    /// A moving threat came into sensing range.
+    NewThreat,
+    /// The rest of the plan would break the safety margin.
+    Clearance,
+    /// Periodic replan while a threat is a risk.
+    Risk,
+}
+
+impl Trigger {
+    /// Name used in result files.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Trigger::Start => "start",
+            Trigger::SegmentEnd => "segment_end",
+            Trigger::NewThreat => "new_threat",
+            Trigger::Clearance => "clearance",
+            Trigger::Risk => "risk",
+        }
+    }
+}
+
+/// A horizon as recorded in the result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HorizonRecord {
+    /// When it was planned, s.
+    pub t_s: f64,
+    /// Why.
+    pub trigger: Trigger,
+    /// What was planned.
+    pub plan: HorizonPlan,
+    /// Wall time of the solve, s.
+    pub solve_time_s: f64,
+}
+
+/// Settings of the closed loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// World step Δt, s.
+    pub dt_s: f64,
+    /// Most horizons.
+    pub max_horizons: usize,
+    /// Most planning wall time, s.
+    pub max_wall_s: f64,
+    /// Longest mission, s of flight.
+    pub max_mission_s: f64,
+    /// Seed of random threat manoeuvres.
+    pub seed: u64,
+    /// Motion model of moving threats without their own.
+    pub threat_motion: MotionModel,
+    /// Sensing range, m.
+    pub sensing_range_m: f64,
+    /// Clearance to keep from moving threats, m.
+    pub safety_margin_m: f64,
+    /// Risk above which a threat triggers periodic replanning.
+    pub risk_threshold: f64,
+    /// Interval of threat-track samples in the record, s.
+    pub track_sample_s: f64,
+    /// Interval of the predicted-clearance check, s.
+    pub check_interval_s: f64,
+    /// Interval of replanning while a threat is a risk, s.
+    pub risk_replan_s: f64,
+}
+
+impl SimConfig {
+    /// Configuration from the scenario's settings and the run options.
+    #[must_use]
+    pub fn from_scenario(s: &Scenario, options: &PlanOptions) -> Self {
+        // Long enough to fly a detour of three times the area's diagonal at the slowest speed.
+        let span = s
+            .area_diagonal_m()
+            .max(s.start.position_m.distance(s.goal.center_m));
+        Self {
+            dt_s: s.planner.world_step_s,
+            max_horizons: s.planner.max_horizons,
+            max_wall_s: s.planner.max_planning_time_s,
+            max_mission_s: 3.0 * span / s.vehicle.speed_min_mps + 600.0,
+            seed: options.seed,
+            threat_motion: options
+                .threat_motion
+                .unwrap_or(MotionModel::ConstantVelocity),
+            sensing_range_m: s.sensing_range_m,
+            safety_margin_m: s.planner.safety_margin_m,
+            risk_threshold: s.planner.risk_threshold,
+            track_sample_s: 1.0,
+            check_interval_s: 1.0,
+            risk_replan_s: 5.0,
+        }
+    }
+}
+
+/// Samples of one moving threat's track.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackRecord {
+    /// Threat id (index in the scenario's threat list).
+    pub id: usize,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// `(t_s, centre)` samples.
+    pub samples: Vec<(f64, Vec2)>,
+}
+
+/// Everything a closed-loop run produced.
+#[derive(Debug, Clone)]
+pub struct SimRecord {
+    /// The flown path, from the start to arrival (or to where the run stopped).
+    pub trajectory: Trajectory,
+    /// Every horizon planned.
+    pub horizons: Vec<HorizonRecord>,
+    /// Moving threat tracks.
+    pub tracks: Vec<TrackRecord>,
+    /// Whether the arrival circle was entered.
+    pub reached_goal: bool,
+    /// Why not, when not.
+    pub reason: Option<String>,
+    /// Smallest distance to a moving threat's edge over the flight at every tick, m
+    /// (negative inside; `None` without moving threats).
+    pub min_separation_m: Option<f64>,
+    /// Moving threats the UAV entered.
+    pub collisions: Vec<usize>,
+    /// Wall time of the run.
+    pub planning_time: Duration,
+}
+
+fn sensed(tracks: &ThreatTracks, p: Vec2, range_m: f64) -> Vec<MovingState> {
+    tracks
+        .states()
+        .filter(|s| s.position_m.distance(p) <= range_m)
+        .copied()
+        .collect()
+}
+
+/// The part of `plan` from `t_s` on (the segment flown at `t_s` split there).
+fn remainder(plan: &[TimedBezier], t_s: f64) -> Vec<TimedBezier> {
+    let mut out = Vec::with_capacity(plan.len());
+    for seg in plan {
+        if seg.t1_s() <= t_s + 1e-9 {
+            continue;
+        }
+        if seg.t0_s < t_s {
+            out.push(seg.split_at_time(t_s).1);
+        } else {
+            out.push(*seg);
+        }
+    }
+    out
+}
+
+/// Appends the part of `plan` flown between `from_s` and `to_s` to `flown`.
+fn commit(flown: &mut Trajectory, plan: &[TimedBezier], from_s: f64, to_s: f64) {
+    for seg in plan {
+        let (a, b) = (seg.t0_s.max(from_s), seg.t1_s().min(to_s));
+        if b - a <= 1e-9 {
+            continue;
+        }
+        let mut piece = *seg;
+        if b < piece.t1_s() {
+            piece = piece.split_at_time(b).0;
+        }
+        if a > piece.t0_s {
+            piece = piece.split_at_time(a).1;
+        }
+        flown.push(piece);
+    }
+}
+
+fn plan_position(plan: &[TimedBezier], t_s: f64) -> Option<(Vec2, Vec2)> {
+    let seg = plan
+        .iter()
+        .find(|s| t_s <= s.t1_s() + 1e-9)
+        .or(plan.last())?;
+    let u = seg.param_at(t_s);
+    Some((seg.curve.point(u), seg.velocity(u)))
+}
+
+/// Whether the plan from `t_s` on keeps `margin_m` from every known threat predicted at
+/// constant velocity, over at most `lookahead_s`.
+fn plan_is_clear(
+    plan: &[TimedBezier],
+    t_s: f64,
+    known: &[MovingState],
+    margin_m: f64,
+    lookahead_s: f64,
+) -> bool {
+    let end = plan
+        .last()
+        .map_or(t_s, TimedBezier::t1_s)
+        .min(t_s + lookahead_s);
+    let mut tau = t_s;
+    while tau <= end {
+        if let Some((p, _)) = plan_position(plan, tau) {
+            for k in known {
+                if p.distance(k.predict(tau - t_s)) < k.radius_m + margin_m {
+                    return false;
+                }
+            }
+        }
+        tau += 2.0;
+    }
+    true
+}
+
+/// Runs the closed loop for `scenario` with `pilot`.
+pub fn run(
+    scenario: &Scenario,
+    pilot: &mut dyn Pilot,
+    config: &SimConfig,
+    started: Instant,
+) -> SimRecord {
+    let dt = config.dt_s;
+    let goal = scenario.goal;
+    let movers = scenario.moving_threats();
+    let mut tracks = ThreatTracks::new(&movers, config.threat_motion, config.seed);
+    let mut track_records: Vec<TrackRecord> = tracks
+        .states()
+        .map(|s| TrackRecord {
+            id: s.id,
+            radius_m: s.radius_m,
+            samples: vec![(0.0, s.position_m)],
+        })
+        .collect();
+    let mut record = SimRecord {
+        trajectory: Trajectory::new(),
+        horizons: Vec::new(),
+        tracks: Vec::new(),
+        reached_goal: false,
+        reason: None,
+        min_separation_m: None,
+        collisions: Vec::new(),
+        planning_time: Duration::ZERO,
+    };
+    let mut min_sep = f64::INFINITY;
+    let mut separation = |p: Vec2, tracks: &ThreatTracks, collisions: &mut Vec<usize>| {
+        for s in tracks.states() {
+            let d = p.distance(s.position_m) - s.radius_m;
+            min_sep = min_sep.min(d);
+            if d < 0.0 && !collisions.contains(&s.id) {
+                collisions.push(s.id);
+            }
+        }
+    };
+
+    let mut state = scenario.start;
+    if goal.contains(state.position_m) {
+        record.reached_goal = true;
+        record.tracks = track_records;
+        return record;
+    }
+    separation(state.position_m, &tracks, &mut record.collisions);
+
+    let track_every = ((config.track_sample_s / dt).round() as u64).max(1);
+    let check_every = ((config.check_interval_s / dt).round() as u64).max(1);
+    let risk_every = ((config.risk_replan_s / dt).round() as u64).max(1);
+    let max_ticks = (config.max_mission_s / dt).ceil() as u64;
+
+    let mut plan: Vec<TimedBezier> = Vec::new();
+    let mut known_ids: Vec<usize> = Vec::new();
+    let mut last_replan_tick = 0u64;
+    let mut trigger = Some(Trigger::Start);
+    let mut k: u64 = 0;
+    loop {
+        let t = k as f64 * dt;
+        let known = sensed(&tracks, state.position_m, config.sensing_range_m);
+        // triggers other than the start and segment end
+        if trigger.is_none() {
+            let ids: Vec<usize> = known.iter().map(|s| s.id).collect();
+            if ids.iter().any(|i| !known_ids.contains(i)) {
+                trigger = Some(Trigger::NewThreat);
+            } else if !known.is_empty() && k % check_every == 0 && k > last_replan_tick {
+                if !plan_is_clear(&plan, t, &known, config.safety_margin_m, 600.0) {
+                    trigger = Some(Trigger::Clearance);
+                } else if k - last_replan_tick >= risk_every
+                    && known.iter().any(|s| {
+                        risk(
+                            state.position_m,
+                            state.velocity_mps,
+                            s.position_m,
+                            s.velocity_mps,
+                            s.radius_m + config.safety_margin_m,
+                        ) > config.risk_threshold
+                    })
+                {
+                    trigger = Some(Trigger::Risk);
+                }
+            }
+            known_ids = ids;
+        } else {
+            known_ids = known.iter().map(|s| s.id).collect();
+        }
+        if plan.first().is_none_or(|s| t + dt > s.t1_s() - 1e-9) && trigger.is_none() {
+            trigger = Some(Trigger::SegmentEnd);
+        }
+        if let Some(why) = trigger.take() {
+            if record.horizons.len() >= config.max_horizons {
+                record.reason = Some(format!(
+                    "stopped after the limit of {} horizons",
+                    config.max_horizons
+                ));
+                break;
+            }
+            if started.elapsed().as_secs_f64() > config.max_wall_s {
+                record.reason = Some(format!(
+                    "stopped after the planning-time limit of {} s",
+                    config.max_wall_s
+                ));
+                break;
+            }
+            if let Some(first) = plan.first() {
+                commit(&mut record.trajectory, &plan, first.t0_s, t);
+            }
+            let previous = remainder(&plan, t);
+            let t0 = Instant::now();
+            let hp = pilot.plan(state, t, &known, &previous);
+            let solve_time_s = t0.elapsed().as_secs_f64();
+            plan = hp.segments.clone();
+            record.horizons.push(HorizonRecord {
+                t_s: t,
+                trigger: why,
+                plan: hp,
+                solve_time_s,
+            });
+            last_replan_tick = k;
+        }
+        if plan.is_empty() {
+            record.reason = Some("the planner returned no segment".into());
+            break;
+        }
+        // advance one tick
+        let t_next = (k + 1) as f64 * dt;
+        tracks.step(dt);
+        let Some((p_next, v_next)) = plan_position(&plan, t_next) else {
+            break;
+        };
+        if goal.contains(p_next) {
+            // bisection for the entry time within the tick
+            let (mut lo, mut hi) = (t, t_next);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                match plan_position(&plan, mid) {
+                    Some((p, _)) if goal.contains(p) => hi = mid,
+                    _ => lo = mid,
+                }
+            }
+            let start = plan.first().map_or(t, |s| s.t0_s);
+            commit(&mut record.trajectory, &plan, start, hi);
+            if let Some(end) = record.trajectory.end_state() {
+                separation(end.position_m, &tracks, &mut record.collisions);
+            }
+            record.reached_goal = true;
+            k += 1;
+            break;
+        }
+        state = VehicleState {
+            position_m: p_next,
+            velocity_mps: v_next,
+        };
+        separation(p_next, &tracks, &mut record.collisions);
+        k += 1;
+        if k % track_every == 0 {
+            for (rec, s) in track_records.iter_mut().zip(tracks.states()) {
+                rec.samples.push((k as f64 * dt, s.position_m));
+            }
+        }
+        if k >= max_ticks {
+            let start = plan.first().map_or(t_next, |s| s.t0_s);
+            commit(&mut record.trajectory, &plan, start, t_next);
+            record.reason = Some(format!(
+                "stopped after the mission-time limit of {:.0} s",
+                config.max_mission_s
+            ));
+            break;
+        }
+    }
+    if !record.reached_goal && record.reason.is_none() {
+        record.reason = Some("the run stopped before arrival".into());
+    }
+    // final track sample at the end time
+    let t_end = record.trajectory.end_time_s();
+    for (rec, s) in track_records.iter_mut().zip(tracks.states()) {
+        if rec
+            .samples
+            .last()
+            .is_none_or(|(t, _)| (t - t_end).abs() > 1e-9)
+        {
+            rec.samples.push((k as f64 * dt, s.position_m));
+        }
+    }
+    if !movers.is_empty() {
+        record.min_separation_m = Some(min_sep);
+    }
+    record.tracks = track_records;
+    record
+}

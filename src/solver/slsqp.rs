@@ -1,0 +1,185 @@
+//! The only file that names the `slsqp` crate.
+//!
+//! Two properties of `slsqp` 1.0 shape this adapter:
+//!
+//! - It hands each constraint's callback data to a trampoline instantiated with the
+//!   *objective's* closure type, while it stores the constraint as `&dyn Func`. The two agree
+//!   only when the objective is passed as `&dyn Func` too, so every function, objective
+//!   included, goes in as `&dyn Func<()>`.
+//! - It returns the best point that satisfies the constraints with zero tolerance, which after
+//!   convergence onto an active constraint is often the start point. The adapter therefore
+//!   watches every evaluated point itself and returns the best one within
+//!   [`FEASIBILITY_TOL`].
+//!
+//! `slsqp::minimize` also asks for each constraint through its own callback; planner problems
+//! compute all constraints and their Jacobian in one pass, so the adapter evaluates them once
+//! per point and serves every callback from that cache.
+
+use super::{NlpProblem, SolveOutcome, SolveStatus, SolverSettings, max_violation};
+use std::cell::{Cell, RefCell};
+
+/// Constraint value (constraints are scaled to order one) up to which a point counts as
+/// feasible.
+pub const FEASIBILITY_TOL: f64 = 1e-7;
+
+struct Cache {
+    x: Vec<f64>,
+    values: Vec<f64>,
+    jacobian: Vec<f64>,
+    has_jacobian: bool,
+    valid: bool,
+}
+
+/// Best point seen so far: feasible points beat infeasible ones, then lower objective (or
+/// lower violation among infeasible points) wins.
+struct Tracker {
+    last_x: Vec<f64>,
+    last_f: f64,
+    best_x: Vec<f64>,
+    best_f: f64,
+    best_violation: f64,
+}
+
+impl Tracker {
+    fn offer(&mut self, x: &[f64], f: f64, violation: f64) {
+        let feasible = violation <= FEASIBILITY_TOL;
+        let best_feasible = self.best_violation <= FEASIBILITY_TOL;
+        let better = match (feasible, best_feasible) {
+            (true, false) => true,
+            (false, true) => false,
+            (true, true) => f < self.best_f,
+            (false, false) => violation < self.best_violation,
+        };
+        if better && f.is_finite() {
+            self.best_x.copy_from_slice(x);
+            self.best_f = f;
+            self.best_violation = violation;
+        }
+    }
+}
+
+/// Minimises `problem` from `x0` with SLSQP.
+///
+/// `x0` is clamped into the bounds first. The result is the best point evaluated: feasible
+/// (all constraints within [`FEASIBILITY_TOL`]) with the lowest objective if any was, else the
+/// least infeasible one.
+///
+/// # Panics
+/// If `x0.len() != problem.dimension()` (a programming error).
+#[must_use]
+pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -> SolveOutcome {
+    let n = problem.dimension();
+    let m = problem.constraint_count();
+    assert_eq!(x0.len(), n, "initial point has the wrong dimension");
+    let bounds = problem.bounds();
+    assert_eq!(bounds.len(), n, "bounds have the wrong dimension");
+    let x_start: Vec<f64> = x0
+        .iter()
+        .zip(&bounds)
+        .map(|(v, (lo, hi))| v.clamp(*lo, *hi))
+        .collect();
+
+    let f_start = problem.objective(&x_start, None);
+    let tracker = RefCell::new(Tracker {
+        last_x: vec![f64::NAN; n],
+        last_f: f64::NAN,
+        best_x: x_start.clone(),
+        best_f: f_start,
+        best_violation: max_violation(problem, &x_start).max(0.0),
+    });
+    if m == 0 {
+        tracker.borrow_mut().best_violation = 0.0;
+    }
+
+    let evaluations = Cell::new(0usize);
+    let objective = |x: &[f64], g: Option<&mut [f64]>, _: &mut ()| {
+        evaluations.set(evaluations.get() + 1);
+        let f = problem.objective(x, g);
+        let mut t = tracker.borrow_mut();
+        if m == 0 {
+            t.offer(x, f, 0.0);
+        } else {
+            t.last_x.copy_from_slice(x);
+            t.last_f = f;
+        }
+        if f.is_finite() { f } else { f64::MAX.sqrt() }
+    };
+
+    let cache = RefCell::new(Cache {
+        x: vec![f64::NAN; n],
+        values: vec![0.0; m],
+        jacobian: vec![0.0; m * n],
+        has_jacobian: false,
+        valid: false,
+    });
+    let serve = |k: usize, x: &[f64], g: Option<&mut [f64]>| -> f64 {
+        let mut c = cache.borrow_mut();
+        let need_jac = g.is_some();
+        if !c.valid || c.x != x || (need_jac && !c.has_jacobian) {
+            let fresh = !c.valid || c.x != x;
+            let Cache {
+                values, jacobian, ..
+            } = &mut *c;
+            problem.constraints(x, values, if need_jac { Some(jacobian) } else { None });
+            c.x.copy_from_slice(x);
+            c.has_jacobian = need_jac;
+            c.valid = true;
+            if fresh {
+                let mut t = tracker.borrow_mut();
+                if t.last_x == x {
+                    let violation = c.values.iter().copied().fold(0.0, f64::max);
+                    let f = t.last_f;
+                    t.offer(x, f, violation);
+                }
+            }
+        }
+        if let Some(g) = g {
+            g.copy_from_slice(&c.jacobian[k * n..(k + 1) * n]);
+        }
+        c.values[k]
+    };
+    let closures: Vec<Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + '_>> = (0..m)
+        .map(|k| {
+            Box::new(move |x: &[f64], g: Option<&mut [f64]>, _: &mut ()| serve(k, x, g)) as Box<_>
+        })
+        .collect();
+    let cons: Vec<&dyn slsqp::Func<()>> =
+        closures.iter().map(|c| c as &dyn slsqp::Func<()>).collect();
+    let objective: &dyn slsqp::Func<()> = &objective;
+
+    let tols = slsqp::StopTols {
+        ftol_rel: settings.ftol_rel,
+        xtol_abs: vec![settings.xtol_abs; n],
+        ..slsqp::StopTols::default()
+    };
+    let result = slsqp::minimize(
+        objective,
+        &x_start,
+        &bounds,
+        &cons,
+        (),
+        settings.max_evaluations,
+        Some(tols),
+    );
+    let status = match result {
+        Ok((slsqp::SuccessStatus::MaxEvalReached | slsqp::SuccessStatus::MaxTimeReached, _, _)) => {
+            SolveStatus::MaxEvaluations
+        }
+        Ok(_) => SolveStatus::Converged,
+        Err((slsqp::FailStatus::RoundoffLimited, _, _)) => SolveStatus::RoundoffLimited,
+        Err(_) => SolveStatus::Failed,
+    };
+    drop(closures);
+    let t = tracker.into_inner();
+    SolveOutcome {
+        max_violation: if m == 0 {
+            f64::NEG_INFINITY
+        } else {
+            t.best_violation
+        },
+        x: t.best_x,
+        objective: t.best_f,
+        status,
+        evaluations: evaluations.get(),
+    }
+}

@@ -1,0 +1,248 @@
+//! Threat areas and the queries every shape answers.
+//!
+//! Static threats ([`Shape`]: circles, fan-shaped sectors, polygons) cost exposure when the UAV
+//! flies inside them; moving threats ([`MovingCircle`]) must be avoided. Every static shape
+//! answers the same exact queries:
+//!
+//! - `contains(p)`: closed-set membership (the boundary is inside);
+//! - `signed_distance_m(p)`: distance to the boundary, negative inside, positive outside;
+//! - `depth_m(p)`: penetration depth, `max(0, −signed distance)`;
+//! - `inside_length_m(a, b)`: exact length of a straight segment inside the shape, from the
+//!   segment's crossings with every boundary piece.
+
+mod circle;
+mod field;
+mod moving;
+mod polygon;
+mod sector;
+
+pub use circle::Circle;
+pub use field::ThreatField;
+pub use moving::{MotionModel, MovingCircle, MovingState, ThreatTracks};
+pub use polygon::Polygon;
+pub use sector::Sector;
+
+use crate::geometry::{Aabb, Vec2};
+
+/// The boundary piece nearest to a point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Feature {
+    /// Unsigned distance to the boundary, m.
+    pub distance_m: f64,
+    /// Outward unit normal of the boundary at the nearest point.
+    pub normal: Vec2,
+}
+
+/// Parameter intervals `[t0, t1] ⊂ [0, 1]` of a segment, sorted and disjoint.
+///
+/// Kept on the stack for the common case: a circle gives one interval, a sector at most two.
+#[derive(Debug, Clone, Default)]
+pub struct Intervals {
+    inline: [(f64, f64); 4],
+    len: usize,
+    spill: Vec<(f64, f64)>,
+}
+
+impl Intervals {
+    /// No intervals.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Appends `[lo, hi]`, merging it with the previous interval when they touch.
+    pub fn push(&mut self, lo: f64, hi: f64) {
+        if let Some(last) = self.last_mut() {
+            if lo <= last.1 + 1e-12 {
+                last.1 = last.1.max(hi);
+                return;
+            }
+        }
+        if self.len < self.inline.len() {
+            self.inline[self.len] = (lo, hi);
+            self.len += 1;
+        } else {
+            self.spill.push((lo, hi));
+        }
+    }
+
+    fn last_mut(&mut self) -> Option<&mut (f64, f64)> {
+        if let Some(l) = self.spill.last_mut() {
+            return Some(l);
+        }
+        if self.len > 0 {
+            Some(&mut self.inline[self.len - 1])
+        } else {
+            None
+        }
+    }
+
+    /// The first interval, if any.
+    #[must_use]
+    pub fn first(&self) -> Option<(f64, f64)> {
+        (self.len > 0).then(|| self.inline[0])
+    }
+
+    /// All intervals in order.
+    pub fn iter(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.inline[..self.len]
+            .iter()
+            .copied()
+            .chain(self.spill.iter().copied())
+    }
+
+    /// Sum of the interval lengths (a fraction of the segment).
+    #[must_use]
+    pub fn total(&self) -> f64 {
+        self.iter().map(|(a, b)| b - a).sum()
+    }
+
+    /// Whether there is no interval.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Removes every interval.
+    pub fn clear(&mut self) {
+        self.len = 0;
+        self.spill.clear();
+    }
+}
+
+/// A static threat area.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// Disc.
+    Circle(Circle),
+    /// Fan-shaped sector.
+    Sector(Sector),
+    /// Simple polygon.
+    Polygon(Polygon),
+}
+
+impl Shape {
+    /// Whether `p` lies in the closed shape.
+    #[must_use]
+    pub fn contains(&self, p: Vec2) -> bool {
+        match self {
+            Shape::Circle(c) => c.contains(p),
+            Shape::Sector(s) => s.contains(p),
+            Shape::Polygon(g) => g.contains(p),
+        }
+    }
+
+    pub(crate) fn nearest_feature(&self, p: Vec2) -> Feature {
+        match self {
+            Shape::Circle(c) => c.nearest_feature(p),
+            Shape::Sector(s) => s.nearest_feature(p),
+            Shape::Polygon(g) => g.nearest_feature(p),
+        }
+    }
+
+    /// Signed distance to the boundary, m: negative inside, positive outside.
+    #[must_use]
+    pub fn signed_distance_m(&self, p: Vec2) -> f64 {
+        self.signed_distance_with_gradient(p).0
+    }
+
+    /// Signed distance and its gradient (the outward normal at the nearest boundary point).
+    ///
+    /// The gradient is exact wherever the nearest boundary point is unique.
+    #[must_use]
+    pub fn signed_distance_with_gradient(&self, p: Vec2) -> (f64, Vec2) {
+        if let Shape::Circle(c) = self {
+            let d = p - c.center_m();
+            let len = d.length();
+            let n = if len > 0.0 { d / len } else { Vec2::X };
+            return (len - c.radius_m(), n);
+        }
+        let f = self.nearest_feature(p);
+        let sd = if self.contains(p) {
+            -f.distance_m
+        } else {
+            f.distance_m
+        };
+        (sd, f.normal)
+    }
+
+    /// Outward unit normal of the boundary piece through `x`, a point on (or very near) the
+    /// boundary, such as where a segment crosses it.
+    ///
+    /// The piece is chosen by the smallest residual of its own equation, which stays robust
+    /// for points that rounding has put a hair off the boundary.
+    #[must_use]
+    pub fn boundary_normal(&self, x: Vec2) -> Vec2 {
+        match self {
+            Shape::Circle(c) => (x - c.center_m()).normalize_or(Vec2::X),
+            Shape::Sector(s) => s.boundary_normal(x),
+            Shape::Polygon(g) => g.boundary_normal(x),
+        }
+    }
+
+    /// Penetration depth, m: how far inside the boundary `p` is (zero outside).
+    #[must_use]
+    pub fn depth_m(&self, p: Vec2) -> f64 {
+        (-self.signed_distance_m(p)).max(0.0)
+    }
+
+    /// Parameter intervals of segment `a`–`b` that lie inside the shape.
+    pub fn inside_intervals(&self, a: Vec2, b: Vec2, out: &mut Intervals) {
+        match self {
+            Shape::Circle(c) => c.inside_intervals(a, b, out),
+            Shape::Sector(s) => s.inside_intervals(a, b, out),
+            Shape::Polygon(g) => g.inside_intervals(a, b, out),
+        }
+    }
+
+    /// Exact length of segment `a`–`b` inside the shape, m.
+    #[must_use]
+    pub fn inside_length_m(&self, a: Vec2, b: Vec2) -> f64 {
+        let mut iv = Intervals::new();
+        self.inside_intervals(a, b, &mut iv);
+        iv.total() * a.distance(b)
+    }
+
+    /// Bounding box.
+    #[must_use]
+    pub fn bounding_box(&self) -> Aabb {
+        match self {
+            Shape::Circle(c) => c.bounding_box(),
+            Shape::Sector(s) => s.bounding_box(),
+            Shape::Polygon(g) => g.bounding_box(),
+        }
+    }
+
+    /// Closed boundary ring for drawing, true to shape.
+    #[must_use]
+    pub fn outline(&self) -> Vec<Vec2> {
+        match self {
+            Shape::Circle(c) => c.outline(180),
+            Shape::Sector(s) => s.outline(120),
+            Shape::Polygon(g) => g.outline(),
+        }
+    }
+
+    /// A length that sets the shape's scale (radius, or the radius of a disc of equal area).
+    #[must_use]
+    pub fn scale_m(&self) -> f64 {
+        match self {
+            Shape::Circle(c) => c.radius_m(),
+            Shape::Sector(s) => s.radius_m(),
+            Shape::Polygon(g) => (g.signed_area_m2().abs() / std::f64::consts::PI).sqrt(),
+        }
+    }
+
+    /// Short name of the kind, as in scenario files.
+    #[must_use]
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Shape::Circle(_) => "circle",
+            Shape::Sector(_) => "sector",
+            Shape::Polygon(_) => "polygon",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,194 @@
+//! Flown or planned paths: C1 chains of timed quadratic Bézier segments.
+
+use crate::geometry::{TimedBezier, Vec2};
+use crate::vehicle::VehicleState;
+
+/// A chain of [`TimedBezier`] segments, each starting where and when the previous one ends.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trajectory {
+    segments: Vec<TimedBezier>,
+}
+
+/// Kinematic state of a trajectory at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryPoint {
+    /// Time, s.
+    pub t_s: f64,
+    /// Position, m.
+    pub position_m: Vec2,
+    /// Velocity, m/s.
+    pub velocity_mps: Vec2,
+}
+
+impl Trajectory {
+    /// Empty trajectory.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Trajectory of the given segments (expected to be a C1 chain in time).
+    #[must_use]
+    pub fn from_segments(segments: Vec<TimedBezier>) -> Self {
+        Self { segments }
+    }
+
+    /// Appends a segment.
+    pub fn push(&mut self, seg: TimedBezier) {
+        self.segments.push(seg);
+    }
+
+    /// The segments in order.
+    #[must_use]
+    pub fn segments(&self) -> &[TimedBezier] {
+        &self.segments
+    }
+
+    /// Whether there is no segment.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.segments.is_empty()
+    }
+
+    /// Time at the start, s (0 when empty).
+    #[must_use]
+    pub fn start_time_s(&self) -> f64 {
+        self.segments.first().map_or(0.0, |s| s.t0_s)
+    }
+
+    /// Time at the end, s (0 when empty).
+    #[must_use]
+    pub fn end_time_s(&self) -> f64 {
+        self.segments.last().map_or(0.0, TimedBezier::t1_s)
+    }
+
+    /// Total arc length, m.
+    #[must_use]
+    pub fn length_m(&self) -> f64 {
+        self.segments.iter().map(|s| s.curve.arc_length()).sum()
+    }
+
+    /// Index of the segment flown at `t_s` (clamped to the ends).
+    fn segment_index(&self, t_s: f64) -> usize {
+        match self.segments.binary_search_by(|s| s.t0_s.total_cmp(&t_s)) {
+            Ok(i) => i,
+            Err(0) => 0,
+            Err(i) => i - 1,
+        }
+        .min(self.segments.len().saturating_sub(1))
+    }
+
+    /// State at time `t_s`, clamped to the trajectory's time span; `None` when empty.
+    #[must_use]
+    pub fn at(&self, t_s: f64) -> Option<TrajectoryPoint> {
+        if self.segments.is_empty() {
+            return None;
+        }
+        let seg = &self.segments[self.segment_index(t_s)];
+        let u = seg.param_at(t_s);
+        Some(TrajectoryPoint {
+            t_s: t_s.clamp(self.start_time_s(), self.end_time_s()),
+            position_m: seg.curve.point(u),
+            velocity_mps: seg.velocity(u),
+        })
+    }
+
+    /// States every `step_s` from start to end, the end always included.
+    #[must_use]
+    pub fn sample(&self, step_s: f64) -> Vec<TrajectoryPoint> {
+        let (t0, t1) = (self.start_time_s(), self.end_time_s());
+        if self.segments.is_empty() {
+            return Vec::new();
+        }
+        let n = (((t1 - t0) / step_s).floor() as usize).min(10_000_000);
+        let mut out: Vec<TrajectoryPoint> = (0..=n)
+            .filter_map(|k| self.at(t0 + k as f64 * step_s))
+            .collect();
+        if out.last().is_some_and(|p| t1 - p.t_s > 1e-9) {
+            out.extend(self.at(t1));
+        }
+        out
+    }
+
+    /// State at the end, as a vehicle state; `None` when empty.
+    #[must_use]
+    pub fn end_state(&self) -> Option<VehicleState> {
+        self.segments.last().map(|s| VehicleState {
+            position_m: s.curve.p2,
+            velocity_mps: s.velocity(1.0),
+        })
+    }
+
+    /// Drops everything after `t_s`, splitting the segment flown at `t_s`.
+    pub fn truncate_at(&mut self, t_s: f64) {
+        if self.segments.is_empty() || t_s >= self.end_time_s() {
+            return;
+        }
+        let i = self.segment_index(t_s);
+        self.segments.truncate(i + 1);
+        let seg = self.segments[i];
+        if t_s - seg.t0_s <= 1e-9 {
+            self.segments.pop();
+        } else {
+            self.segments[i] = seg.split_at_time(t_s).0;
+        }
+    }
+
+    /// Largest velocity jump (m/s) and position gap (m) over all joins: zero for C1.
+    #[must_use]
+    pub fn max_join_error(&self) -> (f64, f64) {
+        self.segments.windows(2).fold((0.0, 0.0), |(dv, dp), w| {
+            let (v, p) = w[0].join_error(&w[1]);
+            (dv.max(v), dp.max(p))
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::QuadBezier;
+    use approx::assert_relative_eq;
+
+    fn chain() -> Trajectory {
+        let a = TimedBezier::new(
+            QuadBezier::line(Vec2::ZERO, Vec2::new(100.0, 0.0)),
+            0.0,
+            10.0,
+        );
+        let b = TimedBezier::new(
+            QuadBezier::new(
+                Vec2::new(100.0, 0.0),
+                Vec2::new(150.0, 0.0),
+                Vec2::new(150.0, 50.0),
+            ),
+            10.0,
+            10.0,
+        );
+        Trajectory::from_segments(vec![a, b])
+    }
+
+    #[test]
+    fn sampling_covers_both_ends_and_joins_are_c1() {
+        let t = chain();
+        let s = t.sample(3.0);
+        assert_relative_eq!(s[0].t_s, 0.0);
+        assert_relative_eq!(s.last().map(|p| p.t_s).unwrap_or(0.0), 20.0);
+        assert_eq!(s.len(), 8);
+        let (dv, dp) = t.max_join_error();
+        assert!(dv < 1e-12 && dp < 1e-12);
+        let mid = t.at(15.0).expect("non-empty");
+        assert!(mid.position_m.x > 100.0 && mid.position_m.y > 0.0);
+    }
+
+    #[test]
+    fn truncation_keeps_the_flown_part() {
+        let mut t = chain();
+        let before = t.at(12.5).expect("non-empty");
+        t.truncate_at(12.5);
+        assert_relative_eq!(t.end_time_s(), 12.5);
+        let end = t.end_state().expect("non-empty");
+        assert!((end.position_m - before.position_m).length() < 1e-9);
+        assert!((end.velocity_mps - before.velocity_mps).length() < 1e-9);
+    }
+}
