@@ -30,10 +30,7 @@ fn main() {
                 .collect::<Vec<_>>()
         );
         t = seg.t1_s();
-        state = uavplan::vehicle::VehicleState {
-            position_m: seg.curve.p2,
-            velocity_mps: seg.velocity(1.0),
-        };
+        state = uavplan::vehicle::VehicleState { position_m: seg.curve.p2, velocity_mps: seg.velocity(1.0) };
         prev = hp.segments[1..].to_vec();
         if s.goal.contains(state.position_m) {
             break;

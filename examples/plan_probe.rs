@@ -14,11 +14,7 @@ fn main() {
         let plan = planner::plan(&s, Method::ThroughOut, &PlanOptions::default());
         let el = t.elapsed();
         let m = metrics::evaluate(&s, &plan.record);
-        let route_c = plan
-            .route
-            .as_ref()
-            .map(|r| r.cost_m / 1000.0)
-            .unwrap_or(f64::NAN);
+        let route_c = plan.route.as_ref().map(|r| r.cost_m / 1000.0).unwrap_or(f64::NAN);
         println!(
             "{name}: reached {} reason {:?} L {:.3} E {:.3} C {:.3} (route {:.3}) T {:.0}s horizons {} time {:?}",
             plan.reached_goal(),
@@ -45,24 +41,9 @@ fn main() {
             m.collisions,
             m.min_separation_m
         );
-        let infeasible = plan
-            .record
-            .horizons
-            .iter()
-            .filter(|h| !h.plan.feasible)
-            .count();
-        let fb = plan
-            .record
-            .horizons
-            .iter()
-            .filter(|h| h.plan.fallback)
-            .count();
-        let evals: usize = plan
-            .record
-            .horizons
-            .iter()
-            .map(|h| h.plan.evaluations)
-            .sum();
+        let infeasible = plan.record.horizons.iter().filter(|h| !h.plan.feasible).count();
+        let fb = plan.record.horizons.iter().filter(|h| h.plan.fallback).count();
+        let evals: usize = plan.record.horizons.iter().map(|h| h.plan.evaluations).sum();
         let st: f64 = plan.record.horizons.iter().map(|h| h.solve_time_s).sum();
         println!(
             "  infeasible {} fallback {} evals/h {:.1} solve/h {:.3} ms",

@@ -4,8 +4,7 @@ fn main() {
     for name in ["static-1", "static-2"] {
         let s = scenario::resolve(name).unwrap();
         let field = s.static_field();
-        let region =
-            RouteProblem::default_region(s.area, s.start.position_m, s.goal, s.fence.as_ref());
+        let region = RouteProblem::default_region(s.area, s.start.position_m, s.goal, s.fence.as_ref());
         for w in [10.0, f64::INFINITY] {
             let p = RouteProblem {
                 field: &field,

@@ -3,6 +3,7 @@
 pub mod geometry;
 pub mod objective;
 pub mod planner;
+pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod solver;

@@ -101,9 +101,7 @@ impl Trajectory {
             return Vec::new();
         }
         let n = (((t1 - t0) / step_s).floor() as usize).min(10_000_000);
-        let mut out: Vec<TrajectoryPoint> = (0..=n)
-            .filter_map(|k| self.at(t0 + k as f64 * step_s))
-            .collect();
+        let mut out: Vec<TrajectoryPoint> = (0..=n).filter_map(|k| self.at(t0 + k as f64 * step_s)).collect();
         if out.last().is_some_and(|p| t1 - p.t_s > 1e-9) {
             out.extend(self.at(t1));
         }
@@ -113,10 +111,7 @@ impl Trajectory {
     /// State at the end, as a vehicle state; `None` when empty.
     #[must_use]
     pub fn end_state(&self) -> Option<VehicleState> {
-        self.segments.last().map(|s| VehicleState {
-            position_m: s.curve.p2,
-            velocity_mps: s.velocity(1.0),
-        })
+        self.segments.last().map(|s| VehicleState { position_m: s.curve.p2, velocity_mps: s.velocity(1.0) })
     }
 
     /// Drops everything after `t_s`, splitting the segment flown at `t_s`.
@@ -151,17 +146,9 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn chain() -> Trajectory {
-        let a = TimedBezier::new(
-            QuadBezier::line(Vec2::ZERO, Vec2::new(100.0, 0.0)),
-            0.0,
-            10.0,
-        );
+        let a = TimedBezier::new(QuadBezier::line(Vec2::ZERO, Vec2::new(100.0, 0.0)), 0.0, 10.0);
         let b = TimedBezier::new(
-            QuadBezier::new(
-                Vec2::new(100.0, 0.0),
-                Vec2::new(150.0, 0.0),
-                Vec2::new(150.0, 50.0),
-            ),
+            QuadBezier::new(Vec2::new(100.0, 0.0), Vec2::new(150.0, 0.0), Vec2::new(150.0, 50.0)),
             10.0,
             10.0,
         );

@@ -42,8 +42,7 @@ impl VehicleLimits {
     /// Lateral acceleration actually allowed: the tighter of the bank and magnitude limits.
     #[must_use]
     pub fn effective_lateral_accel_max_mps2(&self) -> f64 {
-        self.lateral_accel_max_mps2()
-            .min(self.accel_magnitude_max_mps2())
+        self.lateral_accel_max_mps2().min(self.accel_magnitude_max_mps2())
     }
 
     /// Largest turn rate at `speed_mps`, rad/s (coordinated turn `ω = g·tan φ / v`).
@@ -78,10 +77,7 @@ impl VehicleState {
     /// State from position, heading (rad, 0 = east, counter-clockwise) and speed (m/s).
     #[must_use]
     pub fn new(position_m: Vec2, heading_rad: f64, speed_mps: f64) -> Self {
-        Self {
-            position_m,
-            velocity_mps: speed_mps * heading_unit(heading_rad),
-        }
+        Self { position_m, velocity_mps: speed_mps * heading_unit(heading_rad) }
     }
 
     /// Speed, m/s.
@@ -116,10 +112,7 @@ mod tests {
     #[test]
     fn coordinated_turn_limit() {
         let l = paper();
-        assert_relative_eq!(
-            l.lateral_accel_max_mps2(),
-            9.80665 * 30f64.to_radians().tan()
-        );
+        assert_relative_eq!(l.lateral_accel_max_mps2(), 9.80665 * 30f64.to_radians().tan());
         let v = kmh_to_mps(125.0);
         assert_relative_eq!(l.turn_rate_max_radps(v), l.lateral_accel_max_mps2() / v);
         // with ±5 m/s² the magnitude bound (5) is tighter than the bank bound (5.66)

@@ -13,18 +13,13 @@ pub struct Aabb {
 
 impl Aabb {
     /// The box holding nothing; growing it by a point gives that point.
-    pub const EMPTY: Aabb = Aabb {
-        min: Vec2::new(f64::INFINITY, f64::INFINITY),
-        max: Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
-    };
+    pub const EMPTY: Aabb =
+        Aabb { min: Vec2::new(f64::INFINITY, f64::INFINITY), max: Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY) };
 
     /// Box spanned by two corners in any order.
     #[must_use]
     pub fn from_corners(a: Vec2, b: Vec2) -> Self {
-        Self {
-            min: a.min(b),
-            max: a.max(b),
-        }
+        Self { min: a.min(b), max: a.max(b) }
     }
 
     /// Smallest box holding every point; [`Aabb::EMPTY`] for none.
@@ -37,47 +32,32 @@ impl Aabb {
     #[must_use]
     pub fn around(center: Vec2, radius_m: f64) -> Self {
         let r = Vec2::splat(radius_m);
-        Self {
-            min: center - r,
-            max: center + r,
-        }
+        Self { min: center - r, max: center + r }
     }
 
     /// This box grown to include `p`.
     #[must_use]
     pub fn including(self, p: Vec2) -> Self {
-        Self {
-            min: self.min.min(p),
-            max: self.max.max(p),
-        }
+        Self { min: self.min.min(p), max: self.max.max(p) }
     }
 
     /// Union of two boxes.
     #[must_use]
     pub fn union(self, other: Aabb) -> Self {
-        Self {
-            min: self.min.min(other.min),
-            max: self.max.max(other.max),
-        }
+        Self { min: self.min.min(other.min), max: self.max.max(other.max) }
     }
 
     /// This box grown by `margin_m` on every side.
     #[must_use]
     pub fn inflated(self, margin_m: f64) -> Self {
         let m = Vec2::splat(margin_m);
-        Self {
-            min: self.min - m,
-            max: self.max + m,
-        }
+        Self { min: self.min - m, max: self.max + m }
     }
 
     /// Whether the two boxes share at least one point.
     #[must_use]
     pub fn intersects(&self, other: &Aabb) -> bool {
-        self.min.x <= other.max.x
-            && other.min.x <= self.max.x
-            && self.min.y <= other.max.y
-            && other.min.y <= self.max.y
+        self.min.x <= other.max.x && other.min.x <= self.max.x && self.min.y <= other.max.y && other.min.y <= self.max.y
     }
 
     /// Whether `p` lies in the closed box.

@@ -73,11 +73,7 @@ impl QuadBezier {
         let b = self.deriv(1.0);
         let d = a - b;
         let dd = d.length_squared();
-        let u = if dd <= f64::MIN_POSITIVE {
-            0.0
-        } else {
-            (a.dot(d) / dd).clamp(0.0, 1.0)
-        };
+        let u = if dd <= f64::MIN_POSITIVE { 0.0 } else { (a.dot(d) / dd).clamp(0.0, 1.0) };
         (self.deriv(u).length_squared(), u)
     }
 
@@ -108,10 +104,7 @@ impl QuadBezier {
         let a = self.p0.lerp(self.p1, u);
         let b = self.p1.lerp(self.p2, u);
         let m = a.lerp(b, u);
-        (
-            QuadBezier::new(self.p0, a, m),
-            QuadBezier::new(m, b, self.p2),
-        )
+        (QuadBezier::new(self.p0, a, m), QuadBezier::new(m, b, self.p2))
     }
 
     /// The part of the curve between `u0 < u1`, reparameterised onto `[0, 1]`.
@@ -157,11 +150,7 @@ impl TimedBezier {
     /// Segment starting at `t0_s` and lasting `duration_s` (> 0).
     #[must_use]
     pub fn new(curve: QuadBezier, t0_s: f64, duration_s: f64) -> Self {
-        Self {
-            curve,
-            t0_s,
-            duration_s,
-        }
+        Self { curve, t0_s, duration_s }
     }
 
     /// Time at the end of the segment, s.
@@ -211,11 +200,7 @@ impl TimedBezier {
     pub fn tangential_accel(&self, u: f64) -> f64 {
         let v = self.velocity(u);
         let s = v.length();
-        if s <= f64::MIN_POSITIVE {
-            0.0
-        } else {
-            v.dot(self.acceleration()) / s
-        }
+        if s <= f64::MIN_POSITIVE { 0.0 } else { v.dot(self.acceleration()) / s }
     }
 
     /// Lateral (cross-track) acceleration at `u`, m/s², positive when turning left.
@@ -223,11 +208,7 @@ impl TimedBezier {
     pub fn lateral_accel(&self, u: f64) -> f64 {
         let v = self.velocity(u);
         let s = v.length();
-        if s <= f64::MIN_POSITIVE {
-            0.0
-        } else {
-            v.perp_dot(self.acceleration()) / s
-        }
+        if s <= f64::MIN_POSITIVE { 0.0 } else { v.perp_dot(self.acceleration()) / s }
     }
 
     /// Turn rate at `u`, rad/s, positive counter-clockwise.
@@ -235,11 +216,7 @@ impl TimedBezier {
     pub fn turn_rate(&self, u: f64) -> f64 {
         let v = self.velocity(u);
         let s2 = v.length_squared();
-        if s2 <= f64::MIN_POSITIVE {
-            0.0
-        } else {
-            v.perp_dot(self.acceleration()) / s2
-        }
+        if s2 <= f64::MIN_POSITIVE { 0.0 } else { v.perp_dot(self.acceleration()) / s2 }
     }
 
     /// Splits at time `t_s` into the part flown before and the part after.
@@ -248,10 +225,7 @@ impl TimedBezier {
         let u = self.param_at(t_s);
         let (a, b) = self.curve.split(u);
         let d0 = self.duration_s * u;
-        (
-            TimedBezier::new(a, self.t0_s, d0),
-            TimedBezier::new(b, self.t0_s + d0, self.duration_s - d0),
-        )
+        (TimedBezier::new(a, self.t0_s, d0), TimedBezier::new(b, self.t0_s + d0, self.duration_s - d0))
     }
 
     /// Largest velocity mismatch, m/s, and position gap, m, between the end of `self` and the
@@ -270,11 +244,7 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn sample() -> QuadBezier {
-        QuadBezier::new(
-            Vec2::new(0.0, 0.0),
-            Vec2::new(1000.0, 1000.0),
-            Vec2::new(2000.0, 0.0),
-        )
+        QuadBezier::new(Vec2::new(0.0, 0.0), Vec2::new(1000.0, 1000.0), Vec2::new(2000.0, 0.0))
     }
 
     #[test]
@@ -334,9 +304,7 @@ mod tests {
         for w in pts.windows(2) {
             let mid_chord = 0.5 * (w[0] + w[1]);
             // the curve point closest to the chord midpoint lies within tolerance
-            let best = (0..=2000)
-                .map(|k| b.point(k as f64 / 2000.0).distance(mid_chord))
-                .fold(f64::INFINITY, f64::min);
+            let best = (0..=2000).map(|k| b.point(k as f64 / 2000.0).distance(mid_chord)).fold(f64::INFINITY, f64::min);
             assert!(best <= 1.0 + 1e-3, "chord deviates by {best}");
         }
     }

@@ -32,9 +32,6 @@ mod tests {
         assert_relative_eq!(point_segment_distance(Vec2::new(5.0, 3.0), a, b), 3.0);
         assert_relative_eq!(point_segment_distance(Vec2::new(13.0, 4.0), a, b), 5.0);
         assert_relative_eq!(point_segment_distance(Vec2::new(-3.0, -4.0), a, b), 5.0);
-        assert_relative_eq!(
-            point_segment_distance(Vec2::new(1.0, 1.0), a, a),
-            2f64.sqrt()
-        );
+        assert_relative_eq!(point_segment_distance(Vec2::new(1.0, 1.0), a, a), 2f64.sqrt());
     }
 }

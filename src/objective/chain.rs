@@ -32,10 +32,7 @@ pub struct PointJacobian {
 
 impl PointJacobian {
     /// All zeros.
-    pub const ZERO: PointJacobian = PointJacobian {
-        dx: [0.0; MAX_VARS],
-        dy: [0.0; MAX_VARS],
-    };
+    pub const ZERO: PointJacobian = PointJacobian { dx: [0.0; MAX_VARS], dy: [0.0; MAX_VARS] };
 
     /// Adds `gradient · J` (a row vector) into `out`.
     pub fn accumulate(&self, gradient: Vec2, out: &mut [f64]) {
@@ -70,11 +67,7 @@ impl ChainSegment {
     /// The segment as a timed curve.
     #[must_use]
     pub fn timed(&self) -> TimedBezier {
-        TimedBezier::new(
-            QuadBezier::new(self.p0, self.p1, self.p2),
-            self.t0_s,
-            self.duration_s,
-        )
+        TimedBezier::new(QuadBezier::new(self.p0, self.p1, self.p2), self.t0_s, self.duration_s)
     }
 }
 

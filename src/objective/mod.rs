@@ -50,13 +50,16 @@ pub enum Terminal {
         radius_m: f64,
     },
     /// Remaining cost along the global route: the least of `cost(p → q_k) + R_k` over a
-    /// window of route points `q_k` with remaining costs `R_k`, and of flying straight into
-    /// the arrival circle.
+    /// window of route points `q_k` with remaining costs `R_k`, and, once the window reaches
+    /// the end of the route, of flying straight into the arrival circle.
     Route {
         /// Route points, m.
         points: Vec<Vec2>,
         /// Remaining mission cost from each point, m.
         remaining_m: Vec<f64>,
+        /// Whether flying straight into the arrival circle is a candidate (only when the
+        /// window reaches the end of the route, so that every threat on the way is known).
+        direct: bool,
     },
 }
 
@@ -75,12 +78,9 @@ impl Terminal {
                 }
                 len - radius_m
             }
-            Terminal::Route {
-                points,
-                remaining_m,
-            } => {
+            Terminal::Route { points, remaining_m, direct } => {
                 let mut best_grad = Vec2::ZERO;
-                let mut best = cost.to_goal(p, Some(&mut best_grad));
+                let mut best = if *direct { cost.to_goal(p, Some(&mut best_grad)) } else { f64::INFINITY };
                 for (q, r) in points.iter().zip(remaining_m) {
                     let mut g = Vec2::ZERO;
                     let mut unused = Vec2::ZERO;
@@ -206,10 +206,7 @@ impl HorizonProblem {
     /// Wraps a spec.
     #[must_use]
     pub fn new(spec: HorizonSpec) -> Self {
-        Self {
-            spec,
-            chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)),
-        }
+        Self { spec, chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)) }
     }
 
     /// The spec.
@@ -231,10 +228,7 @@ impl HorizonProblem {
     }
 
     fn fence_rows(&self) -> usize {
-        self.spec
-            .fence
-            .as_ref()
-            .map_or(0, |f| 2 * f.halfplanes().len())
+        self.spec.fence.as_ref().map_or(0, |f| 2 * f.halfplanes().len())
     }
 
     fn rows_per_segment(&self) -> usize {
@@ -278,20 +272,9 @@ fn kinematics(seg: &ChainSegment) -> Kin {
     let b = 2.0 * (seg.p2 - seg.p1);
     let c = b - a;
     let cc = c.length_squared();
-    let u_min = if cc <= f64::MIN_POSITIVE {
-        0.0
-    } else {
-        (-a.dot(c) / cc).clamp(0.0, 1.0)
-    };
+    let u_min = if cc <= f64::MIN_POSITIVE { 0.0 } else { (-a.dot(c) / cc).clamp(0.0, 1.0) };
     let q = a + u_min * c;
-    Kin {
-        a,
-        b,
-        c,
-        m: q.length_squared(),
-        u_min,
-        q,
-    }
+    Kin { a, b, c, m: q.length_squared(), u_min, q }
 }
 
 impl NlpProblem for HorizonProblem {
@@ -307,15 +290,10 @@ impl NlpProblem for HorizonProblem {
     fn bounds(&self) -> Vec<(f64, f64)> {
         let s = &self.spec;
         let (tmin, tmax) = s.settings.duration_bounds_s;
-        let reach =
-            s.frame.segments as f64 * tmax * s.limits.speed_max_mps * 1.5 / s.frame.length_scale_m;
+        let reach = s.frame.segments as f64 * tmax * s.limits.speed_max_mps * 1.5 / s.frame.length_scale_m;
         (0..s.frame.segments)
             .flat_map(|_| {
-                [
-                    (-reach, reach),
-                    (-reach, reach),
-                    (tmin / s.frame.time_scale_s, tmax / s.frame.time_scale_s),
-                ]
+                [(-reach, reach), (-reach, reach), (tmin / s.frame.time_scale_s, tmax / s.frame.time_scale_s)]
             })
             .collect()
     }
@@ -343,9 +321,7 @@ impl NlpProblem for HorizonProblem {
                 let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
                 let mut gc = [Vec2::ZERO; 3];
                 let mut gl = [Vec2::ZERO; 3];
-                let sc = s
-                    .cost
-                    .bezier(&curve, set.chords, want_grad.then_some((&mut gc, &mut gl)));
+                let sc = s.cost.bezier(&curve, set.chords, want_grad.then_some((&mut gc, &mut gl)));
                 total += sc.cost_m;
                 // cruise-speed preference on the mean speed length/T
                 let rel = sc.length_m / (t * set.cruise_speed_mps) - 1.0;
@@ -355,17 +331,14 @@ impl NlpProblem for HorizonProblem {
                     let k = 2.0 * set.speed_preference_m * rel / (t * set.cruise_speed_mps);
                     let gls = [k * gl[0], k * gl[1], k * gl[2]];
                     Self::chain_point_grad(seg, &gls, &mut row[..n]);
-                    row[vi] += -2.0 * set.speed_preference_m * rel * sc.length_m
-                        / (t * t * set.cruise_speed_mps)
+                    row[vi] += -2.0 * set.speed_preference_m * rel * sc.length_m / (t * t * set.cruise_speed_mps)
                         * s.frame.time_scale_s;
                 }
                 arrived = sc.arrived;
             }
             if let (Some(last), false) = (chain.last(), arrived) {
                 let mut gp = Vec2::ZERO;
-                total += s
-                    .terminal
-                    .eval(&s.cost, last.p2, want_grad.then_some(&mut gp));
+                total += s.terminal.eval(&s.cost, last.p2, want_grad.then_some(&mut gp));
                 if want_grad {
                     last.j2.accumulate(gp, &mut row[..n]);
                 }
@@ -403,8 +376,7 @@ impl NlpProblem for HorizonProblem {
                 let t = seg.duration_s;
                 let (t2, t3) = (t * t, t * t * t);
                 let (t4, t5) = (t2 * t2, t2 * t3);
-                let mut rows: [(f64, SegGrad); PER_SEGMENT] =
-                    [(0.0, SegGrad::default()); PER_SEGMENT];
+                let mut rows: [(f64, SegGrad); PER_SEGMENT] = [(0.0, SegGrad::default()); PER_SEGMENT];
                 // speed at the end ≤ v_max (the start is the previous end, or the given state)
                 let vmax2 = l.speed_max_mps * l.speed_max_mps;
                 rows[0] = (
@@ -430,11 +402,7 @@ impl NlpProblem for HorizonProblem {
                 let cc = k.c.length_squared();
                 rows[2] = (
                     cc / (t4 * am2) - 1.0,
-                    SegGrad {
-                        a: -2.0 * k.c / (t4 * am2),
-                        b: 2.0 * k.c / (t4 * am2),
-                        t: -4.0 * cc / (t5 * am2),
-                    },
+                    SegGrad { a: -2.0 * k.c / (t4 * am2), b: 2.0 * k.c / (t4 * am2), t: -4.0 * cc / (t5 * am2) },
                 );
                 // lateral acceleration |a×b| / (T²·min|B'|) ≤ g·tan φ
                 let m_floor = (0.1 * l.speed_min_mps * t).powi(2);
@@ -443,11 +411,7 @@ impl NlpProblem for HorizonProblem {
                 let al2 = a_lat * a_lat;
                 let dm_live = k.m >= m_floor;
                 let coef = 2.0 * xab / (t4 * m * al2);
-                let coef_m = if dm_live {
-                    -xab * xab / (t4 * m * m * al2)
-                } else {
-                    0.0
-                };
+                let coef_m = if dm_live { -xab * xab / (t4 * m * m * al2) } else { 0.0 };
                 rows[3] = (
                     xab * xab / (t4 * m * al2) - 1.0,
                     SegGrad {
@@ -463,11 +427,7 @@ impl NlpProblem for HorizonProblem {
                 let df1_da = -k.b / bl;
                 rows[4] = (
                     (f1 / t2 - l.accel_max_mps2) / a_mag,
-                    SegGrad {
-                        a: df1_da / (t2 * a_mag),
-                        b: df1_db / (t2 * a_mag),
-                        t: -2.0 * f1 / (t3 * a_mag),
-                    },
+                    SegGrad { a: df1_da / (t2 * a_mag), b: df1_db / (t2 * a_mag), t: -2.0 * f1 / (t3 * a_mag) },
                 );
                 let al = k.a.length().max(1e-9);
                 let f0 = k.a.dot(k.c) / al;
@@ -475,11 +435,7 @@ impl NlpProblem for HorizonProblem {
                 let df0_db = k.a / al;
                 rows[5] = (
                     (l.accel_min_mps2 - f0 / t2) / a_mag,
-                    SegGrad {
-                        a: -df0_da / (t2 * a_mag),
-                        b: -df0_db / (t2 * a_mag),
-                        t: 2.0 * f0 / (t3 * a_mag),
-                    },
+                    SegGrad { a: -df0_da / (t2 * a_mag), b: -df0_db / (t2 * a_mag), t: 2.0 * f0 / (t3 * a_mag) },
                 );
                 for (v, g) in rows {
                     values[r] = v;
@@ -517,14 +473,10 @@ impl NlpProblem for HorizonProblem {
                             let row = &mut j[r * n..(r + 1) * n];
                             let gp = -2.0 * d / (req * req);
                             let v = 1.0 - u;
-                            Self::chain_point_grad(
-                                seg,
-                                &[v * v * gp, 2.0 * u * v * gp, u * u * gp],
-                                row,
-                            );
+                            Self::chain_point_grad(seg, &[v * v * gp, 2.0 * u * v * gp, u * u * gp], row);
                             // d/dτ: position of the threat moves, and the required clearance grows
-                            let g_tau = 2.0 * d.dot(mv.velocity_mps) / (req * req)
-                                + 2.0 * dd * dreq / (req * req * req);
+                            let g_tau =
+                                2.0 * d.dot(mv.velocity_mps) / (req * req) + 2.0 * dd * dreq / (req * req * req);
                             for prev in 0..i {
                                 row[ChainFrame::var(prev) + 2] += g_tau * s.frame.time_scale_s;
                             }
@@ -539,8 +491,7 @@ impl NlpProblem for HorizonProblem {
             // points of the whole horizon, one row per threat
             let chords = s.settings.chords.clamp(1, 64);
             let ls = s.frame.length_scale_m;
-            let mut samples: Vec<(f64, Vec2, usize, f64)> =
-                Vec::with_capacity(chain.len() * chords);
+            let mut samples: Vec<(f64, Vec2, usize, f64)> = Vec::with_capacity(chain.len() * chords);
             for shape in &s.keep_out {
                 samples.clear();
                 let mut lo = f64::INFINITY;
@@ -553,10 +504,7 @@ impl NlpProblem for HorizonProblem {
                         lo = lo.min(sd);
                     }
                 }
-                let sum: f64 = samples
-                    .iter()
-                    .map(|smp| (-(smp.0 - lo) / SOFTMIN_M).exp())
-                    .sum();
+                let sum: f64 = samples.iter().map(|smp| (-(smp.0 - lo) / SOFTMIN_M).exp()).sum();
                 let softmin = lo - SOFTMIN_M * sum.ln();
                 values[r] = (s.keep_out_clearance_m - softmin) / ls;
                 if let Some(j) = jacobian.as_deref_mut() {
@@ -568,11 +516,7 @@ impl NlpProblem for HorizonProblem {
                         }
                         let v = 1.0 - u;
                         let g = -w * grad / ls;
-                        Self::chain_point_grad(
-                            &chain[i],
-                            &[v * v * g, 2.0 * u * v * g, u * u * g],
-                            row,
-                        );
+                        Self::chain_point_grad(&chain[i], &[v * v * g, 2.0 * u * v * g, u * u * g], row);
                     }
                 }
                 r += 1;
@@ -610,12 +554,7 @@ impl HorizonProblem {
     }
 
     /// Eq. 16 avoidance costs with gradient.
-    fn avoidance_cost(
-        &self,
-        av: &Avoidance,
-        chain: &[ChainSegment],
-        row: Option<&mut [f64]>,
-    ) -> f64 {
+    fn avoidance_cost(&self, av: &Avoidance, chain: &[ChainSegment], row: Option<&mut [f64]>) -> f64 {
         const HEADING_SAMPLES: usize = 4;
         const EPS_MPS: f64 = 0.1;
         let l = &self.spec.limits;
@@ -625,8 +564,7 @@ impl HorizonProblem {
         let mut count = 0usize;
         let mut speed_sum = 0.0;
         // first pass: values; keep per-sample data for the gradient
-        let mut sins: Vec<(usize, f64, f64, Vec2)> =
-            Vec::with_capacity(chain.len() * HEADING_SAMPLES);
+        let mut sins: Vec<(usize, f64, f64, Vec2)> = Vec::with_capacity(chain.len() * HEADING_SAMPLES);
         let mut dvs: Vec<(f64, f64)> = Vec::with_capacity(chain.len());
         for (i, seg) in chain.iter().enumerate() {
             let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
@@ -665,11 +603,7 @@ impl HorizonProblem {
                 let t = seg.duration_s;
                 let bl = k.b.length().max(1e-9);
                 let al = k.a.length().max(1e-9);
-                let g = SegGrad {
-                    a: -coef * k.a / (al * t),
-                    b: coef * k.b / (bl * t),
-                    t: -coef * dv / t,
-                };
+                let g = SegGrad { a: -coef * k.a / (al * t), b: coef * k.b / (bl * t), t: -coef * dv / t };
                 self.chain_seg_grad(seg, i, &g, row);
             }
         }

@@ -67,11 +67,7 @@ impl ChordCost {
                 (s, b)
             })
             .collect();
-        Self {
-            shapes,
-            exposure_weight,
-            goal,
-        }
+        Self { shapes, exposure_weight, goal }
     }
 
     /// The arrival circle.
@@ -175,11 +171,7 @@ impl ChordCost {
         mut grad: Option<(&mut [Vec2; 3], &mut [Vec2; 3])>,
     ) -> SegmentCost {
         let m = chords.max(1);
-        let mut out = SegmentCost {
-            cost_m: 0.0,
-            length_m: 0.0,
-            arrived: false,
-        };
+        let mut out = SegmentCost { cost_m: 0.0, length_m: 0.0, arrived: false };
         let basis = |u: f64| {
             let v = 1.0 - u;
             [v * v, 2.0 * u * v, u * u]
@@ -196,10 +188,7 @@ impl ChordCost {
                     let c = self.cut_chord(a, b, t, want.then_some((&mut ga, &mut gb)));
                     (c, t * a.distance(b))
                 }
-                None => (
-                    self.chord(a, b, want.then_some((&mut ga, &mut gb))),
-                    a.distance(b),
-                ),
+                None => (self.chord(a, b, want.then_some((&mut ga, &mut gb))), a.distance(b)),
             };
             out.cost_m += cost;
             out.length_m += length;
@@ -271,12 +260,7 @@ mod tests {
         ChordCost::new(
             vec![
                 Shape::Circle(Circle::new(Vec2::new(0.0, 0.0), 10_000.0)),
-                Shape::Sector(Sector::new(
-                    Vec2::new(20_000.0, 12_000.0),
-                    8_000.0,
-                    3.5,
-                    1.8,
-                )),
+                Shape::Sector(Sector::new(Vec2::new(20_000.0, 12_000.0), 8_000.0, 3.5, 1.8)),
                 Shape::Polygon(Polygon::new(vec![
                     Vec2::new(-5_000.0, 14_000.0),
                     Vec2::new(6_000.0, 15_000.0),
@@ -284,10 +268,7 @@ mod tests {
                 ])),
             ],
             10.0,
-            Goal {
-                center_m: Vec2::new(50_000.0, 0.0),
-                radius_m: 5_000.0,
-            },
+            Goal { center_m: Vec2::new(50_000.0, 0.0), radius_m: 5_000.0 },
         )
     }
 
@@ -296,20 +277,9 @@ mod tests {
         let c = cost();
         let v = c.chord(Vec2::new(-20_000.0, 0.0), Vec2::new(20_000.0, 0.0), None);
         assert_relative_eq!(v, 40_000.0 + 10.0 * 20_000.0, max_relative = 1e-12);
-        assert_eq!(
-            c.goal_entry(Vec2::new(40_000.0, 0.0), Vec2::new(60_000.0, 0.0)),
-            Some(0.25)
-        );
-        assert_relative_eq!(
-            c.to_goal(Vec2::new(40_000.0, 0.0), None),
-            5_000.0,
-            max_relative = 1e-12
-        );
-        let seg = c.bezier(
-            &QuadBezier::line(Vec2::new(30_000.0, 0.0), Vec2::new(60_000.0, 0.0)),
-            8,
-            None,
-        );
+        assert_eq!(c.goal_entry(Vec2::new(40_000.0, 0.0), Vec2::new(60_000.0, 0.0)), Some(0.25));
+        assert_relative_eq!(c.to_goal(Vec2::new(40_000.0, 0.0), None), 5_000.0, max_relative = 1e-12);
+        let seg = c.bezier(&QuadBezier::line(Vec2::new(30_000.0, 0.0), Vec2::new(60_000.0, 0.0)), 8, None);
         assert!(seg.arrived);
         assert_relative_eq!(seg.cost_m, 15_000.0, max_relative = 1e-12);
     }
@@ -327,19 +297,14 @@ mod tests {
             let (mut ga, mut gb) = (Vec2::ZERO, Vec2::ZERO);
             c.chord(a, b, Some((&mut ga, &mut gb)));
             for axis in [Vec2::X, Vec2::Y] {
-                let fa =
-                    (c.chord(a + h * axis, b, None) - c.chord(a - h * axis, b, None)) / (2.0 * h);
-                let fb =
-                    (c.chord(a, b + h * axis, None) - c.chord(a, b - h * axis, None)) / (2.0 * h);
+                let fa = (c.chord(a + h * axis, b, None) - c.chord(a - h * axis, b, None)) / (2.0 * h);
+                let fb = (c.chord(a, b + h * axis, None) - c.chord(a, b - h * axis, None)) / (2.0 * h);
                 assert_relative_eq!(ga.dot(axis), fa, epsilon = 1e-4, max_relative = 1e-5);
                 assert_relative_eq!(gb.dot(axis), fb, epsilon = 1e-4, max_relative = 1e-5);
             }
         }
-        let curve = QuadBezier::new(
-            Vec2::new(-15_000.0, 3_000.0),
-            Vec2::new(20_000.0, 16_000.0),
-            Vec2::new(52_000.0, 2_000.0),
-        );
+        let curve =
+            QuadBezier::new(Vec2::new(-15_000.0, 3_000.0), Vec2::new(20_000.0, 16_000.0), Vec2::new(52_000.0, 2_000.0));
         let mut gc = [Vec2::ZERO; 3];
         let mut gl = [Vec2::ZERO; 3];
         c.bezier(&curve, 16, Some((&mut gc, &mut gl)));

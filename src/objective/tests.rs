@@ -14,10 +14,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
         accel_max_mps2: 5.0,
         max_bank_rad: 25f64.to_radians(),
     };
-    let goal = Goal {
-        center_m: Vec2::new(30_000.0, 30_000.0),
-        radius_m: 5_000.0,
-    };
+    let goal = Goal { center_m: Vec2::new(30_000.0, 30_000.0), radius_m: 5_000.0 };
     let cost = ChordCost::new(
         vec![
             Shape::Circle(Circle::new(Vec2::new(6_000.0, 3_000.0), 3_000.0)),
@@ -39,10 +36,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
         frame,
         limits,
         cost,
-        terminal: Terminal::Route {
-            points,
-            remaining_m: vec![25_000.0, 17_000.0],
-        },
+        terminal: Terminal::Route { points, remaining_m: vec![25_000.0, 17_000.0] },
         movers: vec![PredictedMover {
             position_m: Vec2::new(9_000.0, 11_000.0),
             velocity_mps: Vec2::new(-6.0, -6.0),
@@ -51,10 +45,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
             growth_cap_m: 400.0,
             t_ref_s: 40.0,
         }],
-        fence: Some(Fence::rectangle(
-            Vec2::new(-5_000.0, -5_000.0),
-            Vec2::new(50_000.0, 50_000.0),
-        )),
+        fence: Some(Fence::rectangle(Vec2::new(-5_000.0, -5_000.0), Vec2::new(50_000.0, 50_000.0))),
         keep_out: vec![
             Shape::Circle(Circle::new(Vec2::new(4_000.0, 9_000.0), 2_000.0)),
             Shape::Sector(Sector::new(Vec2::new(15_000.0, 3_000.0), 5_000.0, 2.5, 1.5)),
@@ -143,15 +134,10 @@ fn constraints_measure_the_true_kinematics() {
     assert!(c[1] < 0.0 && c[2] < 0.0 && c[3] < 0.0);
     let slow = s.frame.encode(&[Vec2::new(vmax * 100.0, 0.0)], &[300.0]);
     p.constraints(&slow, &mut c, None);
-    assert!(
-        c[1] > 0.0,
-        "the curve doubles back, so its slowest speed violates v_min"
-    );
+    assert!(c[1] > 0.0, "the curve doubles back, so its slowest speed violates v_min");
     // Braking from v_max to v_min within 4 s along a line: 3.5 m/s² exceeds a_min = −3.
     let vmin = s.limits.speed_min_mps;
-    let brake = s
-        .frame
-        .encode(&[Vec2::new(2.0 * vmax + 2.0 * vmin, 0.0)], &[4.0]);
+    let brake = s.frame.encode(&[Vec2::new(2.0 * vmax + 2.0 * vmin, 0.0)], &[4.0]);
     p.constraints(&brake, &mut c, None);
     assert_relative_eq!(c[1], 0.0, epsilon = 1e-12);
     assert!(c[0] < 0.0);

@@ -44,23 +44,13 @@ impl Candidate {
 /// `fallback` is a start known to meet the vehicle limits (straight flight at the present
 /// velocity); it is used as it is when no solve meets them.
 #[must_use]
-pub fn solve(
-    spec: HorizonSpec,
-    starts: &[Vec<f64>],
-    fallback: Vec<f64>,
-    settings: &SolverSettings,
-) -> HorizonPlan {
+pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, settings: &SolverSettings) -> HorizonPlan {
     let problem = HorizonProblem::new(spec);
     let mut evaluations = 0;
     let mut best: Option<Candidate> = None;
     let consider = |best: &mut Option<Candidate>, x: Vec<f64>, objective: f64| -> bool {
         let (vehicle_violation, clearance_violation) = problem.violations(&x);
-        let c = Candidate {
-            x,
-            objective,
-            vehicle_violation,
-            clearance_violation,
-        };
+        let c = Candidate { x, objective, vehicle_violation, clearance_violation };
         let take = best.as_ref().is_none_or(|b| c.better_than(b));
         if take {
             *best = Some(c);
@@ -72,40 +62,21 @@ pub fn solve(
         let out = solver::solve(&problem, start, settings);
         evaluations += out.evaluations;
         consider(&mut best, out.x, out.objective);
-        if best
-            .as_ref()
-            .is_some_and(|b| b.vehicle_ok() && b.clearance_violation <= FEASIBILITY_TOL)
-        {
+        if best.as_ref().is_some_and(|b| b.vehicle_ok() && b.clearance_violation <= FEASIBILITY_TOL) {
             break;
         }
     }
     let mut used_fallback = false;
-    if best
-        .as_ref()
-        .is_none_or(|b| !b.vehicle_ok() || b.clearance_violation > FEASIBILITY_TOL)
-    {
+    if best.as_ref().is_none_or(|b| !b.vehicle_ok() || b.clearance_violation > FEASIBILITY_TOL) {
         let bounds = problem.bounds();
-        let fb: Vec<f64> = fallback
-            .iter()
-            .zip(&bounds)
-            .map(|(v, (lo, hi))| v.clamp(*lo, *hi))
-            .collect();
+        let fb: Vec<f64> = fallback.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
         let f = problem.objective(&fb, None);
         used_fallback = consider(&mut best, fb, f);
     }
     let Some(best) = best else {
-        return HorizonPlan {
-            segments: Vec::new(),
-            evaluations,
-            feasible: false,
-            fallback: true,
-        };
+        return HorizonPlan { segments: Vec::new(), evaluations, feasible: false, fallback: true };
     };
-    let segments: Vec<TimedBezier> = problem
-        .segments(&best.x)
-        .iter()
-        .map(|s| s.timed())
-        .collect();
+    let segments: Vec<TimedBezier> = problem.segments(&best.x).iter().map(|s| s.timed()).collect();
     HorizonPlan {
         segments,
         evaluations,

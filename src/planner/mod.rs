@@ -64,10 +64,7 @@ pub struct PlanOptions {
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        Self {
-            seed: 0,
-            threat_motion: None,
-        }
+        Self { seed: 0, threat_motion: None }
     }
 }
 
@@ -108,12 +105,7 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             let mut pilot = through_out::ThroughOut::new(scenario);
             let mut record = sim::run(scenario, &mut pilot, &config, started);
             record.planning_time = started.elapsed();
-            Plan {
-                method,
-                record,
-                route: pilot.route().cloned(),
-                notes: pilot.notes(),
-            }
+            Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes() }
         }
     }
 }

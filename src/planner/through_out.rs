@@ -56,15 +56,9 @@ impl Guidance {
         // exact remaining cost, the same measure the horizons use
         let mut remaining_m = vec![0.0; points.len()];
         for i in (0..points.len().saturating_sub(1)).rev() {
-            remaining_m[i] = remaining_m[i + 1]
-                + field.segment_cost_m(points[i], points[i + 1], exposure_weight);
+            remaining_m[i] = remaining_m[i + 1] + field.segment_cost_m(points[i], points[i + 1], exposure_weight);
         }
-        Self {
-            route,
-            points,
-            s_m,
-            remaining_m,
-        }
+        Self { route, points, s_m, remaining_m }
     }
 }
 
@@ -106,11 +100,7 @@ impl<'a> ThroughOut<'a> {
             notes.push(format!(
                 "the start lies inside threat{} {}; the planner leaves by the cheapest way",
                 if inside.len() > 1 { "s" } else { "" },
-                inside
-                    .iter()
-                    .map(ToString::to_string)
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                inside.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")
             ));
         }
         let mut me = Self {
@@ -120,11 +110,7 @@ impl<'a> ThroughOut<'a> {
             progress_s: 0.0,
             notes,
             segment_length_m,
-            solver: SolverSettings {
-                max_evaluations: 120,
-                ftol_rel: 1e-7,
-                xtol_abs: 1e-5,
-            },
+            solver: SolverSettings { max_evaluations: 120, ftol_rel: 1e-7, xtol_abs: 1e-5 },
         };
         if p.global_guidance {
             me.reroute(scenario.start.position_m);
@@ -170,8 +156,7 @@ impl<'a> ThroughOut<'a> {
             }
             None => {
                 if self.notes.iter().all(|n| !n.starts_with("no global route")) {
-                    self.notes
-                        .push("no global route reaches the arrival circle inside the fence".into());
+                    self.notes.push("no global route reaches the arrival circle inside the fence".into());
                 }
                 self.guidance = None;
             }
@@ -181,15 +166,10 @@ impl<'a> ThroughOut<'a> {
     fn terminal(&self, guide: Option<&Guidance>, p0: Vec2) -> Terminal {
         let goal = self.scenario.goal;
         let Some(g) = guide else {
-            return Terminal::GoalDistance {
-                center_m: goal.center_m,
-                radius_m: goal.radius_m,
-            };
+            return Terminal::GoalDistance { center_m: goal.center_m, radius_m: goal.radius_m };
         };
         let n = self.scenario.planner.horizon_segments as f64;
-        let s_now = g
-            .route
-            .project(p0, (self.progress_s - self.segment_length_m).max(0.0));
+        let s_now = g.route.project(p0, (self.progress_s - self.segment_length_m).max(0.0));
         let s_end = s_now + (n + 2.0) * self.segment_length_m;
         let mut points = Vec::new();
         let mut remaining_m = Vec::new();
@@ -199,16 +179,15 @@ impl<'a> ThroughOut<'a> {
                 remaining_m.push(g.remaining_m[i]);
             }
         }
+        let last = g.points.len().saturating_sub(1);
+        let direct = points.is_empty() || g.s_m.get(last).is_some_and(|s| *s <= s_end);
         if points.is_empty() {
             if let (Some(q), Some(r)) = (g.points.last(), g.remaining_m.last()) {
                 points.push(*q);
                 remaining_m.push(*r);
             }
         }
-        Terminal::Route {
-            points,
-            remaining_m,
-        }
+        Terminal::Route { points, remaining_m, direct }
     }
 }
 
@@ -220,9 +199,7 @@ impl ThroughOut<'_> {
             return Vec::new();
         };
         let n = self.scenario.planner.horizon_segments as f64;
-        let s_now = g
-            .route
-            .project(p0, (self.progress_s - self.segment_length_m).max(0.0));
+        let s_now = g.route.project(p0, (self.progress_s - self.segment_length_m).max(0.0));
         let s_end = s_now + (n + 3.0) * self.segment_length_m;
         let mut window = vec![g.route.point_at(s_now)];
         for (i, sv) in g.s_m.iter().enumerate() {
@@ -235,25 +212,14 @@ impl ThroughOut<'_> {
         self.field.near(&region, &mut near);
         near.into_iter()
             .map(|k| self.field.shape(k))
-            .filter(|shape| {
-                !shape.contains(p0)
-                    && window
-                        .windows(2)
-                        .all(|w| shape.inside_length_m(w[0], w[1]) <= 0.0)
-            })
+            .filter(|shape| !shape.contains(p0) && window.windows(2).all(|w| shape.inside_length_m(w[0], w[1]) <= 0.0))
             .cloned()
             .collect()
     }
 }
 
 impl Pilot for ThroughOut<'_> {
-    fn plan(
-        &mut self,
-        state: VehicleState,
-        t_s: f64,
-        known: &[MovingState],
-        previous: &[TimedBezier],
-    ) -> HorizonPlan {
+    fn plan(&mut self, state: VehicleState, t_s: f64, known: &[MovingState], previous: &[TimedBezier]) -> HorizonPlan {
         let s = self.scenario;
         let p = &s.planner;
         let n = p.horizon_segments;
@@ -286,28 +252,17 @@ impl Pilot for ThroughOut<'_> {
         let mut starts: Vec<Vec<f64>> = Vec::new();
         let route_start = self.guidance.as_ref().map(|g| {
             let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
-            let ends: Vec<Vec2> = (1..=n)
-                .map(|k| g.route.point_at(s_now + k as f64 * len))
-                .collect();
+            let ends: Vec<Vec2> = (1..=n).map(|k| g.route.point_at(s_now + k as f64 * len)).collect();
             ends
         });
         // the previous plan, minus the sliver of its first segment left before the next tick
-        let kept: Vec<&TimedBezier> = previous
-            .iter()
-            .filter(|sg| sg.duration_s >= dur_bounds.0)
-            .take(n)
-            .collect();
+        let kept: Vec<&TimedBezier> = previous.iter().filter(|sg| sg.duration_s >= dur_bounds.0).take(n).collect();
         if !kept.is_empty() {
             let mut ends: Vec<Vec2> = kept.iter().map(|sg| sg.curve.p2).collect();
-            let mut durs: Vec<f64> = kept
-                .iter()
-                .map(|sg| sg.duration_s.clamp(dur_bounds.0, dur_bounds.1))
-                .collect();
+            let mut durs: Vec<f64> = kept.iter().map(|sg| sg.duration_s.clamp(dur_bounds.0, dur_bounds.1)).collect();
             while ends.len() < n {
                 let last = *ends.last().unwrap_or(&p0);
-                let v = kept
-                    .last()
-                    .map_or(state.velocity_mps, |sg| sg.velocity(1.0));
+                let v = kept.last().map_or(state.velocity_mps, |sg| sg.velocity(1.0));
                 ends.push(last + t_nom * v);
                 durs.push(t_nom);
             }
@@ -316,9 +271,7 @@ impl Pilot for ThroughOut<'_> {
         if let Some(ends) = &route_start {
             starts.push(frame.encode(ends, &vec![t_nom; n]));
         }
-        let straight: Vec<Vec2> = (1..=n)
-            .map(|k| p0 + (k as f64 * t_nom) * state.velocity_mps)
-            .collect();
+        let straight: Vec<Vec2> = (1..=n).map(|k| p0 + (k as f64 * t_nom) * state.velocity_mps).collect();
         let fallback = frame.encode(&straight, &vec![t_nom; n]);
         if route_start.is_none() {
             starts.push(fallback.clone());
@@ -342,9 +295,7 @@ impl Pilot for ThroughOut<'_> {
         let mut risky = false;
         for m in known {
             let r = m.radius_m + p.safety_margin_m;
-            let reach_m = horizon_s * (l.speed_max_mps + m.velocity_mps.length())
-                + r
-                + CLEARANCE_GROWTH_CAP_M;
+            let reach_m = horizon_s * (l.speed_max_mps + m.velocity_mps.length()) + r + CLEARANCE_GROWTH_CAP_M;
             if m.position_m.distance(p0) <= reach_m {
                 movers.push(PredictedMover {
                     position_m: m.position_m,
@@ -400,17 +351,10 @@ impl Pilot for ThroughOut<'_> {
                     out.status,
                     out.evaluations,
                     prob.violations(&out.x),
-                    out.x
-                        .iter()
-                        .map(|v| (v * 100.0).round() / 100.0)
-                        .collect::<Vec<_>>()
+                    out.x.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()
                 );
             }
-            if let Terminal::Route {
-                points,
-                remaining_m,
-            } = &spec.terminal
-            {
+            if let Terminal::Route { points, remaining_m, .. } = &spec.terminal {
                 eprintln!(
                     "  window {:?}",
                     points

@@ -52,22 +52,10 @@ impl RelativeCone {
         if dist <= radius_m {
             // At the boundary δ = π/2; inside it grows towards π (every direction but straight
             // out is a collision): report π/2 + the depth ratio, capped below π.
-            let depth = if radius_m > 0.0 {
-                1.0 - dist / radius_m
-            } else {
-                0.0
-            };
-            return Self {
-                axis,
-                half_angle_rad: std::f64::consts::FRAC_PI_2 * (1.0 + depth.min(0.999)),
-                inside: true,
-            };
+            let depth = if radius_m > 0.0 { 1.0 - dist / radius_m } else { 0.0 };
+            return Self { axis, half_angle_rad: std::f64::consts::FRAC_PI_2 * (1.0 + depth.min(0.999)), inside: true };
         }
-        Self {
-            axis,
-            half_angle_rad: (radius_m / dist).asin(),
-            inside: false,
-        }
+        Self { axis, half_angle_rad: (radius_m / dist).asin(), inside: false }
     }
 
     /// Angle ε between `v_rel` and the line of sight (eq. 14), rad.
@@ -104,10 +92,7 @@ impl AbsoluteCone {
     /// Cone of a threat at `threat_m` moving at `threat_velocity_mps`, radius `radius_m`.
     #[must_use]
     pub fn new(uav_m: Vec2, threat_m: Vec2, threat_velocity_mps: Vec2, radius_m: f64) -> Self {
-        Self {
-            relative: RelativeCone::new(uav_m, threat_m, radius_m),
-            apex_mps: threat_velocity_mps,
-        }
+        Self { relative: RelativeCone::new(uav_m, threat_m, radius_m), apex_mps: threat_velocity_mps }
     }
 
     /// Whether the UAV's velocity lies in the cone.
@@ -125,32 +110,17 @@ pub fn union_contains(cones: &[AbsoluteCone], uav_velocity_mps: Vec2) -> bool {
 
 /// Closest point of approach at constant velocities: `(t_cpa ≥ 0, distance between centres)`.
 #[must_use]
-pub fn closest_approach(
-    uav_m: Vec2,
-    uav_velocity_mps: Vec2,
-    threat_m: Vec2,
-    threat_velocity_mps: Vec2,
-) -> (f64, f64) {
+pub fn closest_approach(uav_m: Vec2, uav_velocity_mps: Vec2, threat_m: Vec2, threat_velocity_mps: Vec2) -> (f64, f64) {
     let d = threat_m - uav_m;
     let v = uav_velocity_mps - threat_velocity_mps;
     let vv = v.length_squared();
-    let t = if vv <= f64::MIN_POSITIVE {
-        0.0
-    } else {
-        (d.dot(v) / vv).max(0.0)
-    };
+    let t = if vv <= f64::MIN_POSITIVE { 0.0 } else { (d.dot(v) / vv).max(0.0) };
     (t, (d - t * v).length())
 }
 
 /// Collision risk μ(cpa) ∈ [0, 1] of a disc of radius `radius_m` (see the module docs).
 #[must_use]
-pub fn risk(
-    uav_m: Vec2,
-    uav_velocity_mps: Vec2,
-    threat_m: Vec2,
-    threat_velocity_mps: Vec2,
-    radius_m: f64,
-) -> f64 {
+pub fn risk(uav_m: Vec2, uav_velocity_mps: Vec2, threat_m: Vec2, threat_velocity_mps: Vec2, radius_m: f64) -> f64 {
     let (t, d) = closest_approach(uav_m, uav_velocity_mps, threat_m, threat_velocity_mps);
     let miss = (d - radius_m).max(0.0);
     (-miss / RISK_DISTANCE_M).exp() * (-t / RISK_TIME_S).exp()
@@ -175,62 +145,31 @@ mod tests {
         assert_relative_eq!(at.half_angle_rad, FRAC_PI_2);
         let deep = RelativeCone::new(Vec2::ZERO, Vec2::new(1_000.0, 0.0), 5_000.0);
         assert!(deep.half_angle_rad > FRAC_PI_2);
-        assert!(
-            deep.contains(Vec2::new(0.1, 30.0)),
-            "almost any direction is in the cone from inside"
-        );
+        assert!(deep.contains(Vec2::new(0.1, 30.0)), "almost any direction is in the cone from inside");
     }
 
     #[test]
     fn absolute_cone_is_the_relative_one_shifted() {
         // Head-on: a threat ahead flying towards the UAV.
-        let acc = AbsoluteCone::new(
-            Vec2::ZERO,
-            Vec2::new(20_000.0, 0.0),
-            Vec2::new(-10.0, 0.0),
-            5_000.0,
-        );
+        let acc = AbsoluteCone::new(Vec2::ZERO, Vec2::new(20_000.0, 0.0), Vec2::new(-10.0, 0.0), 5_000.0);
         assert!(acc.contains(Vec2::new(30.0, 0.0)));
         // A sideways velocity fast enough moves the relative velocity out of the cone.
         assert!(!acc.contains(Vec2::new(0.0, 35.0)));
         // A threat moving away faster than the UAV is never reached.
-        let away = AbsoluteCone::new(
-            Vec2::ZERO,
-            Vec2::new(20_000.0, 0.0),
-            Vec2::new(40.0, 0.0),
-            5_000.0,
-        );
+        let away = AbsoluteCone::new(Vec2::ZERO, Vec2::new(20_000.0, 0.0), Vec2::new(40.0, 0.0), 5_000.0);
         assert!(!away.contains(Vec2::new(30.0, 0.0)));
         assert!(union_contains(&[away, acc], Vec2::new(30.0, 0.0)));
     }
 
     #[test]
     fn risk_grades_time_and_miss() {
-        let head_on = risk(
-            Vec2::ZERO,
-            Vec2::new(35.0, 0.0),
-            Vec2::new(20_000.0, 0.0),
-            Vec2::new(-8.0, 0.0),
-            5_500.0,
-        );
+        let head_on = risk(Vec2::ZERO, Vec2::new(35.0, 0.0), Vec2::new(20_000.0, 0.0), Vec2::new(-8.0, 0.0), 5_500.0);
         let t = 20_000.0 / 43.0;
         assert_relative_eq!(head_on, (-t / RISK_TIME_S).exp(), max_relative = 1e-12);
         assert!(head_on < 0.6);
-        let close = risk(
-            Vec2::ZERO,
-            Vec2::new(35.0, 0.0),
-            Vec2::new(8_000.0, 0.0),
-            Vec2::new(-8.0, 0.0),
-            5_500.0,
-        );
+        let close = risk(Vec2::ZERO, Vec2::new(35.0, 0.0), Vec2::new(8_000.0, 0.0), Vec2::new(-8.0, 0.0), 5_500.0);
         assert!(close > 0.6, "contact within a minute is risky");
-        let miss = risk(
-            Vec2::ZERO,
-            Vec2::new(35.0, 0.0),
-            Vec2::new(8_000.0, 20_000.0),
-            Vec2::new(0.0, 0.0),
-            5_500.0,
-        );
+        let miss = risk(Vec2::ZERO, Vec2::new(35.0, 0.0), Vec2::new(8_000.0, 20_000.0), Vec2::new(0.0, 0.0), 5_500.0);
         assert!(miss < 1e-3);
     }
 

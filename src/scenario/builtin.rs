@@ -29,31 +29,11 @@ impl Preset {
 
 /// Every built-in scenario.
 pub const PRESETS: &[Preset] = &[
-    Preset {
-        name: "static-1",
-        source: include_str!("../../scenarios/static-1.toml"),
-        paper_time_s: Some(5.875),
-    },
-    Preset {
-        name: "static-2",
-        source: include_str!("../../scenarios/static-2.toml"),
-        paper_time_s: Some(8.254),
-    },
-    Preset {
-        name: "dynamic-1",
-        source: include_str!("../../scenarios/dynamic-1.toml"),
-        paper_time_s: Some(7.33),
-    },
-    Preset {
-        name: "dynamic-2",
-        source: include_str!("../../scenarios/dynamic-2.toml"),
-        paper_time_s: Some(9.56),
-    },
-    Preset {
-        name: "dynamic-2x",
-        source: include_str!("../../scenarios/dynamic-2x.toml"),
-        paper_time_s: None,
-    },
+    Preset { name: "static-1", source: include_str!("../../scenarios/static-1.toml"), paper_time_s: Some(5.875) },
+    Preset { name: "static-2", source: include_str!("../../scenarios/static-2.toml"), paper_time_s: Some(8.254) },
+    Preset { name: "dynamic-1", source: include_str!("../../scenarios/dynamic-1.toml"), paper_time_s: Some(7.33) },
+    Preset { name: "dynamic-2", source: include_str!("../../scenarios/dynamic-2.toml"), paper_time_s: Some(9.56) },
+    Preset { name: "dynamic-2x", source: include_str!("../../scenarios/dynamic-2x.toml"), paper_time_s: None },
 ];
 
 /// The preset called `name`.

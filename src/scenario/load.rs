@@ -89,11 +89,7 @@ fn location(line: Option<usize>, column: Option<usize>) -> String {
 }
 
 fn list(problems: &[FieldProblem]) -> String {
-    problems
-        .iter()
-        .map(|p| format!("  - {p}"))
-        .collect::<Vec<_>>()
-        .join("\n")
+    problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n")
 }
 
 impl ScenarioError {
@@ -162,25 +158,13 @@ fn parse_toml(text: &str) -> Result<ScenarioFile, ScenarioError> {
     };
     let de = toml::Deserializer::parse(text).map_err(|e| {
         let (message, line, column) = span_error(e.message().to_string(), e.span());
-        ScenarioError::Parse {
-            format: "TOML",
-            path: ".".into(),
-            message,
-            line,
-            column,
-        }
+        ScenarioError::Parse { format: "TOML", path: ".".into(), message, line, column }
     })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let (message, line, column) = span_error(inner.message().to_string(), inner.span());
-        ScenarioError::Parse {
-            format: "TOML",
-            path,
-            message,
-            line,
-            column,
-        }
+        ScenarioError::Parse { format: "TOML", path, message, line, column }
     })
 }
 
@@ -197,14 +181,10 @@ fn with_hint(text: &str, message: String) -> String {
         return message;
     };
     match value {
-        serde_json::Value::Object(map)
-            if map.contains_key("samples") || map.contains_key("method") =>
-        {
+        serde_json::Value::Object(map) if map.contains_key("samples") || map.contains_key("method") => {
             format!("{message} (this looks like a plan result, not a scenario)")
         }
-        serde_json::Value::Object(map)
-            if map.contains_key("features") || map.contains_key("type") =>
-        {
+        serde_json::Value::Object(map) if map.contains_key("features") || map.contains_key("type") => {
             format!("{message} (this looks like GeoJSON; use `uavplan import geojson`)")
         }
         serde_json::Value::Object(_) => message,
@@ -218,25 +198,15 @@ fn with_hint(text: &str, message: String) -> String {
 /// # Errors
 /// [`ScenarioError::Io`] when the file cannot be read, otherwise as [`from_str`].
 pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
-    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })?;
     let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Parse {
         format: "text",
         path: ".".into(),
-        message: format!(
-            "the file is not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        ),
+        message: format!("the file is not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
         line: None,
         column: None,
     })?;
-    let format = match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-    {
+    let format = match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase) {
         Some(e) if e == "json" => Format::Json,
         Some(e) if e == "toml" => Format::Toml,
         _ if text.trim_start().starts_with(['{', '[']) => Format::Json,
@@ -257,10 +227,7 @@ pub fn resolve(name_or_path: &str) -> Result<Scenario, ScenarioError> {
     if path.exists() {
         return from_path(path);
     }
-    Err(ScenarioError::UnknownScenario {
-        name: name_or_path.to_string(),
-        known: builtin::preset_names().join(", "),
-    })
+    Err(ScenarioError::UnknownScenario { name: name_or_path.to_string(), known: builtin::preset_names().join(", ") })
 }
 
 /// Collects problems while walking a file.
@@ -271,10 +238,7 @@ struct Check {
 
 impl Check {
     fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
-        self.problems.push(FieldProblem {
-            path: path.into(),
-            message: message.into(),
-        });
+        self.problems.push(FieldProblem { path: path.into(), message: message.into() });
     }
 
     fn finite(&mut self, path: &str, v: f64) -> bool {
@@ -377,16 +341,10 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     let [smin, smax] = vf.speed_kmh;
     if ck.positive("vehicle.speed_kmh[0]", smin) & ck.positive("vehicle.speed_kmh[1]", smax) {
         if smax <= smin {
-            ck.fail(
-                "vehicle.speed_kmh",
-                format!("range is empty or inverted: [{smin}, {smax}]"),
-            );
+            ck.fail("vehicle.speed_kmh", format!("range is empty or inverted: [{smin}, {smax}]"));
             vehicle_ok = false;
         } else if smax > 2000.0 {
-            ck.fail(
-                "vehicle.speed_kmh[1]",
-                format!("must be ≤ 2000 km/h, got {smax}"),
-            );
+            ck.fail("vehicle.speed_kmh[1]", format!("must be ≤ 2000 km/h, got {smax}"));
             vehicle_ok = false;
         }
     } else {
@@ -395,16 +353,10 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     let [amin, amax] = vf.accel_mps2;
     if ck.finite("vehicle.accel_mps2[0]", amin) & ck.finite("vehicle.accel_mps2[1]", amax) {
         if amin > 0.0 || amax < 0.0 {
-            ck.fail(
-                "vehicle.accel_mps2",
-                format!("range must contain 0, got [{amin}, {amax}]"),
-            );
+            ck.fail("vehicle.accel_mps2", format!("range must contain 0, got [{amin}, {amax}]"));
             vehicle_ok = false;
         } else if amin >= amax {
-            ck.fail(
-                "vehicle.accel_mps2",
-                format!("range is empty: [{amin}, {amax}]"),
-            );
+            ck.fail("vehicle.accel_mps2", format!("range is empty: [{amin}, {amax}]"));
             vehicle_ok = false;
         }
     } else {
@@ -434,47 +386,26 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         if area_ok && !area.is_empty() && !area.contains(start_pos) {
             ck.fail(
                 "start.position_km",
-                format!(
-                    "must lie inside the area [{:?}, {:?}] km, got {:?}",
-                    a.min_km, a.max_km, s.position_km
-                ),
+                format!("must lie inside the area [{:?}, {:?}] km, got {:?}", a.min_km, a.max_km, s.position_km),
             );
         }
     }
     ck.finite("start.heading_deg", s.heading_deg);
-    if ck.finite("start.speed_kmh", s.speed_kmh)
-        && vehicle_ok
-        && (s.speed_kmh < smin || s.speed_kmh > smax)
-    {
-        ck.fail(
-            "start.speed_kmh",
-            format!(
-                "must be within vehicle.speed_kmh [{smin}, {smax}], got {}",
-                s.speed_kmh
-            ),
-        );
+    if ck.finite("start.speed_kmh", s.speed_kmh) && vehicle_ok && (s.speed_kmh < smin || s.speed_kmh > smax) {
+        ck.fail("start.speed_kmh", format!("must be within vehicle.speed_kmh [{smin}, {smax}], got {}", s.speed_kmh));
     }
-    let start = VehicleState::new(
-        start_pos,
-        deg_to_rad(s.heading_deg),
-        kmh_to_mps(s.speed_kmh),
-    );
+    let start = VehicleState::new(start_pos, deg_to_rad(s.heading_deg), kmh_to_mps(s.speed_kmh));
 
     // Goal.
     let g = &file.goal;
-    let mut goal = Goal {
-        center_m: Vec2::ZERO,
-        radius_m: 1.0,
-    };
+    let mut goal = Goal { center_m: Vec2::ZERO, radius_m: 1.0 };
     if ck.point("goal.center_km", g.center_km) {
         goal.center_m = v2(g.center_km);
         let dist_km = goal.center_m.distance(start_pos) / 1000.0;
         if dist_km > MAX_AREA_SIDE_KM {
             ck.fail(
                 "goal.center_km",
-                format!(
-                    "mission of {dist_km:.0} km is longer than the limit of {MAX_AREA_SIDE_KM} km"
-                ),
+                format!("mission of {dist_km:.0} km is longer than the limit of {MAX_AREA_SIDE_KM} km"),
             );
         }
     }
@@ -488,10 +419,7 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         if !fence.contains(start_pos) {
             ck.fail("fence", "the start position lies outside the fence");
         }
-        let reach = fence
-            .halfplanes()
-            .iter()
-            .all(|(n, c)| n.dot(goal.center_m) - goal.radius_m <= *c);
+        let reach = fence.halfplanes().iter().all(|(n, c)| n.dot(goal.center_m) - goal.radius_m <= *c);
         if !reach {
             ck.fail("fence", "the arrival circle lies wholly outside the fence");
         }
@@ -505,13 +433,7 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
 
     // Threats.
     if file.threats.len() > MAX_THREATS {
-        ck.fail(
-            "threats",
-            format!(
-                "{} threats exceed the limit of {MAX_THREATS}",
-                file.threats.len()
-            ),
-        );
+        ck.fail("threats", format!("{} threats exceed the limit of {MAX_THREATS}", file.threats.len()));
     }
     let mut threats = Vec::with_capacity(file.threats.len());
     for (i, t) in file.threats.iter().enumerate() {
@@ -521,13 +443,7 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     }
 
     // Planner.
-    let planner = check_planner(
-        &mut ck,
-        &file.planner,
-        start.speed_mps(),
-        &vehicle,
-        vehicle_ok,
-    );
+    let planner = check_planner(&mut ck, &file.planner, start.speed_mps(), &vehicle, vehicle_ok);
 
     if !ck.problems.is_empty() {
         return Err(ScenarioError::Invalid(ck.problems));
@@ -555,20 +471,14 @@ fn check_fence(ck: &mut Check, f: &FenceFile) -> Option<Fence> {
                 return None;
             }
             if hi[0] <= lo[0] || hi[1] <= lo[1] {
-                ck.fail(
-                    "fence.max_km",
-                    format!("must be north-east of fence.min_km, got {lo:?} .. {hi:?}"),
-                );
+                ck.fail("fence.max_km", format!("must be north-east of fence.min_km, got {lo:?} .. {hi:?}"));
                 return None;
             }
             Some(Fence::rectangle(v2(*lo), v2(*hi)))
         }
         (None, None, Some(vs)) => {
             if vs.len() < 3 {
-                ck.fail(
-                    "fence.vertices_km",
-                    format!("needs at least 3 vertices, got {}", vs.len()),
-                );
+                ck.fail("fence.vertices_km", format!("needs at least 3 vertices, got {}", vs.len()));
                 return None;
             }
             let mut ok = true;
@@ -580,19 +490,13 @@ fn check_fence(ck: &mut Check, f: &FenceFile) -> Option<Fence> {
             }
             let pts: Vec<Vec2> = vs.iter().map(|p| v2(*p)).collect();
             if !is_convex(&pts) {
-                ck.fail(
-                    "fence.vertices_km",
-                    "a fence polygon must be convex and non-degenerate",
-                );
+                ck.fail("fence.vertices_km", "a fence polygon must be convex and non-degenerate");
                 return None;
             }
             Some(Fence::new(pts))
         }
         _ => {
-            ck.fail(
-                "fence",
-                "give either `min_km` and `max_km` (rectangle) or `vertices_km` (polygon)",
-            );
+            ck.fail("fence", "give either `min_km` and `max_km` (rectangle) or `vertices_km` (polygon)");
             None
         }
     }
@@ -622,38 +526,16 @@ fn is_convex(pts: &[Vec2]) -> bool {
 fn check_motion(ck: &mut Check, path: &str, m: &MotionFile) -> MotionModel {
     match m {
         MotionFile::ConstantVelocity => MotionModel::ConstantVelocity,
-        MotionFile::RandomManoeuvre {
-            speed_max_kmh,
-            accel_max_mps2,
-            turn_rate_max_radps,
-            command_hold_s,
-        } => {
-            if ck.positive(&format!("{path}.speed_max_kmh"), *speed_max_kmh)
-                && *speed_max_kmh > MAX_THREAT_SPEED_KMH
-            {
+        MotionFile::RandomManoeuvre { speed_max_kmh, accel_max_mps2, turn_rate_max_radps, command_hold_s } => {
+            if ck.positive(&format!("{path}.speed_max_kmh"), *speed_max_kmh) && *speed_max_kmh > MAX_THREAT_SPEED_KMH {
                 ck.fail(
                     format!("{path}.speed_max_kmh"),
                     format!("must be ≤ {MAX_THREAT_SPEED_KMH} km/h (the threat model's range), got {speed_max_kmh}"),
                 );
             }
-            ck.within(
-                &format!("{path}.accel_max_mps2"),
-                *accel_max_mps2,
-                0.0,
-                50.0,
-            );
-            ck.within(
-                &format!("{path}.turn_rate_max_radps"),
-                *turn_rate_max_radps,
-                0.0,
-                5.0,
-            );
-            ck.within(
-                &format!("{path}.command_hold_s"),
-                *command_hold_s,
-                0.1,
-                3600.0,
-            );
+            ck.within(&format!("{path}.accel_max_mps2"), *accel_max_mps2, 0.0, 50.0);
+            ck.within(&format!("{path}.turn_rate_max_radps"), *turn_rate_max_radps, 0.0, 5.0);
+            ck.within(&format!("{path}.command_hold_s"), *command_hold_s, 0.1, 3600.0);
             MotionModel::RandomManoeuvre {
                 speed_max_mps: kmh_to_mps(*speed_max_kmh),
                 accel_max_mps2: *accel_max_mps2,
@@ -664,19 +546,10 @@ fn check_motion(ck: &mut Check, path: &str, m: &MotionFile) -> MotionModel {
     }
 }
 
-fn check_threat(
-    ck: &mut Check,
-    path: &str,
-    t: &ThreatFile,
-    default_motion: MotionModel,
-) -> Option<ThreatSpec> {
+fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: MotionModel) -> Option<ThreatSpec> {
     let before = ck.problems.len();
     let spec = match t {
-        ThreatFile::Circle {
-            center_km,
-            radius_km,
-            name,
-        } => {
+        ThreatFile::Circle { center_km, radius_km, name } => {
             ck.point(&format!("{path}.center_km"), *center_km);
             ck.positive(&format!("{path}.radius_km"), *radius_km);
             ThreatSpec::Static {
@@ -684,23 +557,12 @@ fn check_threat(
                 shape: Shape::Circle(Circle::new(v2(*center_km), km_to_m(*radius_km))),
             }
         }
-        ThreatFile::Sector {
-            center_km,
-            radius_km,
-            axis_deg,
-            span_deg,
-            name,
-        } => {
+        ThreatFile::Sector { center_km, radius_km, axis_deg, span_deg, name } => {
             ck.point(&format!("{path}.center_km"), *center_km);
             ck.positive(&format!("{path}.radius_km"), *radius_km);
             ck.finite(&format!("{path}.axis_deg"), *axis_deg);
-            if ck.finite(&format!("{path}.span_deg"), *span_deg)
-                && !(*span_deg > 0.0 && *span_deg <= 360.0)
-            {
-                ck.fail(
-                    format!("{path}.span_deg"),
-                    format!("must be in (0, 360], got {span_deg}"),
-                );
+            if ck.finite(&format!("{path}.span_deg"), *span_deg) && !(*span_deg > 0.0 && *span_deg <= 360.0) {
+                ck.fail(format!("{path}.span_deg"), format!("must be in (0, 360], got {span_deg}"));
             }
             ThreatSpec::Static {
                 name: name.clone(),
@@ -719,18 +581,9 @@ fn check_threat(
                 pts.pop();
             }
             if pts.len() < 3 {
-                ck.fail(
-                    &vpath,
-                    format!("needs at least 3 distinct vertices, got {}", pts.len()),
-                );
+                ck.fail(&vpath, format!("needs at least 3 distinct vertices, got {}", pts.len()));
             } else if pts.len() > MAX_POLYGON_VERTICES {
-                ck.fail(
-                    &vpath,
-                    format!(
-                        "{} vertices exceed the limit of {MAX_POLYGON_VERTICES}",
-                        pts.len()
-                    ),
-                );
+                ck.fail(&vpath, format!("{} vertices exceed the limit of {MAX_POLYGON_VERTICES}", pts.len()));
             } else {
                 let mut ok = true;
                 for (k, p) in pts.iter().enumerate() {
@@ -748,18 +601,10 @@ fn check_threat(
                 shape: Shape::Polygon(Polygon::new(pts.iter().map(|p| v2(*p)).collect())),
             }
         }
-        ThreatFile::MovingCircle {
-            center_km,
-            radius_km,
-            velocity_mps,
-            manoeuvre,
-            name,
-        } => {
+        ThreatFile::MovingCircle { center_km, radius_km, velocity_mps, manoeuvre, name } => {
             ck.point(&format!("{path}.center_km"), *center_km);
             ck.positive(&format!("{path}.radius_km"), *radius_km);
-            let motion = manoeuvre
-                .as_ref()
-                .map(|m| check_motion(ck, &format!("{path}.manoeuvre"), m));
+            let motion = manoeuvre.as_ref().map(|m| check_motion(ck, &format!("{path}.manoeuvre"), m));
             if ck.point(&format!("{path}.velocity_mps"), *velocity_mps) {
                 let speed_kmh = 3.6 * Vec2::from(*velocity_mps).length();
                 let bound_kmh = match motion.unwrap_or(default_motion) {
@@ -792,10 +637,7 @@ fn check_threat(
 /// Why a ring is not a simple polygon, if it is not.
 fn simple_polygon_problem(ring: &[Vec2]) -> Option<String> {
     let n = ring.len();
-    let area: f64 = 0.5
-        * (0..n)
-            .map(|i| ring[i].perp_dot(ring[(i + 1) % n]))
-            .sum::<f64>();
+    let area: f64 = 0.5 * (0..n).map(|i| ring[i].perp_dot(ring[(i + 1) % n])).sum::<f64>();
     if area.abs() < 1.0 {
         return Some("polygon has no area (all vertices on a line?)".into());
     }
@@ -824,9 +666,7 @@ fn simple_polygon_problem(ring: &[Vec2]) -> Option<String> {
 fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
     let o = |p: Vec2, q: Vec2, r: Vec2| (q - p).perp_dot(r - p);
     let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-    {
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
         return true;
     }
     let on = |p: Vec2, q: Vec2, r: Vec2| {
@@ -856,10 +696,7 @@ fn check_planner(
         if (1..=6).contains(&n) {
             s.horizon_segments = n;
         } else {
-            ck.fail(
-                "planner.horizon_segments",
-                format!("must be in [1, 6], got {n}"),
-            );
+            ck.fail("planner.horizon_segments", format!("must be in [1, 6], got {n}"));
         }
     }
     if let Some(t) = p.segment_time_s {
@@ -870,13 +707,8 @@ fn check_planner(
     if let Some(v) = p.cruise_speed_kmh {
         if ck.finite("planner.cruise_speed_kmh", v) {
             let mps = kmh_to_mps(v);
-            if vehicle_ok
-                && (mps < vehicle.speed_min_mps - 1e-9 || mps > vehicle.speed_max_mps + 1e-9)
-            {
-                ck.fail(
-                    "planner.cruise_speed_kmh",
-                    format!("must be within vehicle.speed_kmh, got {v}"),
-                );
+            if vehicle_ok && (mps < vehicle.speed_min_mps - 1e-9 || mps > vehicle.speed_max_mps + 1e-9) {
+                ck.fail("planner.cruise_speed_kmh", format!("must be within vehicle.speed_kmh, got {v}"));
             }
             s.cruise_speed_mps = mps;
         }
@@ -885,10 +717,7 @@ fn check_planner(
         if (1..=1_000_000).contains(&n) {
             s.max_horizons = n;
         } else {
-            ck.fail(
-                "planner.max_horizons",
-                format!("must be in [1, 1000000], got {n}"),
-            );
+            ck.fail("planner.max_horizons", format!("must be in [1, 1000000], got {n}"));
         }
     }
     if let Some(t) = p.max_planning_time_s {

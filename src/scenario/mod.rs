@@ -9,12 +9,11 @@ mod load;
 
 pub use builtin::{PRESETS, Preset, preset, preset_names};
 pub use file::{
-    AreaFile, FenceFile, GoalFile, MotionFile, PlannerFile, ScenarioFile, StartFile, ThreatFile,
-    VehicleFile,
+    AreaFile, FenceFile, GoalFile, MotionFile, PlannerFile, ScenarioFile, StartFile, ThreatFile, VehicleFile,
 };
 pub use load::{
-    FieldProblem, MAX_AREA_SIDE_KM, MAX_THREAT_SPEED_KMH, MAX_THREATS, ScenarioError, from_file,
-    from_path, from_str, resolve,
+    FieldProblem, Format, MAX_AREA_SIDE_KM, MAX_THREAT_SPEED_KMH, MAX_THREATS, ScenarioError, from_file, from_path,
+    from_str, resolve,
 };
 
 use crate::geometry::{Aabb, Vec2};
@@ -57,9 +56,7 @@ impl Fence {
     #[must_use]
     pub fn new(mut vertices_m: Vec<Vec2>) -> Self {
         let n = vertices_m.len();
-        let area: f64 = (0..n)
-            .map(|i| vertices_m[i].perp_dot(vertices_m[(i + 1) % n]))
-            .sum();
+        let area: f64 = (0..n).map(|i| vertices_m[i].perp_dot(vertices_m[(i + 1) % n])).sum();
         if area < 0.0 {
             vertices_m.reverse();
         }
@@ -71,21 +68,13 @@ impl Fence {
                 (normal, normal.dot(a))
             })
             .collect();
-        Self {
-            vertices_m,
-            halfplanes,
-        }
+        Self { vertices_m, halfplanes }
     }
 
     /// Rectangular fence.
     #[must_use]
     pub fn rectangle(min_m: Vec2, max_m: Vec2) -> Self {
-        Self::new(vec![
-            min_m,
-            Vec2::new(max_m.x, min_m.y),
-            max_m,
-            Vec2::new(min_m.x, max_m.y),
-        ])
+        Self::new(vec![min_m, Vec2::new(max_m.x, min_m.y), max_m, Vec2::new(min_m.x, max_m.y)])
     }
 
     /// Vertices, counter-clockwise, m.
@@ -272,9 +261,7 @@ impl Scenario {
     /// Whether any threat moves.
     #[must_use]
     pub fn has_moving_threats(&self) -> bool {
-        self.threats
-            .iter()
-            .any(|t| matches!(t, ThreatSpec::Moving { .. }))
+        self.threats.iter().any(|t| matches!(t, ThreatSpec::Moving { .. }))
     }
 
     /// Length of the area's diagonal, m (the paper's `√2·L`).

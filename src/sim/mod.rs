@@ -32,13 +32,7 @@ use std::time::{Duration, Instant};
 pub trait Pilot {
     /// Plans a horizon from `state` at `t_s`. `known` are the moving threats in sensing range;
     /// `previous` is the rest of the last plan from `t_s` on (empty at the start).
-    fn plan(
-        &mut self,
-        state: VehicleState,
-        t_s: f64,
-        known: &[MovingState],
-        previous: &[TimedBezier],
-    ) -> HorizonPlan;
+    fn plan(&mut self, state: VehicleState, t_s: f64, known: &[MovingState], previous: &[TimedBezier]) -> HorizonPlan;
 }
 
 /// One planned horizon.
@@ -130,18 +124,14 @@ impl SimConfig {
     #[must_use]
     pub fn from_scenario(s: &Scenario, options: &PlanOptions) -> Self {
         // Long enough to fly a detour of three times the area's diagonal at the slowest speed.
-        let span = s
-            .area_diagonal_m()
-            .max(s.start.position_m.distance(s.goal.center_m));
+        let span = s.area_diagonal_m().max(s.start.position_m.distance(s.goal.center_m));
         Self {
             dt_s: s.planner.world_step_s,
             max_horizons: s.planner.max_horizons,
             max_wall_s: s.planner.max_planning_time_s,
             max_mission_s: 3.0 * span / s.vehicle.speed_min_mps + 600.0,
             seed: options.seed,
-            threat_motion: options
-                .threat_motion
-                .unwrap_or(MotionModel::ConstantVelocity),
+            threat_motion: options.threat_motion.unwrap_or(MotionModel::ConstantVelocity),
             sensing_range_m: s.sensing_range_m,
             safety_margin_m: s.planner.safety_margin_m,
             risk_threshold: s.planner.risk_threshold,
@@ -186,11 +176,7 @@ pub struct SimRecord {
 }
 
 fn sensed(tracks: &ThreatTracks, p: Vec2, range_m: f64) -> Vec<MovingState> {
-    tracks
-        .states()
-        .filter(|s| s.position_m.distance(p) <= range_m)
-        .copied()
-        .collect()
+    tracks.states().filter(|s| s.position_m.distance(p) <= range_m).copied().collect()
 }
 
 /// The part of `plan` from `t_s` on (the segment flown at `t_s` split there).
@@ -228,27 +214,15 @@ fn commit(flown: &mut Trajectory, plan: &[TimedBezier], from_s: f64, to_s: f64) 
 }
 
 fn plan_position(plan: &[TimedBezier], t_s: f64) -> Option<(Vec2, Vec2)> {
-    let seg = plan
-        .iter()
-        .find(|s| t_s <= s.t1_s() + 1e-9)
-        .or(plan.last())?;
+    let seg = plan.iter().find(|s| t_s <= s.t1_s() + 1e-9).or(plan.last())?;
     let u = seg.param_at(t_s);
     Some((seg.curve.point(u), seg.velocity(u)))
 }
 
 /// Whether the plan from `t_s` on keeps `margin_m` from every known threat predicted at
 /// constant velocity, over at most `lookahead_s`.
-fn plan_is_clear(
-    plan: &[TimedBezier],
-    t_s: f64,
-    known: &[MovingState],
-    margin_m: f64,
-    lookahead_s: f64,
-) -> bool {
-    let end = plan
-        .last()
-        .map_or(t_s, TimedBezier::t1_s)
-        .min(t_s + lookahead_s);
+fn plan_is_clear(plan: &[TimedBezier], t_s: f64, known: &[MovingState], margin_m: f64, lookahead_s: f64) -> bool {
+    let end = plan.last().map_or(t_s, TimedBezier::t1_s).min(t_s + lookahead_s);
     let mut tau = t_s;
     while tau <= end {
         if let Some((p, _)) = plan_position(plan, tau) {
@@ -264,23 +238,14 @@ fn plan_is_clear(
 }
 
 /// Runs the closed loop for `scenario` with `pilot`.
-pub fn run(
-    scenario: &Scenario,
-    pilot: &mut dyn Pilot,
-    config: &SimConfig,
-    started: Instant,
-) -> SimRecord {
+pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, started: Instant) -> SimRecord {
     let dt = config.dt_s;
     let goal = scenario.goal;
     let movers = scenario.moving_threats();
     let mut tracks = ThreatTracks::new(&movers, config.threat_motion, config.seed);
     let mut track_records: Vec<TrackRecord> = tracks
         .states()
-        .map(|s| TrackRecord {
-            id: s.id,
-            radius_m: s.radius_m,
-            samples: vec![(0.0, s.position_m)],
-        })
+        .map(|s| TrackRecord { id: s.id, radius_m: s.radius_m, samples: vec![(0.0, s.position_m)] })
         .collect();
     let mut record = SimRecord {
         trajectory: Trajectory::new(),
@@ -355,17 +320,11 @@ pub fn run(
         }
         if let Some(why) = trigger.take() {
             if record.horizons.len() >= config.max_horizons {
-                record.reason = Some(format!(
-                    "stopped after the limit of {} horizons",
-                    config.max_horizons
-                ));
+                record.reason = Some(format!("stopped after the limit of {} horizons", config.max_horizons));
                 break;
             }
             if started.elapsed().as_secs_f64() > config.max_wall_s {
-                record.reason = Some(format!(
-                    "stopped after the planning-time limit of {} s",
-                    config.max_wall_s
-                ));
+                record.reason = Some(format!("stopped after the planning-time limit of {} s", config.max_wall_s));
                 break;
             }
             if let Some(first) = plan.first() {
@@ -376,12 +335,7 @@ pub fn run(
             let hp = pilot.plan(state, t, &known, &previous);
             let solve_time_s = t0.elapsed().as_secs_f64();
             plan = hp.segments.clone();
-            record.horizons.push(HorizonRecord {
-                t_s: t,
-                trigger: why,
-                plan: hp,
-                solve_time_s,
-            });
+            record.horizons.push(HorizonRecord { t_s: t, trigger: why, plan: hp, solve_time_s });
             last_replan_tick = k;
         }
         if plan.is_empty() {
@@ -413,10 +367,7 @@ pub fn run(
             k += 1;
             break;
         }
-        state = VehicleState {
-            position_m: p_next,
-            velocity_mps: v_next,
-        };
+        state = VehicleState { position_m: p_next, velocity_mps: v_next };
         separation(p_next, &tracks, &mut record.collisions);
         k += 1;
         if k % track_every == 0 {
@@ -427,10 +378,7 @@ pub fn run(
         if k >= max_ticks {
             let start = plan.first().map_or(t_next, |s| s.t0_s);
             commit(&mut record.trajectory, &plan, start, t_next);
-            record.reason = Some(format!(
-                "stopped after the mission-time limit of {:.0} s",
-                config.max_mission_s
-            ));
+            record.reason = Some(format!("stopped after the mission-time limit of {:.0} s", config.max_mission_s));
             break;
         }
     }
@@ -440,11 +388,7 @@ pub fn run(
     // final track sample at the end time
     let t_end = record.trajectory.end_time_s();
     for (rec, s) in track_records.iter_mut().zip(tracks.states()) {
-        if rec
-            .samples
-            .last()
-            .is_none_or(|(t, _)| (t - t_end).abs() > 1e-9)
-        {
+        if rec.samples.last().is_none_or(|(t, _)| (t - t_end).abs() > 1e-9) {
             rec.samples.push((k as f64 * dt, s.position_m));
         }
     }

@@ -42,11 +42,7 @@ pub struct SolverSettings {
 
 impl Default for SolverSettings {
     fn default() -> Self {
-        Self {
-            max_evaluations: 200,
-            ftol_rel: 1e-7,
-            xtol_abs: 1e-6,
-        }
+        Self { max_evaluations: 200, ftol_rel: 1e-7, xtol_abs: 1e-6 }
     }
 }
 
@@ -128,10 +124,7 @@ mod tests {
     fn solves_a_small_constrained_problem() {
         let out = solve(&Toy, &[0.0, 0.0], &SolverSettings::default());
         // SLSQP often ends a converged run on a failed line search ("roundoff limited").
-        assert!(matches!(
-            out.status,
-            SolveStatus::Converged | SolveStatus::RoundoffLimited
-        ));
+        assert!(matches!(out.status, SolveStatus::Converged | SolveStatus::RoundoffLimited));
         assert_relative_eq!(out.x[0], 1.0, epsilon = 1e-5);
         assert_relative_eq!(out.x[1], 1.0, epsilon = 1e-5);
         assert!(out.max_violation <= 1e-8);

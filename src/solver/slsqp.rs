@@ -73,11 +73,7 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
     assert_eq!(x0.len(), n, "initial point has the wrong dimension");
     let bounds = problem.bounds();
     assert_eq!(bounds.len(), n, "bounds have the wrong dimension");
-    let x_start: Vec<f64> = x0
-        .iter()
-        .zip(&bounds)
-        .map(|(v, (lo, hi))| v.clamp(*lo, *hi))
-        .collect();
+    let x_start: Vec<f64> = x0.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
 
     let f_start = problem.objective(&x_start, None);
     let tracker = RefCell::new(Tracker {
@@ -117,9 +113,7 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
         let need_jac = g.is_some();
         if !c.valid || c.x != x || (need_jac && !c.has_jacobian) {
             let fresh = !c.valid || c.x != x;
-            let Cache {
-                values, jacobian, ..
-            } = &mut *c;
+            let Cache { values, jacobian, .. } = &mut *c;
             problem.constraints(x, values, if need_jac { Some(jacobian) } else { None });
             c.x.copy_from_slice(x);
             c.has_jacobian = need_jac;
@@ -139,12 +133,9 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
         c.values[k]
     };
     let closures: Vec<Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + '_>> = (0..m)
-        .map(|k| {
-            Box::new(move |x: &[f64], g: Option<&mut [f64]>, _: &mut ()| serve(k, x, g)) as Box<_>
-        })
+        .map(|k| Box::new(move |x: &[f64], g: Option<&mut [f64]>, _: &mut ()| serve(k, x, g)) as Box<_>)
         .collect();
-    let cons: Vec<&dyn slsqp::Func<()>> =
-        closures.iter().map(|c| c as &dyn slsqp::Func<()>).collect();
+    let cons: Vec<&dyn slsqp::Func<()>> = closures.iter().map(|c| c as &dyn slsqp::Func<()>).collect();
     let objective: &dyn slsqp::Func<()> = &objective;
 
     let tols = slsqp::StopTols {
@@ -152,15 +143,7 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
         xtol_abs: vec![settings.xtol_abs; n],
         ..slsqp::StopTols::default()
     };
-    let result = slsqp::minimize(
-        objective,
-        &x_start,
-        &bounds,
-        &cons,
-        (),
-        settings.max_evaluations,
-        Some(tols),
-    );
+    let result = slsqp::minimize(objective, &x_start, &bounds, &cons, (), settings.max_evaluations, Some(tols));
     let status = match result {
         Ok((slsqp::SuccessStatus::MaxEvalReached | slsqp::SuccessStatus::MaxTimeReached, _, _)) => {
             SolveStatus::MaxEvaluations
@@ -172,11 +155,7 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
     drop(closures);
     let t = tracker.into_inner();
     SolveOutcome {
-        max_violation: if m == 0 {
-            f64::NEG_INFINITY
-        } else {
-            t.best_violation
-        },
+        max_violation: if m == 0 { f64::NEG_INFINITY } else { t.best_violation },
         x: t.best_x,
         objective: t.best_f,
         status,

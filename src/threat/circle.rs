@@ -40,10 +40,7 @@ impl Circle {
         let d = p - self.center_m;
         let len = d.length();
         let normal = if len > 0.0 { d / len } else { Vec2::X };
-        Feature {
-            distance_m: (len - self.radius_m).abs(),
-            normal,
-        }
+        Feature { distance_m: (len - self.radius_m).abs(), normal }
     }
 
     /// Parameters `t ∈ [0, 1]` where segment `a + t(b−a)` is inside the disc.
@@ -66,11 +63,7 @@ impl Circle {
         let s = disc.sqrt();
         // Numerically stable roots of qa t² + 2 qb t + qc = 0.
         let q = -(qb + qb.signum() * s);
-        let (mut t0, mut t1) = if q.abs() > f64::MIN_POSITIVE {
-            (q / qa, qc / q)
-        } else {
-            (-s / qa, s / qa)
-        };
+        let (mut t0, mut t1) = if q.abs() > f64::MIN_POSITIVE { (q / qa, qc / q) } else { (-s / qa, s / qa) };
         if t0 > t1 {
             std::mem::swap(&mut t0, &mut t1);
         }

@@ -33,21 +33,11 @@ impl ThreatField {
                 boxes
                     .iter()
                     .enumerate()
-                    .map(|(k, b)| {
-                        GeomWithData::new(
-                            Rectangle::from_corners([b.min.x, b.min.y], [b.max.x, b.max.y]),
-                            k,
-                        )
-                    })
+                    .map(|(k, b)| GeomWithData::new(Rectangle::from_corners([b.min.x, b.min.y], [b.max.x, b.max.y]), k))
                     .collect(),
             )
         });
-        Self {
-            shapes,
-            ids,
-            boxes,
-            index,
-        }
+        Self { shapes, ids, boxes, index }
     }
 
     /// Number of shapes.
@@ -96,8 +86,7 @@ impl ThreatField {
     pub fn for_each_near(&self, region: &Aabb, mut f: impl FnMut(usize)) {
         match &self.index {
             Some(tree) => {
-                let env =
-                    AABB::from_corners([region.min.x, region.min.y], [region.max.x, region.max.y]);
+                let env = AABB::from_corners([region.min.x, region.min.y], [region.max.x, region.max.y]);
                 for e in tree.locate_in_envelope_intersecting(&env) {
                     f(e.data);
                 }
@@ -162,10 +151,7 @@ mod tests {
         let mut shapes = Vec::new();
         for i in 0..100 {
             let c = Vec2::new((i % 10) as f64 * 3000.0, (i / 10) as f64 * 3000.0);
-            shapes.push((
-                i,
-                Shape::Circle(Circle::new(c, 1000.0 + (i % 7) as f64 * 100.0)),
-            ));
+            shapes.push((i, Shape::Circle(Circle::new(c, 1000.0 + (i % 7) as f64 * 100.0))));
         }
         let big = ThreatField::new(shapes.clone());
         assert!(big.index.is_some());
@@ -174,10 +160,7 @@ mod tests {
         let brute: f64 = shapes.iter().map(|(_, s)| s.inside_length_m(a, b)).sum();
         assert_relative_eq!(big.inside_length_m(a, b), brute, max_relative = 1e-12);
         let p = Vec2::new(3000.0, 3000.0);
-        assert_eq!(
-            big.coverage(p),
-            shapes.iter().filter(|(_, s)| s.contains(p)).count()
-        );
+        assert_eq!(big.coverage(p), shapes.iter().filter(|(_, s)| s.contains(p)).count());
     }
 
     #[test]

@@ -70,11 +70,7 @@ impl Intervals {
         if let Some(l) = self.spill.last_mut() {
             return Some(l);
         }
-        if self.len > 0 {
-            Some(&mut self.inline[self.len - 1])
-        } else {
-            None
-        }
+        if self.len > 0 { Some(&mut self.inline[self.len - 1]) } else { None }
     }
 
     /// The first interval, if any.
@@ -85,10 +81,7 @@ impl Intervals {
 
     /// All intervals in order.
     pub fn iter(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
-        self.inline[..self.len]
-            .iter()
-            .copied()
-            .chain(self.spill.iter().copied())
+        self.inline[..self.len].iter().copied().chain(self.spill.iter().copied())
     }
 
     /// Sum of the interval lengths (a fraction of the segment).
@@ -158,11 +151,7 @@ impl Shape {
             return (len - c.radius_m(), n);
         }
         let f = self.nearest_feature(p);
-        let sd = if self.contains(p) {
-            -f.distance_m
-        } else {
-            f.distance_m
-        };
+        let sd = if self.contains(p) { -f.distance_m } else { f.distance_m };
         (sd, f.normal)
     }
 

@@ -114,10 +114,7 @@ impl ThreatTracks {
                 }
             })
             .collect();
-        Self {
-            movers,
-            time_s: 0.0,
-        }
+        Self { movers, time_s: 0.0 }
     }
 
     /// Current simulation time, s.
@@ -150,12 +147,7 @@ impl ThreatTracks {
                 MotionModel::ConstantVelocity => {
                     m.state.position_m += dt_s * m.state.velocity_mps;
                 }
-                MotionModel::RandomManoeuvre {
-                    speed_max_mps,
-                    accel_max_mps2,
-                    turn_rate_max_radps,
-                    command_hold_s,
-                } => {
+                MotionModel::RandomManoeuvre { speed_max_mps, accel_max_mps2, turn_rate_max_radps, command_hold_s } => {
                     if m.until_next_cmd_s <= 1e-9 {
                         m.accel_cmd_mps2 = m.rng.random_range(-1.0..=1.0) * accel_max_mps2;
                         m.turn_cmd_radps = m.rng.random_range(-1.0..=1.0) * turn_rate_max_radps;

@@ -21,14 +21,8 @@ impl Polygon {
         }
         let bbox = Aabb::from_points(vertices_m.iter().copied());
         let n = vertices_m.len();
-        let twice_area: f64 = (0..n)
-            .map(|i| vertices_m[i].perp_dot(vertices_m[(i + 1) % n]))
-            .sum();
-        Self {
-            vertices_m,
-            bbox,
-            counter_clockwise: twice_area >= 0.0,
-        }
+        let twice_area: f64 = (0..n).map(|i| vertices_m[i].perp_dot(vertices_m[(i + 1) % n])).sum();
+        Self { vertices_m, bbox, counter_clockwise: twice_area >= 0.0 }
     }
 
     /// Vertices, m, in the order given.
@@ -95,16 +89,9 @@ impl Polygon {
             // On the edge: outward is to the right of a counter-clockwise ring.
             let e = (b - a).normalize_or_zero();
             let right = Vec2::new(e.y, -e.x);
-            if self.counter_clockwise {
-                right
-            } else {
-                -right
-            }
+            if self.counter_clockwise { right } else { -right }
         };
-        Feature {
-            distance_m: dist,
-            normal,
-        }
+        Feature { distance_m: dist, normal }
     }
 
     /// Outward normal of the edge nearest to the boundary point `x`.
@@ -112,11 +99,7 @@ impl Polygon {
         let (_, _, a, b) = self.nearest_edge(x);
         let e = (b - a).normalize_or_zero();
         let right = Vec2::new(e.y, -e.x);
-        if self.counter_clockwise {
-            right
-        } else {
-            -right
-        }
+        if self.counter_clockwise { right } else { -right }
     }
 
     /// Parameters `t ∈ [0, 1]` where segment `a + t(b−a)` is inside the polygon.

@@ -79,11 +79,7 @@ impl Sector {
         let slack = -1e-12 * d.length();
         let left_of_cw = self.edge_cw.perp_dot(d) >= slack;
         let right_of_ccw = d.perp_dot(self.edge_ccw) >= slack;
-        if self.half_span_rad <= FRAC_PI_2 {
-            left_of_cw && right_of_ccw
-        } else {
-            left_of_cw || right_of_ccw
-        }
+        if self.half_span_rad <= FRAC_PI_2 { left_of_cw && right_of_ccw } else { left_of_cw || right_of_ccw }
     }
 
     /// Whether `p` lies in the closed sector.
@@ -100,15 +96,9 @@ impl Sector {
         let radial = if len > 0.0 { d / len } else { self.axis };
         // Arc: the radial projection if the bearing is inside the span, else the nearer end.
         let mut best = if self.in_wedge(d) {
-            Feature {
-                distance_m: (len - self.radius_m).abs(),
-                normal: radial,
-            }
+            Feature { distance_m: (len - self.radius_m).abs(), normal: radial }
         } else {
-            Feature {
-                distance_m: f64::INFINITY,
-                normal: radial,
-            }
+            Feature { distance_m: f64::INFINITY, normal: radial }
         };
         if self.is_full_disc() {
             return best;
@@ -123,15 +113,8 @@ impl Sector {
             let dist = p.distance(q);
             if dist < best.distance_m {
                 let away = p - q;
-                let normal = if dist > 1e-9 {
-                    if inside { -away / dist } else { away / dist }
-                } else {
-                    outward
-                };
-                best = Feature {
-                    distance_m: dist,
-                    normal,
-                };
+                let normal = if dist > 1e-9 { if inside { -away / dist } else { away / dist } } else { outward };
+                best = Feature { distance_m: dist, normal };
             }
         }
         best

@@ -13,11 +13,7 @@ fn v(x: f64, y: f64) -> Vec2 {
 /// Length of `a`–`b` inside `shape` by sampling `n` midpoints (independent of the clipping).
 fn sampled_inside_length(shape: &Shape, a: Vec2, b: Vec2, n: usize) -> f64 {
     let len = a.distance(b);
-    (0..n)
-        .filter(|&k| shape.contains(a.lerp(b, (k as f64 + 0.5) / n as f64)))
-        .count() as f64
-        * len
-        / n as f64
+    (0..n).filter(|&k| shape.contains(a.lerp(b, (k as f64 + 0.5) / n as f64))).count() as f64 * len / n as f64
 }
 
 #[test]
@@ -30,29 +26,13 @@ fn circle_known_answers() {
     assert_relative_eq!(c.depth_m(v(12.0, 0.0)), 3.0);
     assert_relative_eq!(c.depth_m(v(20.0, 0.0)), 0.0);
     // chord through the centre and a chord at distance 3: 2·sqrt(25 − 9) = 8
-    assert_relative_eq!(
-        c.inside_length_m(v(0.0, 0.0), v(20.0, 0.0)),
-        10.0,
-        epsilon = 1e-12
-    );
-    assert_relative_eq!(
-        c.inside_length_m(v(0.0, 3.0), v(20.0, 3.0)),
-        8.0,
-        epsilon = 1e-12
-    );
+    assert_relative_eq!(c.inside_length_m(v(0.0, 0.0), v(20.0, 0.0)), 10.0, epsilon = 1e-12);
+    assert_relative_eq!(c.inside_length_m(v(0.0, 3.0), v(20.0, 3.0)), 8.0, epsilon = 1e-12);
     // segment ending inside
-    assert_relative_eq!(
-        c.inside_length_m(v(0.0, 0.0), v(10.0, 0.0)),
-        5.0,
-        epsilon = 1e-12
-    );
+    assert_relative_eq!(c.inside_length_m(v(0.0, 0.0), v(10.0, 0.0)), 5.0, epsilon = 1e-12);
     // missing segment and a segment wholly inside
     assert_relative_eq!(c.inside_length_m(v(0.0, 6.0), v(20.0, 6.0)), 0.0);
-    assert_relative_eq!(
-        c.inside_length_m(v(9.0, 0.0), v(11.0, 1.0)),
-        5f64.sqrt(),
-        epsilon = 1e-12
-    );
+    assert_relative_eq!(c.inside_length_m(v(9.0, 0.0), v(11.0, 1.0)), 5f64.sqrt(), epsilon = 1e-12);
 }
 
 #[test]
@@ -62,10 +42,7 @@ fn sector_facing_west_known_answers() {
     assert!(s.contains(v(-5.0, 0.0)));
     assert!(s.contains(v(0.0, 0.0)), "apex is inside");
     assert!(!s.contains(v(5.0, 0.0)), "behind the apex is outside");
-    assert!(
-        !s.contains(v(-1.0, 5.0)),
-        "bearing 101° is outside the span"
-    );
+    assert!(!s.contains(v(-1.0, 5.0)), "bearing 101° is outside the span");
     assert!(s.contains(v(-5.0, 5.0)), "bearing 135° is inside");
     assert!(!s.contains(v(-11.0, 0.0)), "beyond the radius");
     // on the edge at bearing 120°
@@ -78,18 +55,10 @@ fn sector_facing_west_known_answers() {
     // point outside beyond the arc on the axis
     assert_relative_eq!(s.signed_distance_m(v(-13.0, 0.0)), 3.0, epsilon = 1e-12);
     // A horizontal line y = 0 from x = 5 to x = -15 is inside on [-10, 0]
-    assert_relative_eq!(
-        s.inside_length_m(v(5.0, 0.0), v(-15.0, 0.0)),
-        10.0,
-        epsilon = 1e-9
-    );
+    assert_relative_eq!(s.inside_length_m(v(5.0, 0.0), v(-15.0, 0.0)), 10.0, epsilon = 1e-9);
     // A vertical line x = -2: inside while the bearing is within ±60° of west, i.e. |y| ≤ 2·tan 60°
     let half = 2.0 * 60f64.to_radians().tan();
-    assert_relative_eq!(
-        s.inside_length_m(v(-2.0, -20.0), v(-2.0, 20.0)),
-        2.0 * half,
-        epsilon = 1e-9
-    );
+    assert_relative_eq!(s.inside_length_m(v(-2.0, -20.0), v(-2.0, 20.0)), 2.0 * half, epsilon = 1e-9);
 }
 
 #[test]
@@ -104,16 +73,8 @@ fn reflex_sector_excludes_only_its_notch() {
     assert!(s.contains(v(-4.0, 5.0)));
     // Line x = -5 from y = -20 to 20: inside where |y| ≥ 5 (bearing beyond ±135°) and r ≤ 10.
     let inside = 2.0 * (75f64.sqrt() - 5.0);
-    assert_relative_eq!(
-        s.inside_length_m(v(-5.0, -20.0), v(-5.0, 20.0)),
-        inside,
-        epsilon = 1e-9
-    );
-    assert_relative_eq!(
-        s.signed_distance_m(v(-5.0, 0.0)),
-        5.0 * FRAC_PI_2.sin() * 2f64.sqrt() / 2.0,
-        epsilon = 1e-9
-    );
+    assert_relative_eq!(s.inside_length_m(v(-5.0, -20.0), v(-5.0, 20.0)), inside, epsilon = 1e-9);
+    assert_relative_eq!(s.signed_distance_m(v(-5.0, 0.0)), 5.0 * FRAC_PI_2.sin() * 2f64.sqrt() / 2.0, epsilon = 1e-9);
 }
 
 #[test]
@@ -122,11 +83,7 @@ fn full_span_sector_is_a_disc() {
     let c = Shape::Circle(Circle::new(v(1.0, 1.0), 3.0));
     for p in [v(-1.9, 1.0), v(1.0, 3.9), v(4.1, 1.0), v(1.0, 1.0)] {
         assert_eq!(s.contains(p), c.contains(p));
-        assert_relative_eq!(
-            s.signed_distance_m(p),
-            c.signed_distance_m(p),
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(s.signed_distance_m(p), c.signed_distance_m(p), epsilon = 1e-12);
     }
     assert_relative_eq!(
         s.inside_length_m(v(-5.0, 1.5), v(6.0, 0.5)),
@@ -154,11 +111,7 @@ fn concave_polygon_known_answers() {
     assert_relative_eq!(g.signed_distance_m(v(15.0, 20.0)), 5.0, epsilon = 1e-12);
     assert_relative_eq!(g.signed_distance_m(v(15.0, 5.0)), -5.0, epsilon = 1e-12);
     // y = 20 crosses both arms: 10 + 10 inside
-    assert_relative_eq!(
-        g.inside_length_m(v(-5.0, 20.0), v(35.0, 20.0)),
-        20.0,
-        epsilon = 1e-9
-    );
+    assert_relative_eq!(g.inside_length_m(v(-5.0, 20.0), v(35.0, 20.0)), 20.0, epsilon = 1e-9);
     assert_relative_eq!(g.scale_m(), (700.0 / PI).sqrt(), epsilon = 1e-9);
 }
 
@@ -167,21 +120,14 @@ fn gradient_points_outward_and_matches_finite_differences() {
     let shapes = [
         Shape::Circle(Circle::new(v(0.0, 0.0), 10.0)),
         Shape::Sector(Sector::new(v(0.0, 0.0), 10.0, 0.7, 100f64.to_radians())),
-        Shape::Polygon(Polygon::new(vec![
-            v(0.0, 0.0),
-            v(10.0, 0.0),
-            v(12.0, 9.0),
-            v(-3.0, 7.0),
-        ])),
+        Shape::Polygon(Polygon::new(vec![v(0.0, 0.0), v(10.0, 0.0), v(12.0, 9.0), v(-3.0, 7.0)])),
     ];
     let h = 1e-6;
     for s in &shapes {
         for p in [v(3.0, 2.0), v(14.0, -3.0), v(-6.0, 8.0), v(5.0, 5.0)] {
             let (_, g) = s.signed_distance_with_gradient(p);
-            let fx = (s.signed_distance_m(p + v(h, 0.0)) - s.signed_distance_m(p - v(h, 0.0)))
-                / (2.0 * h);
-            let fy = (s.signed_distance_m(p + v(0.0, h)) - s.signed_distance_m(p - v(0.0, h)))
-                / (2.0 * h);
+            let fx = (s.signed_distance_m(p + v(h, 0.0)) - s.signed_distance_m(p - v(h, 0.0))) / (2.0 * h);
+            let fy = (s.signed_distance_m(p + v(0.0, h)) - s.signed_distance_m(p - v(0.0, h))) / (2.0 * h);
             assert_relative_eq!(g.x, fx, epsilon = 1e-5);
             assert_relative_eq!(g.y, fy, epsilon = 1e-5);
         }
@@ -190,34 +136,20 @@ fn gradient_points_outward_and_matches_finite_differences() {
 
 fn arb_shape() -> impl Strategy<Value = Shape> {
     prop_oneof![
-        (-50.0..50.0f64, -50.0..50.0f64, 1.0..30.0f64)
-            .prop_map(|(x, y, r)| Shape::Circle(Circle::new(v(x, y), r))),
-        (
-            -50.0..50.0f64,
-            -50.0..50.0f64,
-            1.0..30.0f64,
-            -PI..PI,
-            0.1..6.2f64
-        )
+        (-50.0..50.0f64, -50.0..50.0f64, 1.0..30.0f64).prop_map(|(x, y, r)| Shape::Circle(Circle::new(v(x, y), r))),
+        (-50.0..50.0f64, -50.0..50.0f64, 1.0..30.0f64, -PI..PI, 0.1..6.2f64)
             .prop_map(|(x, y, r, a, s)| Shape::Sector(Sector::new(v(x, y), r, a, s))),
-        (
-            -30.0..30.0f64,
-            -30.0..30.0f64,
-            2.0..20.0f64,
-            3usize..9,
-            0.0..1.0f64
-        )
-            .prop_map(|(x, y, r, n, wobble)| {
-                // star-shaped around (x, y): simple by construction
-                let pts = (0..n)
-                    .map(|k| {
-                        let a = std::f64::consts::TAU * k as f64 / n as f64;
-                        let rr = r * (1.0 - 0.6 * wobble * ((k % 2) as f64));
-                        v(x + rr * a.cos(), y + rr * a.sin())
-                    })
-                    .collect();
-                Shape::Polygon(Polygon::new(pts))
-            }),
+        (-30.0..30.0f64, -30.0..30.0f64, 2.0..20.0f64, 3usize..9, 0.0..1.0f64).prop_map(|(x, y, r, n, wobble)| {
+            // star-shaped around (x, y): simple by construction
+            let pts = (0..n)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / n as f64;
+                    let rr = r * (1.0 - 0.6 * wobble * ((k % 2) as f64));
+                    v(x + rr * a.cos(), y + rr * a.sin())
+                })
+                .collect();
+            Shape::Polygon(Polygon::new(pts))
+        }),
     ]
 }
 

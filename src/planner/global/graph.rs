@@ -36,10 +36,7 @@ impl Eq for Entry {}
 
 impl Ord for Entry {
     fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .cost
-            .total_cmp(&self.cost)
-            .then_with(|| other.node.cmp(&self.node))
+        other.cost.total_cmp(&self.cost).then_with(|| other.node.cmp(&self.node))
     }
 }
 
@@ -68,13 +65,7 @@ pub fn boundary_nodes(shape: &Shape, spacing_m: f64, offset_m: f64) -> Vec<Vec2>
         }
     };
     match shape {
-        Shape::Circle(c) => arc(
-            &mut out,
-            c.center_m(),
-            c.radius_m() + offset_m,
-            0.0,
-            std::f64::consts::TAU,
-        ),
+        Shape::Circle(c) => arc(&mut out, c.center_m(), c.radius_m() + offset_m, 0.0, std::f64::consts::TAU),
         Shape::Sector(s) => {
             let half = 0.5 * s.span_rad();
             let r = s.radius_m();
@@ -92,11 +83,7 @@ pub fn boundary_nodes(shape: &Shape, spacing_m: f64, offset_m: f64) -> Vec<Vec2>
                 edge(&mut out, c, c + r * e_ccw, n_ccw);
                 // corners: the apex and both tips, approached from either side
                 let back = -Vec2::new(s.axis_rad().cos(), s.axis_rad().sin());
-                for p in [
-                    c + offset_m * n_cw,
-                    c + offset_m * n_ccw,
-                    c + offset_m * back,
-                ] {
+                for p in [c + offset_m * n_cw, c + offset_m * n_ccw, c + offset_m * back] {
                     out.push(p);
                 }
                 for (e, n) in [(e_cw, n_cw), (e_ccw, n_ccw)] {
@@ -112,11 +99,7 @@ pub fn boundary_nodes(shape: &Shape, spacing_m: f64, offset_m: f64) -> Vec<Vec2>
             let k = vs.len();
             let normal = |a: Vec2, b: Vec2| {
                 let e = (b - a).normalize_or_zero();
-                if ccw {
-                    Vec2::new(e.y, -e.x)
-                } else {
-                    Vec2::new(-e.y, e.x)
-                }
+                if ccw { Vec2::new(e.y, -e.x) } else { Vec2::new(-e.y, e.x) }
             };
             for i in 0..k {
                 let (a, b) = (vs[i], vs[(i + 1) % k]);
@@ -139,11 +122,7 @@ pub fn boundary_nodes(shape: &Shape, spacing_m: f64, offset_m: f64) -> Vec<Vec2>
 fn nodes(problem: &RouteProblem<'_>) -> Vec<(Vec2, bool)> {
     let region = problem.region;
     let h = grid_spacing_m(&region);
-    let keep = |p: Vec2| {
-        region.contains(p)
-            && !problem.goal.contains(p)
-            && problem.fence.is_none_or(|f| f.contains(p))
-    };
+    let keep = |p: Vec2| region.contains(p) && !problem.goal.contains(p) && problem.fence.is_none_or(|f| f.contains(p));
     let mut out = vec![(problem.start_m, false)];
     let nx = (region.size().x / h).floor() as usize;
     let ny = (region.size().y / h).floor() as usize;
@@ -191,12 +170,8 @@ pub fn search(problem: &RouteProblem<'_>) -> Option<Vec<Vec2>> {
     let cols = ((region.size().x + 2.0 * radius) / cell).ceil() as usize + 1;
     let rows = ((region.size().y + 2.0 * radius) / cell).ceil() as usize + 1;
     let cell_of = |p: Vec2| {
-        let c = ((p.x - bmin.x) / cell)
-            .floor()
-            .clamp(0.0, (cols - 1) as f64) as usize;
-        let r = ((p.y - bmin.y) / cell)
-            .floor()
-            .clamp(0.0, (rows - 1) as f64) as usize;
+        let c = ((p.x - bmin.x) / cell).floor().clamp(0.0, (cols - 1) as f64) as usize;
+        let r = ((p.y - bmin.y) / cell).floor().clamp(0.0, (rows - 1) as f64) as usize;
         (c, r)
     };
     let mut buckets: Vec<Vec<usize>> = vec![Vec::new(); cols * rows];

@@ -52,11 +52,7 @@ impl RouteProblem<'_> {
         }
         let inside = self.field.inside_length_m(a, b);
         if self.exposure_weight.is_infinite() {
-            return if inside > 0.0 {
-                f64::INFINITY
-            } else {
-                a.distance(b)
-            };
+            return if inside > 0.0 { f64::INFINITY } else { a.distance(b) };
         }
         a.distance(b) + self.exposure_weight * inside
     }
@@ -70,18 +66,13 @@ impl RouteProblem<'_> {
     /// Default region: the area, the start and the arrival circle, with a margin.
     #[must_use]
     pub fn default_region(area: Aabb, start_m: Vec2, goal: Goal, fence: Option<&Fence>) -> Aabb {
-        let core = area
-            .including(start_m)
-            .union(Aabb::around(goal.center_m, goal.radius_m));
+        let core = area.including(start_m).union(Aabb::around(goal.center_m, goal.radius_m));
         let margin = 0.15 * core.size().max_element();
         let region = core.inflated(margin);
         match fence {
             Some(f) => {
                 let fb = f.bounding_box();
-                Aabb {
-                    min: region.min.max(fb.min),
-                    max: region.max.min(fb.max),
-                }
+                Aabb { min: region.min.max(fb.min), max: region.max.min(fb.max) }
             }
             None => region,
         }
@@ -105,11 +96,7 @@ impl Route {
     pub fn new(problem: &RouteProblem<'_>, points: Vec<Vec2>) -> Self {
         let cost_m = problem.polyline_cost(&points);
         let length_m = points.windows(2).map(|w| w[0].distance(w[1])).sum();
-        Self {
-            points,
-            cost_m,
-            length_m,
-        }
+        Self { points, cost_m, length_m }
     }
 
     /// The route with extra vertices so that no edge is longer than `spacing_m`.

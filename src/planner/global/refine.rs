@@ -125,12 +125,7 @@ fn relax(problem: &RouteProblem<'_>, pts: &mut [Vec2], first_step_m: f64) {
                     let along = (pts[i + 1] - pts[i - 1]).normalize_or_zero();
                     let along = if along == Vec2::ZERO { Vec2::X } else { along };
                     let across = along.perp();
-                    [
-                        p + step * along,
-                        p - step * along,
-                        p + step * across,
-                        p - step * across,
-                    ]
+                    [p + step * along, p - step * along, p + step * across, p - step * across]
                 } else {
                     // the last vertex slides along the arrival circle
                     let r = g.radius_m * (1.0 - 1e-9);

@@ -1,0 +1,100 @@
+//! Why a path enters the threats it enters.
+//!
+//! The answer compares the path with the best way around: the global route planned with
+//! threats forbidden (infinite exposure weight). Either no such route exists (the arrival
+//! circle is covered, or threats wall it off), or it exists and is longer by more than the
+//! exposure the crossing costs at this weight.
+
+use crate::planner::global::{RouteProblem, plan_route};
+use crate::scenario::Scenario;
+use crate::sim::metrics::Metrics;
+use crate::threat::ThreatField;
+use crate::units::m_to_km;
+
+/// Ids of the threats covering the whole rim of the arrival circle, if it is covered
+/// (sampled every half degree); `None` when some point of the rim is free.
+#[must_use]
+pub fn goal_cover(scenario: &Scenario, field: &ThreatField) -> Option<Vec<usize>> {
+    let g = scenario.goal;
+    let mut ids = Vec::new();
+    for k in 0..720 {
+        let a = std::f64::consts::TAU * f64::from(k) / 720.0;
+        let p = g.center_m + g.radius_m * crate::geometry::Vec2::new(a.cos(), a.sin());
+        let mut covered = false;
+        for j in 0..field.len() {
+            if field.shape(j).contains(p) {
+                covered = true;
+                if !ids.contains(&field.id(j)) {
+                    ids.push(field.id(j));
+                }
+            }
+        }
+        if !covered {
+            return None;
+        }
+    }
+    ids.sort_unstable();
+    Some(ids)
+}
+
+fn id_list(ids: &[usize]) -> String {
+    ids.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")
+}
+
+/// A sentence on why the path enters threats; `None` when it enters none.
+#[must_use]
+pub fn explain(scenario: &Scenario, metrics: &Metrics) -> Option<String> {
+    if metrics.crossings.is_empty() {
+        return None;
+    }
+    let field = scenario.static_field();
+    let mut entered: Vec<usize> = metrics.crossings.iter().map(|c| c.threat).collect();
+    entered.sort_unstable();
+    entered.dedup();
+    let lead = format!(
+        "the path enters threat{} {} for {:.2} km in all",
+        if entered.len() > 1 { "s" } else { "" },
+        id_list(&entered),
+        m_to_km(metrics.exposure_m)
+    );
+    let start_inside: Vec<usize> =
+        (0..field.len()).filter(|&k| field.shape(k).contains(scenario.start.position_m)).map(|k| field.id(k)).collect();
+    if !start_inside.is_empty() {
+        return Some(format!("{lead}: it starts inside threat {} and must leave it", id_list(&start_inside)));
+    }
+    let problem = RouteProblem {
+        field: &field,
+        exposure_weight: f64::INFINITY,
+        goal: scenario.goal,
+        fence: scenario.fence.as_ref(),
+        start_m: scenario.start.position_m,
+        region: RouteProblem::default_region(
+            scenario.area,
+            scenario.start.position_m,
+            scenario.goal,
+            scenario.fence.as_ref(),
+        ),
+    };
+    let Some(around) = plan_route(&problem) else {
+        let why = match goal_cover(scenario, &field) {
+            Some(ids) => format!("the arrival circle is covered by threats {}", id_list(&ids)),
+            None => "threats wall the arrival circle off".to_string(),
+        };
+        return Some(format!("{lead}: no zero-exposure route to the arrival circle exists ({why})"));
+    };
+    let l0 = m_to_km(around.length_m);
+    let c = m_to_km(metrics.cost_m);
+    let l = m_to_km(metrics.length_m);
+    let w = scenario.planner.exposure_weight;
+    if c < l0 {
+        Some(format!(
+            "{lead}: the best way around is {l0:.1} km; crossing saves {:.1} km of flight for {:.1} km of exposure cost at exposure weight {w} (cost {c:.1} < {l0:.1})",
+            l0 - l,
+            w * m_to_km(metrics.exposure_m)
+        ))
+    } else {
+        Some(format!(
+            "{lead}, although a way around of {l0:.1} km costs less than this path's {c:.1} at exposure weight {w}"
+        ))
+    }
+}

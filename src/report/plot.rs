@@ -1,0 +1,327 @@
+//! Plots of a planning run, SVG or PNG (plotters), like the paper's Figs. 2, 7 and 8.
+//!
+//! Static scenes get one panel: area, every threat true to shape (sectors as sectors), the
+//! arrival circle, the global route and the flown path. Scenes with moving threats get six
+//! panels at evenly spaced replanning times (the paper's Fig. 7 view): the path flown so far
+//! (solid), the planned but unflown segments (dashed), each threat where it is then (solid
+//! circle) and where it will be at the end of the plan (dashed circle).
+
+use crate::geometry::Vec2;
+use crate::report::result::PlanResult;
+use crate::scenario::{Scenario, ThreatSpec};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: Once = Once::new();
+
+/// Why a plot could not be drawn.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlotError {
+    /// The extension is neither `.svg` nor `.png`.
+    #[error("plot format of `{0}` is not supported: use .svg or .png")]
+    Format(String),
+    /// The drawing backend failed (e.g. the file could not be written).
+    #[error("drawing failed: {0}")]
+    Draw(String),
+}
+
+fn register_font() {
+    FONT.call_once(|| {
+        // The bundled DejaVu Sans (assets/fonts, Bitstream Vera licence) makes text layout
+        // independent of the fonts installed on the machine.
+        let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+    });
+}
+
+fn km(p: Vec2) -> (f64, f64) {
+    (p.x / 1000.0, p.y / 1000.0)
+}
+
+fn circle_km(c: (f64, f64), r: f64) -> Vec<(f64, f64)> {
+    (0..=120)
+        .map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 120.0;
+            (c.0 + r * a.cos(), c.1 + r * a.sin())
+        })
+        .collect()
+}
+
+/// Position of a track at time `t_s` (linear between samples).
+fn track_at(samples: &[crate::report::result::TrackSampleOut], t_s: f64) -> (f64, f64) {
+    let Some(first) = samples.first() else { return (0.0, 0.0) };
+    if t_s <= first.t_s {
+        return (first.x_km, first.y_km);
+    }
+    for w in samples.windows(2) {
+        if t_s <= w[1].t_s {
+            let f = (t_s - w[0].t_s) / (w[1].t_s - w[0].t_s).max(1e-9);
+            return (w[0].x_km + f * (w[1].x_km - w[0].x_km), w[0].y_km + f * (w[1].y_km - w[0].y_km));
+        }
+    }
+    samples.last().map_or((0.0, 0.0), |s| (s.x_km, s.y_km))
+}
+
+fn bezier_points(seg: &crate::report::result::SegmentOut) -> Vec<(f64, f64)> {
+    (0..=24)
+        .map(|k| {
+            let u = f64::from(k) / 24.0;
+            let v = 1.0 - u;
+            let f = |i: usize| v * v * seg.p0_km[i] + 2.0 * u * v * seg.p1_km[i] + u * u * seg.p2_km[i];
+            (f(0), f(1))
+        })
+        .collect()
+}
+
+/// View extent: the area, the arrival circle, the path and the threats near it.
+fn extent(scenario: &Scenario, result: &PlanResult) -> ((f64, f64), (f64, f64)) {
+    use crate::geometry::Aabb;
+    let mut view = scenario.area.union(Aabb::around(scenario.goal.center_m, scenario.goal.radius_m));
+    for s in &result.samples {
+        view = view.including(Vec2::new(s.x_km * 1000.0, s.y_km * 1000.0));
+    }
+    let core = view;
+    for t in &scenario.threats {
+        if let ThreatSpec::Static { shape, .. } = t {
+            // threats that touch the area or the path are drawn whole
+            let b = shape.bounding_box();
+            if b.intersects(&core) {
+                view = view.union(b);
+            }
+        }
+    }
+    let (lo, hi) = (km(view.min), km(view.max));
+    let pad = 0.04 * (hi.0 - lo.0).max(hi.1 - lo.1);
+    ((lo.0 - pad, hi.0 + pad), (lo.1 - pad, hi.1 + pad))
+}
+
+fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError::Draw(format!("{e:?}"))
+}
+
+/// One panel at time `at_s` (`None`: the whole flight).
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    scenario: &Scenario,
+    result: &PlanResult,
+    caption: &str,
+    at_s: Option<f64>,
+    legend: bool,
+) -> Result<(), PlotError> {
+    let ((x0, x1), (y0, y1)) = extent(scenario, result);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(44)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc("east (km)")
+        .y_desc("north (km)")
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(draw_err)?;
+
+    let threat_fill = RGBColor(214, 39, 40).mix(0.18);
+    let threat_edge = RGBColor(180, 30, 30);
+    // mission area outline
+    let (a0, a1) = (km(scenario.area.min), km(scenario.area.max));
+    chart
+        .draw_series(DashedLineSeries::new(
+            vec![(a0.0, a0.1), (a1.0, a0.1), (a1.0, a1.1), (a0.0, a1.1), (a0.0, a0.1)],
+            6,
+            4,
+            RGBColor(120, 120, 120).stroke_width(1),
+        ))
+        .map_err(draw_err)?
+        .label("mission area")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(120, 120, 120)));
+    if let Some(f) = &scenario.fence {
+        let mut ring: Vec<(f64, f64)> = f.vertices_m().iter().map(|p| km(*p)).collect();
+        ring.extend(ring.first().copied());
+        chart
+            .draw_series(std::iter::once(PathElement::new(ring, RGBColor(31, 119, 180).stroke_width(2))))
+            .map_err(draw_err)?
+            .label("fence")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(31, 119, 180)));
+    }
+    // static threats, true to shape
+    let mut first_static = true;
+    for (id, t) in scenario.threats.iter().enumerate() {
+        if let ThreatSpec::Static { shape, .. } = t {
+            let ring: Vec<(f64, f64)> = shape.outline().into_iter().map(km).collect();
+            chart.draw_series(std::iter::once(Polygon::new(ring.clone(), threat_fill.filled()))).map_err(draw_err)?;
+            let s = chart
+                .draw_series(std::iter::once(PathElement::new(ring.clone(), threat_edge.stroke_width(1))))
+                .map_err(draw_err)?;
+            if first_static {
+                s.label("threat area").legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 18, y + 5)], RGBColor(214, 39, 40).mix(0.3).filled())
+                });
+                first_static = false;
+            }
+            let n = ring.len().max(1) as f64;
+            let c = ring.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{id}"),
+                    c,
+                    ("sans-serif", 13).into_font().color(&threat_edge),
+                )))
+                .map_err(draw_err)?;
+        }
+    }
+    // arrival circle
+    let g = km(scenario.goal.center_m);
+    let gring = circle_km(g, scenario.goal.radius_m / 1000.0);
+    let goal_color = RGBColor(44, 160, 44);
+    chart.draw_series(std::iter::once(Polygon::new(gring.clone(), goal_color.mix(0.12).filled()))).map_err(draw_err)?;
+    chart
+        .draw_series(DashedLineSeries::new(gring, 5, 3, goal_color.stroke_width(2)))
+        .map_err(draw_err)?
+        .label("arrival circle")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], goal_color.stroke_width(2)));
+
+    // global route
+    if !result.route_km.is_empty() {
+        let route: Vec<(f64, f64)> = result.route_km.iter().map(|p| (p[0], p[1])).collect();
+        chart
+            .draw_series(DashedLineSeries::new(route, 4, 4, RGBColor(150, 150, 150).stroke_width(1)))
+            .map_err(draw_err)?
+            .label("global route")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(150, 150, 150)));
+    }
+
+    // moving threats: now (solid) and where they will be (dashed)
+    let t_now = at_s.unwrap_or(0.0);
+    let horizon = at_s.and_then(|t| result.horizons.iter().rev().find(|h| h.t_s <= t + 1e-9));
+    let t_future = horizon
+        .and_then(|h| h.segments.last().map(|s| s.t1_s))
+        .unwrap_or_else(|| result.samples.last().map_or(0.0, |s| s.t_s));
+    let mover_color = RGBColor(214, 39, 40);
+    for (i, tr) in result.threat_tracks.iter().enumerate() {
+        let trail: Vec<(f64, f64)> =
+            tr.samples.iter().filter(|s| s.t_s <= t_future).map(|s| (s.x_km, s.y_km)).collect();
+        chart
+            .draw_series(std::iter::once(PathElement::new(trail, mover_color.mix(0.35).stroke_width(1))))
+            .map_err(draw_err)?;
+        let now = track_at(&tr.samples, t_now);
+        let s = chart
+            .draw_series(std::iter::once(PathElement::new(circle_km(now, tr.radius_km), mover_color.stroke_width(2))))
+            .map_err(draw_err)?;
+        if i == 0 {
+            s.label("moving threat now")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], mover_color.stroke_width(2)));
+        }
+        let later = track_at(&tr.samples, t_future);
+        let s = chart
+            .draw_series(DashedLineSeries::new(circle_km(later, tr.radius_km), 4, 3, mover_color.stroke_width(1)))
+            .map_err(draw_err)?;
+        if i == 0 {
+            s.label("... at the end of the plan")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], mover_color.mix(0.6)));
+        }
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{}", tr.id),
+                now,
+                ("sans-serif", 12).into_font().color(&mover_color),
+            )))
+            .map_err(draw_err)?;
+    }
+
+    // flown path (up to at_s), then the planned but unflown segments
+    let flown: Vec<(f64, f64)> =
+        result.samples.iter().filter(|s| at_s.is_none_or(|t| s.t_s <= t + 1e-9)).map(|s| (s.x_km, s.y_km)).collect();
+    chart
+        .draw_series(std::iter::once(PathElement::new(flown.clone(), BLACK.stroke_width(2))))
+        .map_err(draw_err)?
+        .label("flown path")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+    if let Some(h) = horizon {
+        let mut first = true;
+        for seg in &h.segments {
+            let s = chart
+                .draw_series(DashedLineSeries::new(bezier_points(seg), 5, 4, BLACK.stroke_width(1)))
+                .map_err(draw_err)?;
+            if first {
+                s.label("planned, not yet flown")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.mix(0.6)));
+                first = false;
+            }
+        }
+        if let Some(last) = flown.last() {
+            chart.draw_series(std::iter::once(Circle::new(*last, 4, BLACK.filled()))).map_err(draw_err)?;
+        }
+    }
+    let s0 = km(scenario.start.position_m);
+    chart
+        .draw_series(std::iter::once(TriangleMarker::new(s0, 7, RGBColor(31, 119, 180).filled())))
+        .map_err(draw_err)?
+        .label("start")
+        .legend(|(x, y)| TriangleMarker::new((x + 9, y), 6, RGBColor(31, 119, 180).filled()));
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .label_font(("sans-serif", 12))
+            .draw()
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    scenario: &Scenario,
+    result: &PlanResult,
+) -> Result<(), PlotError> {
+    root.fill(&WHITE).map_err(draw_err)?;
+    let m = &result.metrics;
+    let status = if result.reached_goal { "reached" } else { "not reached" };
+    let title = format!(
+        "{} — {}: {status}, L = {:.1} km, E = {:.2} km, C = {:.1}",
+        result.scenario, result.method, m.length_km, m.exposure_km, m.cost
+    );
+    if result.threat_tracks.is_empty() || result.horizons.is_empty() {
+        panel(&root, scenario, result, &title, None, true)?;
+    } else {
+        let (top, rest) = root.split_vertically(36);
+        top.titled(&title, ("sans-serif", 20)).map_err(draw_err)?;
+        let panels = rest.split_evenly((2, 3));
+        let n = result.horizons.len();
+        for (k, area) in panels.iter().enumerate() {
+            let idx = if n <= 6 { k.min(n - 1) } else { (k * (n - 1)) / 5 };
+            let t = result.horizons[idx].t_s;
+            panel(area, scenario, result, &format!("({}) t = {:.0} s", (b'a' + k as u8) as char, t), Some(t), k == 0)?;
+        }
+    }
+    root.present().map_err(draw_err)?;
+    Ok(())
+}
+
+/// Draws `result` over `scenario` into `path` (`.svg` or `.png`).
+///
+/// # Errors
+/// [`PlotError::Format`] for other extensions, [`PlotError::Draw`] when drawing fails.
+pub fn plot(scenario: &Scenario, result: &PlanResult, path: &Path) -> Result<(), PlotError> {
+    register_font();
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let ((x0, x1), (y0, y1)) = extent(scenario, result);
+    let aspect = ((y1 - y0) / (x1 - x0)).clamp(0.3, 3.0);
+    let multi = !(result.threat_tracks.is_empty() || result.horizons.is_empty());
+    let size =
+        if multi { (1500u32, (36.0 + 2.0 * 500.0 * aspect) as u32) } else { (900u32, (60.0 + 840.0 * aspect) as u32) };
+    match ext.as_deref() {
+        Some("svg") => draw(SVGBackend::new(path, size).into_drawing_area(), scenario, result),
+        Some("png") => draw(BitMapBackend::new(path, size).into_drawing_area(), scenario, result),
+        _ => Err(PlotError::Format(path.display().to_string())),
+    }
+}

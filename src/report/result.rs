@@ -1,0 +1,346 @@
+//! The result file: what a planning run produced, in the documented JSON format.
+//!
+//! Every method writes the same fields. Units are in the names (`_km`, `_s`, `_kmh`,
+//! `_deg`); the names the format started with (`max_depth`, `cost`) are kept and are in km.
+//! The format is documented in `docs/formats.md`; `uavplan verify` checks a result against
+//! its scenario from `samples` alone.
+
+use crate::geometry::{TimedBezier, Vec2};
+use crate::planner::Plan;
+use crate::scenario::Scenario;
+use crate::sim::metrics::{self, Metrics};
+use crate::units::{m_to_km, mps_to_kmh, rad_to_deg};
+use serde::{Deserialize, Serialize};
+
+/// Version of the result format.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A position in the local frame, km.
+pub type PointKm = [f64; 2];
+
+fn km(p: Vec2) -> PointKm {
+    [m_to_km(p.x), m_to_km(p.y)]
+}
+
+/// Mission metrics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsOut {
+    /// Flown length to the arrival circle, km.
+    pub length_km: f64,
+    /// Length flown inside static threats, summed over threats, km.
+    pub exposure_km: f64,
+    /// Deepest penetration into a static threat, km.
+    pub max_depth: f64,
+    /// Flight time, s.
+    pub flight_time_s: f64,
+    /// Mission cost `C = L + λ·E`, km.
+    pub cost: f64,
+    /// λ used for `cost`.
+    pub exposure_weight: f64,
+    /// Number of moving threats entered.
+    pub collisions: usize,
+    /// Smallest distance to a moving threat's edge, km (negative inside); absent without
+    /// moving threats.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_separation_km: Option<f64>,
+    /// Slowest speed, km/h.
+    pub speed_min_kmh: f64,
+    /// Fastest speed, km/h.
+    pub speed_max_kmh: f64,
+    /// Strongest deceleration, m/s².
+    pub accel_tangential_min_mps2: f64,
+    /// Strongest tangential acceleration, m/s².
+    pub accel_tangential_max_mps2: f64,
+    /// Largest acceleration magnitude, m/s².
+    pub accel_magnitude_max_mps2: f64,
+    /// Largest lateral acceleration, m/s².
+    pub accel_lateral_max_mps2: f64,
+    /// Largest turn rate as a fraction of the bank-angle limit at the speed flown.
+    pub turn_rate_ratio_max: f64,
+    /// Largest velocity jump at a segment join, m/s (0 for C1).
+    pub join_velocity_error_mps: f64,
+}
+
+/// One flown segment: a quadratic Bézier flown from `t0_s` to `t1_s`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentOut {
+    /// Start point, km.
+    pub p0_km: PointKm,
+    /// Control point, km.
+    pub p1_km: PointKm,
+    /// End point, km.
+    pub p2_km: PointKm,
+    /// Start time, s.
+    pub t0_s: f64,
+    /// End time, s.
+    pub t1_s: f64,
+}
+
+impl SegmentOut {
+    fn from_timed(s: &TimedBezier) -> Self {
+        Self { p0_km: km(s.curve.p0), p1_km: km(s.curve.p1), p2_km: km(s.curve.p2), t0_s: s.t0_s, t1_s: s.t1_s() }
+    }
+}
+
+/// One sample of the flown path.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SampleOut {
+    /// Time, s.
+    pub t_s: f64,
+    /// East, km.
+    pub x_km: f64,
+    /// North, km.
+    pub y_km: f64,
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+    /// Heading, degrees from east, counter-clockwise, in (−180, 180].
+    pub heading_deg: f64,
+}
+
+/// One stretch inside a static threat.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CrossingOut {
+    /// Threat id: index in the scenario's `threats`.
+    pub threat: usize,
+    /// Entry time, s.
+    pub enter_t_s: f64,
+    /// Exit time, s.
+    pub exit_t_s: f64,
+    /// Length inside, km.
+    pub exposure_km: f64,
+    /// Deepest penetration, km.
+    pub max_depth: f64,
+}
+
+/// A position of a moving threat.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSampleOut {
+    /// Time, s.
+    pub t_s: f64,
+    /// East, km.
+    pub x_km: f64,
+    /// North, km.
+    pub y_km: f64,
+}
+
+/// Track of one moving threat.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackOut {
+    /// Threat id: index in the scenario's `threats`.
+    pub id: usize,
+    /// Radius, km.
+    pub radius_km: f64,
+    /// Centre over time.
+    pub samples: Vec<TrackSampleOut>,
+}
+
+/// One planned horizon (for plots and the animated view).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HorizonOut {
+    /// When it was planned, s.
+    pub t_s: f64,
+    /// Why: `start`, `segment_end`, `new_threat`, `clearance` or `risk`.
+    pub trigger: String,
+    /// Whether the plan met every constraint of its program.
+    pub feasible: bool,
+    /// Objective evaluations spent.
+    pub evaluations: usize,
+    /// Wall time of the solve, ms.
+    pub solve_time_ms: f64,
+    /// The planned segments.
+    pub segments: Vec<SegmentOut>,
+}
+
+/// A whole result file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanResult {
+    /// Format version.
+    pub format_version: u32,
+    /// Scenario name.
+    pub scenario: String,
+    /// Method: `through-out`, `detour` or `cross-gaps`.
+    pub method: String,
+    /// Whether the UAV entered the arrival circle.
+    pub reached_goal: bool,
+    /// Why not, when not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Why the path enters the threats it enters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub explanation: Option<String>,
+    /// Seed of the random threat manoeuvres.
+    pub seed: u64,
+    /// Motion model of the moving threats in this run.
+    pub threat_motion: String,
+    /// Mission metrics.
+    pub metrics: MetricsOut,
+    /// Wall time of the whole run, ms.
+    pub planning_time_ms: f64,
+    /// The flown segments in order (a C1 chain).
+    pub segments: Vec<SegmentOut>,
+    /// The flown path sampled every `sample_s`, start and arrival included.
+    pub samples: Vec<SampleOut>,
+    /// Sampling interval of `samples`, s.
+    pub sample_s: f64,
+    /// Stretches inside static threats.
+    pub crossings: Vec<CrossingOut>,
+    /// Moving threat tracks.
+    #[serde(default)]
+    pub threat_tracks: Vec<TrackOut>,
+    /// Every planned horizon.
+    #[serde(default)]
+    pub horizons: Vec<HorizonOut>,
+    /// The global route that guided the horizons, km.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub route_km: Vec<PointKm>,
+    /// Remarks (e.g. a start inside a threat).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+}
+
+/// Options of the result that are not part of the plan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResultOptions {
+    /// Interval of `samples`, s.
+    pub sample_s: f64,
+    /// Seed used.
+    pub seed: u64,
+}
+
+impl Default for ResultOptions {
+    fn default() -> Self {
+        Self { sample_s: 1.0, seed: 0 }
+    }
+}
+
+impl MetricsOut {
+    fn from_metrics(m: &Metrics, exposure_weight: f64) -> Self {
+        let k = &m.kinematics;
+        Self {
+            length_km: m_to_km(m.length_m),
+            exposure_km: m_to_km(m.exposure_m),
+            max_depth: m_to_km(m.max_depth_m),
+            flight_time_s: m.flight_time_s,
+            cost: m_to_km(m.cost_m),
+            exposure_weight,
+            collisions: m.collisions,
+            min_separation_km: m.min_separation_m.map(m_to_km),
+            speed_min_kmh: mps_to_kmh(k.speed_min_mps),
+            speed_max_kmh: mps_to_kmh(k.speed_max_mps),
+            accel_tangential_min_mps2: k.accel_tangential_min_mps2,
+            accel_tangential_max_mps2: k.accel_tangential_max_mps2,
+            accel_magnitude_max_mps2: k.accel_magnitude_max_mps2,
+            accel_lateral_max_mps2: k.accel_lateral_max_mps2,
+            turn_rate_ratio_max: k.turn_rate_ratio_max,
+            join_velocity_error_mps: k.join_velocity_error_mps,
+        }
+    }
+}
+
+impl PlanResult {
+    /// The result of `plan` for `scenario`, with `explanation` of its crossings.
+    #[must_use]
+    pub fn new(
+        scenario: &Scenario,
+        plan: &Plan,
+        explanation: Option<String>,
+        threat_motion: &str,
+        options: &ResultOptions,
+    ) -> Self {
+        let m = metrics::evaluate(scenario, &plan.record);
+        let traj = &plan.record.trajectory;
+        let samples = traj
+            .sample(options.sample_s)
+            .into_iter()
+            .map(|p| SampleOut {
+                t_s: p.t_s,
+                x_km: m_to_km(p.position_m.x),
+                y_km: m_to_km(p.position_m.y),
+                speed_kmh: mps_to_kmh(p.velocity_mps.length()),
+                heading_deg: rad_to_deg(p.velocity_mps.y.atan2(p.velocity_mps.x)),
+            })
+            .collect();
+        Self {
+            format_version: FORMAT_VERSION,
+            scenario: scenario.name.clone(),
+            method: plan.method.name().to_string(),
+            reached_goal: plan.reached_goal(),
+            reason: plan.reason().map(str::to_string),
+            explanation,
+            seed: options.seed,
+            threat_motion: threat_motion.to_string(),
+            metrics: MetricsOut::from_metrics(&m, scenario.planner.exposure_weight),
+            planning_time_ms: plan.record.planning_time.as_secs_f64() * 1e3,
+            segments: traj.segments().iter().map(SegmentOut::from_timed).collect(),
+            samples,
+            sample_s: options.sample_s,
+            crossings: m
+                .crossings
+                .iter()
+                .map(|c| CrossingOut {
+                    threat: c.threat,
+                    enter_t_s: c.enter_t_s,
+                    exit_t_s: c.exit_t_s,
+                    exposure_km: m_to_km(c.exposure_m),
+                    max_depth: m_to_km(c.max_depth_m),
+                })
+                .collect(),
+            threat_tracks: plan
+                .record
+                .tracks
+                .iter()
+                .map(|t| TrackOut {
+                    id: t.id,
+                    radius_km: m_to_km(t.radius_m),
+                    samples: t
+                        .samples
+                        .iter()
+                        .map(|(ts, p)| TrackSampleOut { t_s: *ts, x_km: m_to_km(p.x), y_km: m_to_km(p.y) })
+                        .collect(),
+                })
+                .collect(),
+            horizons: plan
+                .record
+                .horizons
+                .iter()
+                .map(|h| HorizonOut {
+                    t_s: h.t_s,
+                    trigger: h.trigger.name().to_string(),
+                    feasible: h.plan.feasible,
+                    evaluations: h.plan.evaluations,
+                    solve_time_ms: h.solve_time_s * 1e3,
+                    segments: h.plan.segments.iter().map(SegmentOut::from_timed).collect(),
+                })
+                .collect(),
+            route_km: plan.route.as_ref().map(|r| r.points.iter().map(|p| km(*p)).collect()).unwrap_or_default(),
+            notes: plan.notes.clone(),
+        }
+    }
+
+    /// The flown segments back in SI form.
+    #[must_use]
+    pub fn timed_segments(&self) -> Vec<TimedBezier> {
+        self.segments.iter().map(|s| s.to_timed()).collect()
+    }
+}
+
+impl SegmentOut {
+    /// The segment in SI form.
+    #[must_use]
+    pub fn to_timed(&self) -> TimedBezier {
+        let v = |p: PointKm| Vec2::new(p[0] * 1000.0, p[1] * 1000.0);
+        TimedBezier::new(
+            crate::geometry::QuadBezier::new(v(self.p0_km), v(self.p1_km), v(self.p2_km)),
+            self.t0_s,
+            self.t1_s - self.t0_s,
+        )
+    }
+}
