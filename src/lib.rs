@@ -11,3 +11,4 @@ pub mod threat;
 pub mod trajectory;
 pub mod units;
 pub mod vehicle;
+pub mod verify;

@@ -71,6 +71,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Check a result file against its scenario, independently of the planner.
+    ///
+    /// Exit status 0 only when every check holds.
+    Verify {
+        /// Preset name or scenario file the result was planned for.
+        scenario: String,
+        /// Result file (the documented JSON format, from this tool or another).
+        result: PathBuf,
+    },
     /// List the built-in scenarios.
     Scenarios,
     /// Work with scenario files.
@@ -197,6 +206,41 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
             }
             Ok(ExitCode::SUCCESS)
+        }
+        Command::Verify { scenario: name, result } => {
+            let s = load(&name, &mut inputs)?;
+            let text = std::fs::read_to_string(&result).with_context(|| format!("cannot read {}", result.display()))?;
+            let r: PlanResult = serde_json::from_str(&text)
+                .with_context(|| format!("{} is not a result file in the documented format", result.display()))?;
+            let rep = uavplan::verify::verify(s.file(), &r);
+            let m = &rep.measured;
+            println!(
+                "{}: {} samples; arrived {}; length {:.2} km; exposure {:.3} km; max depth {:.3} km; speed {:.1}–{:.1} km/h; accel {:.2}..{:.2} m/s²; turn ≤ {:.0}% of the bank limit",
+                result.display(),
+                r.samples.len(),
+                m.arrived,
+                m.length_km,
+                m.exposure_km,
+                m.max_depth_km,
+                m.speed_range_kmh.0,
+                m.speed_range_kmh.1,
+                m.accel_range_mps2.0,
+                m.accel_range_mps2.1,
+                100.0 * m.turn_ratio_max
+            );
+            if let Some(sep) = m.min_separation_km {
+                println!("  closest approach to a moving threat's edge: {sep:.3} km");
+            }
+            if rep.ok() {
+                println!("  all checks hold");
+                Ok(ExitCode::SUCCESS)
+            } else {
+                for v in &rep.violations {
+                    println!("  VIOLATION {v}");
+                }
+                println!("  {} violation(s)", rep.violations.len());
+                Ok(ExitCode::FAILURE)
+            }
         }
         Command::Scenarios => {
             for p in scenario::PRESETS {

@@ -35,17 +35,20 @@ impl Inputs {
     }
 }
 
-fn dir_of(path: &Path) -> PathBuf {
-    match path.parent() {
+/// The directory of `path`, created when missing.
+fn dir_of(path: &Path) -> Result<PathBuf> {
+    let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
-    }
+    };
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create the directory {}", dir.display()))?;
+    Ok(dir)
 }
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(inputs: &Inputs, path: &Path, bytes: &[u8]) -> Result<()> {
     inputs.check(path)?;
-    let dir = dir_of(path);
+    let dir = dir_of(path)?;
     let mut tmp = tempfile::NamedTempFile::new_in(&dir)
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
     tmp.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
@@ -58,7 +61,7 @@ pub fn write_atomic(inputs: &Inputs, path: &Path, bytes: &[u8]) -> Result<()> {
 /// renames it into place.
 pub fn write_atomic_with(inputs: &Inputs, path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     inputs.check(path)?;
-    let dir = dir_of(path);
+    let dir = dir_of(path)?;
     let suffix = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
     let tmp = tempfile::Builder::new()
         .prefix(".uavplan-")

@@ -9,6 +9,7 @@
 use super::{Aabb, Vec2, heading_of};
 
 /// Gauss–Legendre nodes and weights on `[-1, 1]`, 8 points.
+#[expect(clippy::excessive_precision, reason = "tabulated nodes and weights, kept as published")]
 const GL8: [(f64, f64); 8] = [
     (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
     (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),

@@ -36,7 +36,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
         frame,
         limits,
         cost,
-        terminal: Terminal::Route { points, remaining_m: vec![25_000.0, 17_000.0] },
+        terminal: Terminal::Route { points, remaining_m: vec![25_000.0, 17_000.0], direct: true },
         movers: vec![PredictedMover {
             position_m: Vec2::new(9_000.0, 11_000.0),
             velocity_mps: Vec2::new(-6.0, -6.0),

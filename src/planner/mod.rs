@@ -52,7 +52,7 @@ impl FromStr for Method {
 }
 
 /// Options of one planning run that are not part of the scenario.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PlanOptions {
     /// Seed of the random threat manoeuvres.
     pub seed: u64,
@@ -60,12 +60,6 @@ pub struct PlanOptions {
     /// velocity (the scenario's `threat_motion` applies only when asked for, e.g. by
     /// `montecarlo`).
     pub threat_motion: Option<MotionModel>,
-}
-
-impl Default for PlanOptions {
-    fn default() -> Self {
-        Self { seed: 0, threat_motion: None }
-    }
 }
 
 /// Result of a planning run.

@@ -268,18 +268,6 @@ impl Check {
         }
     }
 
-    fn non_negative(&mut self, path: &str, v: f64) -> bool {
-        if !self.finite(path, v) {
-            return false;
-        }
-        if v >= 0.0 {
-            true
-        } else {
-            self.fail(path, format!("must be ≥ 0, got {v}"));
-            false
-        }
-    }
-
     fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64) -> bool {
         if !self.finite(path, v) {
             return false;

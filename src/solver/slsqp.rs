@@ -22,6 +22,9 @@ use std::cell::{Cell, RefCell};
 /// feasible.
 pub const FEASIBILITY_TOL: f64 = 1e-7;
 
+/// A constraint callback as `slsqp` takes it.
+type ConstraintFn<'a> = Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + 'a>;
+
 struct Cache {
     x: Vec<f64>,
     values: Vec<f64>,
@@ -132,7 +135,7 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
         }
         c.values[k]
     };
-    let closures: Vec<Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + '_>> = (0..m)
+    let closures: Vec<ConstraintFn<'_>> = (0..m)
         .map(|k| Box::new(move |x: &[f64], g: Option<&mut [f64]>, _: &mut ()| serve(k, x, g)) as Box<_>)
         .collect();
     let cons: Vec<&dyn slsqp::Func<()>> = closures.iter().map(|c| c as &dyn slsqp::Func<()>).collect();

@@ -1,0 +1,324 @@
+//! An independent check of a result against its scenario, from the result's `samples`.
+//!
+//! This module does not use the planner's geometry or metrics: it reads the scenario *file*
+//! (km, km/h, degrees as written), has its own point-in-shape and distance formulas, and
+//! recomputes everything from the sampled path: arrival, length, exposure per threat, depth,
+//! speed, tangential and lateral acceleration, turn rate, jumps between samples, the fence,
+//! and the separation from moving threats, whose tracks it regenerates from the scenario
+//! and the seed with the world model ([`crate::threat::ThreatTracks`]). It therefore checks
+//! results from any tool that writes the documented format.
+//!
+//! Limits are checked with a small slack for finite differencing of 1 s samples
+//! ([`SPEED_SLACK_KMH`], [`ACCEL_SLACK_MPS2`], [`TURN_SLACK_RATIO`]).
+
+mod shapes;
+
+use crate::report::result::PlanResult;
+use crate::scenario::{ScenarioFile, ThreatFile};
+use shapes::{Area, area_of};
+
+/// Slack on speed limits, km/h.
+pub const SPEED_SLACK_KMH: f64 = 0.5;
+/// Slack on acceleration limits, m/s².
+pub const ACCEL_SLACK_MPS2: f64 = 0.05;
+/// Relative slack on the turn-rate limit.
+pub const TURN_SLACK_RATIO: f64 = 0.02;
+/// Spacing at which the sampled path is densified for exposure, km.
+pub const DENSIFY_KM: f64 = 0.01;
+/// Tolerance on a claimed metric: relative part.
+pub const CLAIM_RELATIVE: f64 = 0.01;
+/// Tolerance on a claimed metric: absolute part, km.
+pub const CLAIM_ABSOLUTE_KM: f64 = 0.05;
+
+/// One thing that does not hold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    /// Time of the sample concerned, s (`None` for whole-path checks).
+    pub t_s: Option<f64>,
+    /// Short name of the rule, e.g. `speed_max`.
+    pub rule: &'static str,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.t_s {
+            Some(t) => write!(f, "t = {t:.1} s: {}: {}", self.rule, self.message),
+            None => write!(f, "{}: {}", self.rule, self.message),
+        }
+    }
+}
+
+/// What the checker measured.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Measured {
+    /// Whether the last sample lies in the arrival circle.
+    pub arrived: bool,
+    /// Length of the sampled polyline, km.
+    pub length_km: f64,
+    /// Exposure per static threat (id, km).
+    pub exposure_by_threat_km: Vec<(usize, f64)>,
+    /// Total exposure, km.
+    pub exposure_km: f64,
+    /// Deepest penetration, km.
+    pub max_depth_km: f64,
+    /// Slowest and fastest sampled speed, km/h.
+    pub speed_range_kmh: (f64, f64),
+    /// Most negative and most positive tangential acceleration, m/s².
+    pub accel_range_mps2: (f64, f64),
+    /// Largest turn rate relative to the bank limit.
+    pub turn_ratio_max: f64,
+    /// Smallest distance to a moving threat's edge, km.
+    pub min_separation_km: Option<f64>,
+    /// Cost `L + λE` with the measured length and exposure, km.
+    pub cost_km: f64,
+}
+
+/// The outcome of a check.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Report {
+    /// Everything that does not hold.
+    pub violations: Vec<Violation>,
+    /// What was measured.
+    pub measured: Measured,
+}
+
+impl Report {
+    /// Whether everything holds.
+    #[must_use]
+    pub fn ok(&self) -> bool {
+        self.violations.is_empty()
+    }
+}
+
+fn claim_differs(claimed: f64, measured: f64) -> bool {
+    (claimed - measured).abs() > CLAIM_RELATIVE * measured.abs().max(claimed.abs()) + CLAIM_ABSOLUTE_KM
+}
+
+/// Checks `result` against `scenario`.
+#[must_use]
+pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
+    let mut v: Vec<Violation> = Vec::new();
+    let mut fail = |t: Option<f64>, rule: &'static str, message: String| v.push(Violation { t_s: t, rule, message });
+    let mut m = Measured::default();
+    let samples = &result.samples;
+    if samples.is_empty() {
+        fail(None, "samples", "the result has no samples".into());
+        return Report { violations: v, measured: m };
+    }
+    for (k, s) in samples.iter().enumerate() {
+        if ![s.t_s, s.x_km, s.y_km, s.speed_kmh, s.heading_deg].iter().all(|x| x.is_finite()) {
+            fail(Some(s.t_s), "finite", format!("sample {k} holds a non-finite number"));
+            return Report { violations: v, measured: m };
+        }
+    }
+
+    // start and arrival
+    let start = &scenario.start;
+    let s0 = &samples[0];
+    if s0.t_s.abs() > 1e-6 {
+        fail(Some(s0.t_s), "start_time", "the first sample is not at t = 0".into());
+    }
+    let d0 = (s0.x_km - start.position_km[0]).hypot(s0.y_km - start.position_km[1]);
+    if d0 > 0.001 {
+        fail(Some(s0.t_s), "start_position", format!("the first sample is {d0:.3} km from the start position"));
+    }
+    if (s0.speed_kmh - start.speed_kmh).abs() > SPEED_SLACK_KMH {
+        fail(Some(0.0), "start_speed", format!("starts at {:.2} km/h, not {:.2}", s0.speed_kmh, start.speed_kmh));
+    }
+    let g = &scenario.goal;
+    let in_goal = |x: f64, y: f64| (x - g.center_km[0]).hypot(y - g.center_km[1]) <= g.radius_km + 1e-6;
+    let last = &samples[samples.len() - 1];
+    m.arrived = in_goal(last.x_km, last.y_km);
+    if result.reached_goal && !m.arrived {
+        fail(
+            Some(last.t_s),
+            "arrival",
+            "claims to reach the goal but the last sample is outside the arrival circle".into(),
+        );
+    }
+    if !result.reached_goal && m.arrived {
+        fail(
+            Some(last.t_s),
+            "arrival",
+            "the last sample is inside the arrival circle but the result claims no arrival".into(),
+        );
+    }
+    if let Some(early) = samples[..samples.len() - 1].iter().find(|s| in_goal(s.x_km, s.y_km)) {
+        fail(Some(early.t_s), "arrival", "the path continues after entering the arrival circle".into());
+    }
+
+    // kinematics from consecutive samples
+    let vf = &scenario.vehicle;
+    let (vmin, vmax) = (vf.speed_kmh[0], vf.speed_kmh[1]);
+    let (amin, amax) = (vf.accel_mps2[0], vf.accel_mps2[1]);
+    let lat_max = crate::units::G_MPS2 * vf.max_bank_deg.to_radians().tan();
+    let mut speed_range = (f64::INFINITY, 0.0f64);
+    let mut accel_range = (0.0f64, 0.0f64);
+    let mut turn_ratio = 0.0f64;
+    let mut length_km = 0.0;
+    for (k, s) in samples.iter().enumerate() {
+        speed_range = (speed_range.0.min(s.speed_kmh), speed_range.1.max(s.speed_kmh));
+        if s.speed_kmh < vmin - SPEED_SLACK_KMH || s.speed_kmh > vmax + SPEED_SLACK_KMH {
+            fail(
+                Some(s.t_s),
+                if s.speed_kmh > vmax { "speed_max" } else { "speed_min" },
+                format!("speed {:.2} km/h outside [{vmin}, {vmax}]", s.speed_kmh),
+            );
+        }
+        if k == 0 {
+            continue;
+        }
+        let p = &samples[k - 1];
+        let dt = s.t_s - p.t_s;
+        if dt <= 0.0 {
+            fail(Some(s.t_s), "time", format!("sample {k} does not advance in time"));
+            continue;
+        }
+        let step_km = (s.x_km - p.x_km).hypot(s.y_km - p.y_km);
+        length_km += step_km;
+        let reach_km = p.speed_kmh.max(s.speed_kmh).max(vmax) / 3600.0 * dt;
+        if step_km > reach_km * 1.01 + 0.002 {
+            fail(
+                Some(s.t_s),
+                "jump",
+                format!("moved {step_km:.3} km in {dt:.2} s, more than {reach_km:.3} km at the speeds flown"),
+            );
+        }
+        let a = (s.speed_kmh - p.speed_kmh) / 3.6 / dt;
+        accel_range = (accel_range.0.min(a), accel_range.1.max(a));
+        if a > amax + ACCEL_SLACK_MPS2 || a < amin - ACCEL_SLACK_MPS2 {
+            fail(Some(s.t_s), "accel_tangential", format!("speed changes at {a:.2} m/s², outside [{amin}, {amax}]"));
+        }
+        let mut dh = (s.heading_deg - p.heading_deg).to_radians();
+        dh = (dh + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        let omega = dh.abs() / dt;
+        let v_mps = 0.5 * (s.speed_kmh + p.speed_kmh) / 3.6;
+        let ratio = omega * v_mps / lat_max;
+        turn_ratio = turn_ratio.max(ratio);
+        if ratio > 1.0 + TURN_SLACK_RATIO {
+            fail(
+                Some(s.t_s),
+                "turn_rate",
+                format!("turns at {:.4} rad/s, above the bank limit g·tan φ / v = {:.4} rad/s", omega, lat_max / v_mps),
+            );
+        }
+    }
+    m.speed_range_kmh = speed_range;
+    m.accel_range_mps2 = accel_range;
+    m.turn_ratio_max = turn_ratio;
+    m.length_km = length_km;
+
+    // fence
+    if let Some(f) = &scenario.fence {
+        if let Some(area) = shapes::fence_area(f) {
+            for s in samples {
+                if !area.contains(s.x_km, s.y_km) {
+                    fail(Some(s.t_s), "fence", format!("({:.3}, {:.3}) km is outside the fence", s.x_km, s.y_km));
+                    break;
+                }
+            }
+        }
+    }
+
+    // exposure and depth on the densified polyline
+    let statics: Vec<(usize, Area)> =
+        scenario.threats.iter().enumerate().filter_map(|(i, t)| area_of(t).map(|a| (i, a))).collect();
+    let mut exposure = vec![0.0; statics.len()];
+    let mut depth_max = 0.0f64;
+    for w in samples.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let len = (b.x_km - a.x_km).hypot(b.y_km - a.y_km);
+        let n = ((len / DENSIFY_KM).ceil() as usize).max(1);
+        let piece = len / n as f64;
+        for j in 0..n {
+            let f = (j as f64 + 0.5) / n as f64;
+            let (x, y) = (a.x_km + f * (b.x_km - a.x_km), a.y_km + f * (b.y_km - a.y_km));
+            for (k, (_, area)) in statics.iter().enumerate() {
+                if area.contains(x, y) {
+                    exposure[k] += piece;
+                    depth_max = depth_max.max(area.depth(x, y));
+                }
+            }
+        }
+    }
+    m.exposure_by_threat_km =
+        statics.iter().zip(&exposure).filter(|(_, e)| **e > 0.0).map(|((i, _), e)| (*i, *e)).collect();
+    m.exposure_km = exposure.iter().sum();
+    m.max_depth_km = depth_max;
+    let weight = scenario.planner.exposure_weight.unwrap_or(10.0);
+    m.cost_km = m.length_km + weight * m.exposure_km;
+
+    // claims of the result
+    let c = &result.metrics;
+    // the sampled polyline cuts curves short by a hair; the result's length is the arc length
+    if claim_differs(c.length_km, m.length_km) {
+        fail(None, "length", format!("claims {:.3} km, samples give {:.3} km", c.length_km, m.length_km));
+    }
+    if claim_differs(c.exposure_km, m.exposure_km) {
+        fail(
+            None,
+            "exposure",
+            format!("claims {:.3} km inside threats, samples give {:.3} km", c.exposure_km, m.exposure_km),
+        );
+    }
+    for (id, e) in &m.exposure_by_threat_km {
+        let claimed: f64 = result.crossings.iter().filter(|x| x.threat == *id).map(|x| x.exposure_km).sum();
+        if claim_differs(claimed, *e) {
+            fail(None, "crossings", format!("threat {id}: crossings claim {claimed:.3} km, samples give {e:.3} km"));
+        }
+    }
+    if claim_differs(c.max_depth, m.max_depth_km) {
+        fail(None, "max_depth", format!("claims {:.3} km, samples give {:.3} km", c.max_depth, m.max_depth_km));
+    }
+
+    // moving threats
+    let movers: Vec<(usize, &ThreatFile)> =
+        scenario.threats.iter().enumerate().filter(|(_, t)| matches!(t, ThreatFile::MovingCircle { .. })).collect();
+    if !movers.is_empty() {
+        match shapes::tracks(scenario, result, samples.iter().map(|s| s.t_s).collect()) {
+            Ok(tracks) => {
+                let mut min_sep = f64::INFINITY;
+                for (k, s) in samples.iter().enumerate() {
+                    for (id, radius_km, pos) in &tracks {
+                        let (cx, cy) = pos[k];
+                        let sep = (s.x_km - cx).hypot(s.y_km - cy) - radius_km;
+                        min_sep = min_sep.min(sep);
+                        if sep < 0.0 {
+                            fail(Some(s.t_s), "collision", format!("{:.3} km inside moving threat {id}", -sep));
+                        }
+                    }
+                }
+                m.min_separation_km = Some(min_sep);
+                if let Some(claimed) = c.min_separation_km {
+                    // the result measures at every world step, the samples only every sample_s
+                    if claimed > min_sep + CLAIM_ABSOLUTE_KM {
+                        fail(None, "min_separation", format!("claims {claimed:.3} km, samples give {min_sep:.3} km"));
+                    }
+                }
+            }
+            Err(e) => fail(None, "threat_tracks", e),
+        }
+    }
+
+    // C1 of the segments, when given
+    for (k, w) in result.segments.windows(2).enumerate() {
+        let (a, b) = (&w[0], &w[1]);
+        let gap = (a.p2_km[0] - b.p0_km[0]).hypot(a.p2_km[1] - b.p0_km[1]);
+        let va = [(a.p2_km[0] - a.p1_km[0]) / (a.t1_s - a.t0_s), (a.p2_km[1] - a.p1_km[1]) / (a.t1_s - a.t0_s)];
+        let vb = [(b.p1_km[0] - b.p0_km[0]) / (b.t1_s - b.t0_s), (b.p1_km[1] - b.p0_km[1]) / (b.t1_s - b.t0_s)];
+        let dv_mps = 2000.0 * (va[0] - vb[0]).hypot(va[1] - vb[1]);
+        if gap > 1e-6 || dv_mps > 1e-3 || (a.t1_s - b.t0_s).abs() > 1e-6 {
+            fail(
+                Some(a.t1_s),
+                "c1",
+                format!("join {k}: position gap {:.2e} km, velocity jump {:.2e} m/s", gap, dv_mps),
+            );
+        }
+    }
+    Report { violations: v, measured: m }
+}
+
+#[cfg(test)]
+mod tests;
