@@ -7,7 +7,9 @@
 //! - a terminal cost-to-go at the horizon's end ([`Terminal`]): the global search's remaining
 //!   cost (default) or the straight distance to the arrival circle (the paper's `d_last-f`);
 //! - weak preferences for the cruise speed and the nominal segment duration, which only break
-//!   ties along directions the mission cost does not see;
+//!   ties along directions the mission cost does not see, and a cost on time lost against the
+//!   cruise speed (slowing down is not free: without it a planner dodges a crossing threat by
+//!   waiting, which keeps the path short but the flight long);
 //! - while a moving threat is a risk, the paper's eq. 16 avoidance costs: `β·|sin Δη|` (RMS
 //!   heading change from the horizon's start) and `γ·|Δv|/(v_max − v_min)` (speed changes),
 //!   scaled by the area diagonal as the paper normalises its distance term.
@@ -151,6 +153,9 @@ pub struct HorizonSettings {
     pub cruise_speed_mps: f64,
     /// Weight of the cruise-speed preference, m per unit squared relative deviation.
     pub speed_preference_m: f64,
+    /// Weight of time lost against the cruise speed, per metre of lost distance (1: a second
+    /// lost costs as much as flying a second at cruise speed).
+    pub slowdown_weight: f64,
     /// Weight of the nominal-duration preference, m per unit squared relative deviation.
     pub duration_preference_m: f64,
     /// Shortest and longest segment duration, s.
@@ -183,6 +188,8 @@ pub struct HorizonSpec {
 }
 
 const PER_SEGMENT: usize = 6;
+/// Smoothing of the slowdown hinge, m.
+const SLOWDOWN_SMOOTHING_M: f64 = 10.0;
 /// Temperature of the soft minimum over sample points, m.
 const SOFTMIN_M: f64 = 20.0;
 
@@ -326,12 +333,19 @@ impl NlpProblem for HorizonProblem {
                 // cruise-speed preference on the mean speed length/T
                 let rel = sc.length_m / (t * set.cruise_speed_mps) - 1.0;
                 total += set.speed_preference_m * rel * rel;
+                // time lost against flying the same length at the cruise speed, as distance:
+                // a smooth hinge, so slowing down costs and speeding up earns nothing
+                let lost = t * set.cruise_speed_mps - sc.length_m;
+                let root = (lost * lost + SLOWDOWN_SMOOTHING_M * SLOWDOWN_SMOOTHING_M).sqrt();
+                total += set.slowdown_weight * 0.5 * (lost + root);
                 if want_grad {
                     Self::chain_point_grad(seg, &gc, &mut row[..n]);
-                    let k = 2.0 * set.speed_preference_m * rel / (t * set.cruise_speed_mps);
+                    let dhinge = set.slowdown_weight * 0.5 * (1.0 + lost / root);
+                    let k = 2.0 * set.speed_preference_m * rel / (t * set.cruise_speed_mps) - dhinge;
                     let gls = [k * gl[0], k * gl[1], k * gl[2]];
                     Self::chain_point_grad(seg, &gls, &mut row[..n]);
-                    row[vi] += -2.0 * set.speed_preference_m * rel * sc.length_m / (t * t * set.cruise_speed_mps)
+                    row[vi] += (-2.0 * set.speed_preference_m * rel * sc.length_m / (t * t * set.cruise_speed_mps)
+                        + dhinge * set.cruise_speed_mps)
                         * s.frame.time_scale_s;
                 }
                 arrived = sc.arrived;

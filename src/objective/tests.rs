@@ -62,6 +62,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
             mover_samples: 6,
             cruise_speed_mps: 34.7,
             speed_preference_m: 50.0,
+            slowdown_weight: 1.0,
             duration_preference_m: 20.0,
             duration_bounds_s: (10.0, 300.0),
         },

@@ -10,7 +10,7 @@
 
 use super::global::{self, Route, RouteProblem};
 use super::horizon;
-use super::velocity_obstacle::{AbsoluteCone, risk};
+use super::velocity_obstacle::{AbsoluteCone, closest_approach, risk};
 use crate::geometry::{Aabb, TimedBezier, Vec2};
 use crate::objective::chain::ChainFrame;
 use crate::objective::terms::ChordCost;
@@ -31,7 +31,13 @@ const KEEP_OUT_CLEARANCE_M: f64 = 30.0;
 /// manoeuvre away from their constant-velocity prediction.
 const CLEARANCE_GROWTH_MPS: f64 = 1.0;
 /// Largest such allowance, m.
-const CLEARANCE_GROWTH_CAP_M: f64 = 1_500.0;
+const CLEARANCE_GROWTH_CAP_M: f64 = 1_000.0;
+/// Weight of time lost against the cruise speed while moving threats are known (a second lost
+/// costs a second of cruise). Without moving threats time does not enter the mission cost and
+/// the planner cruises.
+const SLOWDOWN_WEIGHT: f64 = 1.0;
+/// Longest segment time while an encounter lies ahead, in nominal segment times.
+const MAX_TIME_STRETCH: f64 = 4.0;
 
 /// The route with its cost-to-go, densified for the terminal cost.
 #[derive(Debug, Clone)]
@@ -60,6 +66,26 @@ impl Guidance {
         }
         Self { route, points, s_m, remaining_m }
     }
+}
+
+/// `count` points spaced `step_m` apart along a polyline from its first point (the last
+/// point repeats past the end).
+fn along_polyline(points: &[Vec2], step_m: f64, count: usize) -> Vec<Vec2> {
+    let mut out = Vec::with_capacity(count);
+    let mut want = step_m;
+    let mut walked = 0.0;
+    for w in points.windows(2) {
+        let l = w[0].distance(w[1]);
+        while out.len() < count && walked + l >= want {
+            out.push(w[0].lerp(w[1], (want - walked) / l.max(1e-9)));
+            want += step_m;
+        }
+        walked += l;
+    }
+    while out.len() < count {
+        out.push(*points.last().unwrap_or(&Vec2::ZERO));
+    }
+    out
 }
 
 fn local_cost(field: &ThreatField, scenario: &Scenario, region: Aabb) -> ChordCost {
@@ -163,14 +189,14 @@ impl<'a> ThroughOut<'a> {
         }
     }
 
-    fn terminal(&self, guide: Option<&Guidance>, p0: Vec2) -> Terminal {
+    fn terminal(&self, guide: Option<&Guidance>, p0: Vec2, len: f64) -> Terminal {
         let goal = self.scenario.goal;
         let Some(g) = guide else {
             return Terminal::GoalDistance { center_m: goal.center_m, radius_m: goal.radius_m };
         };
         let n = self.scenario.planner.horizon_segments as f64;
         let s_now = g.route.project(p0, (self.progress_s - self.segment_length_m).max(0.0));
-        let s_end = s_now + (n + 2.0) * self.segment_length_m;
+        let s_end = s_now + (n + 2.0) * len;
         let mut points = Vec::new();
         let mut remaining_m = Vec::new();
         for (i, s) in g.s_m.iter().enumerate() {
@@ -194,13 +220,13 @@ impl<'a> ThroughOut<'a> {
 impl ThroughOut<'_> {
     /// Static threats near `region` that the route ahead does not cross and that do not
     /// contain `p0`: the horizon evades them by constraint (eq. 9, `d > r`).
-    fn keep_out(&self, p0: Vec2, region: Aabb) -> Vec<crate::threat::Shape> {
+    fn keep_out(&self, p0: Vec2, region: Aabb, len: f64) -> Vec<crate::threat::Shape> {
         let Some(g) = &self.guidance else {
             return Vec::new();
         };
         let n = self.scenario.planner.horizon_segments as f64;
         let s_now = g.route.project(p0, (self.progress_s - self.segment_length_m).max(0.0));
-        let s_end = s_now + (n + 3.0) * self.segment_length_m;
+        let s_end = s_now + (n + 3.0) * len;
         let mut window = vec![g.route.point_at(s_now)];
         for (i, sv) in g.s_m.iter().enumerate() {
             if *sv > s_now && *sv <= s_end {
@@ -225,8 +251,19 @@ impl Pilot for ThroughOut<'_> {
         let n = p.horizon_segments;
         let l = s.vehicle;
         let p0 = state.position_m;
-        let t_nom = p.segment_time_s;
-        let len = self.segment_length_m;
+        // Segment time: nominal, or longer while a moving threat's closest approach lies beyond
+        // the nominal horizon, so that the horizon sees the encounter and can dodge early and
+        // gently instead of late and hard.
+        let mut t_nom = p.segment_time_s;
+        for m in known {
+            let r = m.radius_m + p.safety_margin_m;
+            let (t_cpa, d_cpa) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
+            if d_cpa < r + CLEARANCE_GROWTH_CAP_M + 2_000.0 {
+                let need = (t_cpa + 0.5 * p.segment_time_s) / n as f64;
+                t_nom = t_nom.max(need.min(MAX_TIME_STRETCH * p.segment_time_s));
+            }
+        }
+        let len = p.cruise_speed_mps * t_nom;
 
         // progress along the route; reroute when far off it
         if let Some(g) = &self.guidance {
@@ -271,6 +308,31 @@ impl Pilot for ThroughOut<'_> {
         if let Some(ends) = &route_start {
             starts.push(frame.encode(ends, &vec![t_nom; n]));
         }
+        // dodging starts: pass each threat on a collision course on either side
+        for m in known {
+            let r = m.radius_m + p.safety_margin_m + CLEARANCE_GROWTH_CAP_M;
+            let (t_cpa, d_cpa) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
+            let horizon = n as f64 * t_nom;
+            if d_cpa >= r || t_cpa <= 0.0 || t_cpa > horizon {
+                continue;
+            }
+            let v_rel = state.velocity_mps - m.velocity_mps;
+            let side = v_rel.perp().normalize_or_zero();
+            let threat_then = m.predict(t_cpa);
+            let after = self
+                .guidance
+                .as_ref()
+                .map(|g| {
+                    let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
+                    g.route.point_at(s_now + (t_cpa / t_nom + 1.5) * len)
+                })
+                .unwrap_or(p0 + (t_cpa + t_nom) * state.velocity_mps);
+            for sign in [1.0, -1.0] {
+                let dodge = threat_then + sign * (r + 1_000.0) * side;
+                let ends = along_polyline(&[p0, dodge, after], len, n);
+                starts.push(frame.encode(&ends, &vec![t_nom; n]));
+            }
+        }
         let straight: Vec<Vec2> = (1..=n).map(|k| p0 + (k as f64 * t_nom) * state.velocity_mps).collect();
         let fallback = frame.encode(&straight, &vec![t_nom; n]);
         if route_start.is_none() {
@@ -280,14 +342,14 @@ impl Pilot for ThroughOut<'_> {
         // nearby static threats and the terminal cost
         let reach = n as f64 * dur_bounds.1 * l.speed_max_mps;
         let mut region = Aabb::around(p0, reach);
-        let terminal = self.terminal(self.guidance.as_ref(), p0);
+        let terminal = self.terminal(self.guidance.as_ref(), p0, len);
         if let Terminal::Route { points, .. } = &terminal {
             for q in points {
                 region = region.including(*q);
             }
         }
         let cost = local_cost(&self.field, s, region);
-        let keep_out = self.keep_out(p0, region);
+        let keep_out = self.keep_out(p0, region, len);
 
         // moving threats: clearance constraints for those that can come near, eq. 16 when risky
         let horizon_s = n as f64 * dur_bounds.1;
@@ -334,6 +396,7 @@ impl Pilot for ThroughOut<'_> {
                 mover_samples: MOVER_SAMPLES,
                 cruise_speed_mps: p.cruise_speed_mps,
                 speed_preference_m: 0.04 * len,
+                slowdown_weight: if known.is_empty() { 0.0 } else { SLOWDOWN_WEIGHT },
                 duration_preference_m: 0.01 * len,
                 duration_bounds_s: dur_bounds,
             },

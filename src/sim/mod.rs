@@ -137,7 +137,7 @@ impl SimConfig {
             risk_threshold: s.planner.risk_threshold,
             track_sample_s: 1.0,
             check_interval_s: 1.0,
-            risk_replan_s: 5.0,
+            risk_replan_s: 30.0,
         }
     }
 }
