@@ -64,6 +64,9 @@ enum Command {
         /// Draw the result here (.svg or .png).
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// Write a self-contained animated view here (.html).
+        #[arg(long)]
+        html: Option<PathBuf>,
         /// Interval of the result's `samples`, s.
         #[arg(long, default_value_t = 1.0)]
         sample_s: f64,
@@ -79,6 +82,29 @@ enum Command {
         scenario: String,
         /// Result file (the documented JSON format, from this tool or another).
         result: PathBuf,
+    },
+    /// Fly many seeded variants of a scene in parallel and report the statistics.
+    Montecarlo {
+        /// Preset name or scenario file.
+        scenario: String,
+        /// Number of variants.
+        #[arg(long, default_value_t = 100)]
+        runs: usize,
+        /// Base seed (variant i uses seed + i).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Planning method.
+        #[arg(long, default_value = "through-out")]
+        method: Method,
+        /// How moving threats move.
+        #[arg(long, value_enum, default_value = "random")]
+        threat_motion: ThreatMotionArg,
+        /// Write the statistics and every run here (JSON).
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
     },
     /// List the built-in scenarios.
     Scenarios,
@@ -175,13 +201,86 @@ fn plan_result(s: &Scenario, run: &RunArgs, sample_s: f64) -> PlanResult {
     PlanResult::new(s, &plan, why, motion_name, &ResultOptions { sample_s, seed: run.seed })
 }
 
+/// Statistics of a Monte Carlo batch.
+#[derive(Debug, serde::Serialize)]
+struct McStats {
+    collision_rate: f64,
+    arrival_rate: f64,
+    min_separation_km: [f64; 4],
+    flight_time_s: [f64; 4],
+    planning_time_ms: [f64; 4],
+    encounters: usize,
+    extra_time_on_encounters_s_median: f64,
+    reference_flight_time_s: f64,
+    wall_time_s: f64,
+    runs_per_second: f64,
+}
+
+/// `[min, p5, p50, p95]` and `[p5, p50, p95, max]` style summaries.
+fn spread_low(v: &[f64]) -> [f64; 4] {
+    use uavplan::montecarlo::quantile;
+    [quantile(v, 0.0), quantile(v, 0.05), quantile(v, 0.5), quantile(v, 0.95)]
+}
+
+fn spread_high(v: &[f64]) -> [f64; 4] {
+    use uavplan::montecarlo::quantile;
+    [quantile(v, 0.05), quantile(v, 0.5), quantile(v, 0.95), quantile(v, 1.0)]
+}
+
+fn montecarlo_stats(r: &uavplan::montecarlo::McReport) -> McStats {
+    let n = r.runs.len().max(1) as f64;
+    let sep: Vec<f64> = r.runs.iter().map(|x| x.min_separation_m / 1000.0).filter(|x| x.is_finite()).collect();
+    let flight: Vec<f64> = r.runs.iter().map(|x| x.flight_time_s).collect();
+    let plan: Vec<f64> = r.runs.iter().map(|x| x.planning_time_s * 1000.0).collect();
+    let extra: Vec<f64> = r.runs.iter().filter(|x| x.encounter).map(|x| x.extra_time_s).collect();
+    McStats {
+        collision_rate: r.runs.iter().filter(|x| x.collisions > 0).count() as f64 / n,
+        arrival_rate: r.runs.iter().filter(|x| x.reached_goal).count() as f64 / n,
+        min_separation_km: spread_low(&sep),
+        flight_time_s: spread_high(&flight),
+        planning_time_ms: spread_high(&plan),
+        encounters: extra.len(),
+        extra_time_on_encounters_s_median: uavplan::montecarlo::quantile(&extra, 0.5),
+        reference_flight_time_s: r.reference_flight_time_s,
+        wall_time_s: r.wall_time_s,
+        runs_per_second: r.runs.len() as f64 / r.wall_time_s.max(1e-9),
+    }
+}
+
+fn montecarlo_text(
+    name: &str,
+    method: Method,
+    motion: &str,
+    cfg: &uavplan::montecarlo::McConfig,
+    s: &McStats,
+) -> String {
+    let f = |a: [f64; 4]| format!("{:.1} / {:.1} / {:.1} / {:.1}", a[0], a[1], a[2], a[3]);
+    let f3 = |a: [f64; 4]| format!("{:.3} / {:.3} / {:.3} / {:.3}", a[0], a[1], a[2], a[3]);
+    format!(
+        "{name} ({method}), {} runs, seeds {}..{}, threats: {motion}\n  collision rate:       {:.4}\n  arrival rate:         {:.4}\n  min separation km:    {} (min / p5 / p50 / p95)\n  flight time s:        {} (p5 / p50 / p95 / max)\n  planning time ms:     {} (p5 / p50 / p95 / max)\n  encounters:           {} (runs whose threat-free reference flight would collide)\n  extra time on them:   {:.1} s median, against the reference flight of {:.0} s\n  throughput:           {:.1} runs/s ({:.1} s wall)\n",
+        cfg.runs,
+        cfg.seed,
+        cfg.seed + cfg.runs as u64 - 1,
+        s.collision_rate,
+        s.arrival_rate,
+        f3(s.min_separation_km),
+        f(s.flight_time_s),
+        f(s.planning_time_ms),
+        s.encounters,
+        s.extra_time_on_encounters_s_median,
+        s.reference_flight_time_s,
+        s.runs_per_second,
+        s.wall_time_s
+    )
+}
+
 fn run(cli: Cli) -> Result<ExitCode> {
     let mut inputs = Inputs::default();
     match cli.command {
-        Command::Plan { scenario, run, out, plot, sample_s, json } => {
+        Command::Plan { scenario, run, out, plot, html, sample_s, json } => {
             anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let s = apply_overrides(load(&scenario, &mut inputs)?, &run)?;
-            for p in out.iter().chain(plot.iter()) {
+            for p in out.iter().chain(plot.iter()).chain(html.iter()) {
                 inputs.check(p)?;
             }
             let result = plan_result(&s, &run, sample_s);
@@ -194,6 +293,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     report::plot(&s, &result, tmp).with_context(|| format!("cannot draw {}", path.display()))
                 })?;
             }
+            if let Some(path) = &html {
+                write_atomic(&inputs, path, report::html::html(&s, &result).as_bytes())?;
+            }
             if json {
                 println!("{text}");
             } else {
@@ -203,6 +305,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
                 if let Some(p) = &plot {
                     println!("  plot:          {}", p.display());
+                }
+                if let Some(p) = &html {
+                    println!("  view:          {}", p.display());
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -241,6 +346,44 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 println!("  {} violation(s)", rep.violations.len());
                 Ok(ExitCode::FAILURE)
             }
+        }
+        Command::Montecarlo { scenario: name, runs, seed, method, threat_motion, json, quiet } => {
+            anyhow::ensure!(runs > 0, "--runs: must be > 0");
+            let s = load(&name, &mut inputs)?;
+            if let Some(p) = &json {
+                inputs.check(p)?;
+            }
+            let (motion, motion_name) = motion_model(threat_motion, &s);
+            let cfg = uavplan::montecarlo::McConfig {
+                runs,
+                seed,
+                method,
+                threat_motion: motion.unwrap_or(MotionModel::ConstantVelocity),
+            };
+            let bar = if quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(runs as u64) };
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} runs, {per_sec}, eta {eta}")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            let report = uavplan::montecarlo::run(&s, &cfg, &|| bar.inc(1));
+            bar.finish_and_clear();
+            let stats = montecarlo_stats(&report);
+            print!("{}", montecarlo_text(&s.name, method, motion_name, &cfg, &stats));
+            if let Some(p) = &json {
+                let doc = serde_json::json!({
+                    "scenario": s.name,
+                    "method": method.name(),
+                    "threat_motion": motion_name,
+                    "runs": runs,
+                    "seed": seed,
+                    "summary": stats,
+                    "reference_flight_time_s": report.reference_flight_time_s,
+                    "variants": report.runs,
+                });
+                write_atomic(&inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
+                println!("  json:                 {}", p.display());
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Command::Scenarios => {
             for p in scenario::PRESETS {

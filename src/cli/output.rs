@@ -45,6 +45,18 @@ fn dir_of(path: &Path) -> Result<PathBuf> {
     Ok(dir)
 }
 
+/// Gives a finished temporary file the permissions of a normally created file (temporary
+/// files are created private).
+fn publish_mode(file: &std::fs::File) {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = file.set_permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    #[cfg(not(unix))]
+    let _ = file;
+}
+
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(inputs: &Inputs, path: &Path, bytes: &[u8]) -> Result<()> {
     inputs.check(path)?;
@@ -53,6 +65,7 @@ pub fn write_atomic(inputs: &Inputs, path: &Path, bytes: &[u8]) -> Result<()> {
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
     tmp.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
     tmp.as_file().sync_all().ok();
+    publish_mode(tmp.as_file());
     tmp.persist(path).with_context(|| format!("cannot move the output into place at {}", path.display()))?;
     Ok(())
 }
@@ -69,6 +82,7 @@ pub fn write_atomic_with(inputs: &Inputs, path: &Path, draw: impl FnOnce(&Path) 
         .tempfile_in(&dir)
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
     draw(tmp.path())?;
+    publish_mode(tmp.as_file());
     tmp.persist(path).with_context(|| format!("cannot move the output into place at {}", path.display()))?;
     Ok(())
 }

@@ -147,7 +147,8 @@ pub struct Avoidance {
 pub struct HorizonSettings {
     /// Chords per segment for the cost.
     pub chords: usize,
-    /// Sample points per segment for moving-threat clearance.
+    /// Sample times per segment for moving-threat clearance (at most 64), aggregated by a
+    /// soft minimum into one constraint per segment and threat.
     pub mover_samples: usize,
     /// Preferred airspeed, m/s.
     pub cruise_speed_mps: f64,
@@ -188,6 +189,8 @@ pub struct HorizonSpec {
 }
 
 const PER_SEGMENT: usize = 6;
+/// Most clearance samples per segment and moving threat.
+const MAX_MOVER_SAMPLES: usize = 64;
 /// Smoothing of the slowdown hinge, m.
 const SLOWDOWN_SMOOTHING_M: f64 = 10.0;
 /// Temperature of the soft minimum over sample points, m.
@@ -239,7 +242,7 @@ impl HorizonProblem {
     }
 
     fn rows_per_segment(&self) -> usize {
-        PER_SEGMENT + self.fence_rows() + self.spec.movers.len() * self.spec.settings.mover_samples
+        PER_SEGMENT + self.fence_rows() + self.spec.movers.len()
     }
 
     /// Adds `∂/∂(a, b, T)` of one segment into a gradient row through the chain Jacobians.
@@ -471,33 +474,48 @@ impl NlpProblem for HorizonProblem {
                         }
                     }
                 }
-                // moving threats: clearance at sample times (u = 0 is the previous segment's end)
-                let ms = s.settings.mover_samples;
+                // moving threats: a soft minimum over sample times of the clearance left
+                // (u = 0 is the previous segment's end, or the present state)
+                let ms = s.settings.mover_samples.clamp(1, MAX_MOVER_SAMPLES);
+                let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
+                let ls = s.frame.length_scale_m;
                 for mv in &s.movers {
-                    for jj in 1..=ms {
-                        let u = jj as f64 / ms as f64;
+                    let mut gs = [(0.0f64, Vec2::ZERO, 0.0f64, 0.0f64); MAX_MOVER_SAMPLES];
+                    let mut lo = f64::INFINITY;
+                    for (jj, slot) in gs.iter_mut().enumerate().take(ms) {
+                        let u = (jj + 1) as f64 / ms as f64;
                         let tau = t_start + u * t;
-                        let p = seg.timed().curve.point(u);
                         let c = mv.position_m + (tau - mv.t_ref_s) * mv.velocity_mps;
-                        let d = p - c;
+                        let d = curve.point(u) - c;
+                        let dist = d.length().max(1e-9);
                         let (req, dreq) = mv.required_m(tau);
-                        let dd = d.length_squared();
-                        values[r] = 1.0 - dd / (req * req);
-                        if let Some(j) = jacobian.as_deref_mut() {
-                            let row = &mut j[r * n..(r + 1) * n];
-                            let gp = -2.0 * d / (req * req);
+                        let g = dist - req;
+                        // ∂g/∂p = d̂;  ∂g/∂τ = −d̂·v_threat − ∂req/∂τ
+                        let dhat = d / dist;
+                        *slot = (g, dhat, u, -dhat.dot(mv.velocity_mps) - dreq);
+                        lo = lo.min(g);
+                    }
+                    let sum: f64 = gs[..ms].iter().map(|x| (-(x.0 - lo) / SOFTMIN_M).exp()).sum();
+                    let softmin = lo - SOFTMIN_M * sum.ln();
+                    values[r] = -softmin / ls;
+                    if let Some(j) = jacobian.as_deref_mut() {
+                        let row = &mut j[r * n..(r + 1) * n];
+                        for &(g, dhat, u, g_tau) in &gs[..ms] {
+                            let w = (-(g - lo) / SOFTMIN_M).exp() / sum;
+                            if w < 1e-12 {
+                                continue;
+                            }
+                            let gp = -w * dhat / ls;
                             let v = 1.0 - u;
                             Self::chain_point_grad(seg, &[v * v * gp, 2.0 * u * v * gp, u * u * gp], row);
-                            // d/dτ: position of the threat moves, and the required clearance grows
-                            let g_tau =
-                                2.0 * d.dot(mv.velocity_mps) / (req * req) + 2.0 * dd * dreq / (req * req * req);
+                            let gt = -w * g_tau / ls * s.frame.time_scale_s;
                             for prev in 0..i {
-                                row[ChainFrame::var(prev) + 2] += g_tau * s.frame.time_scale_s;
+                                row[ChainFrame::var(prev) + 2] += gt;
                             }
-                            row[ChainFrame::var(i) + 2] += g_tau * u * s.frame.time_scale_s;
+                            row[ChainFrame::var(i) + 2] += gt * u;
                         }
-                        r += 1;
                     }
+                    r += 1;
                 }
                 t_start += t;
             }
@@ -541,6 +559,34 @@ impl NlpProblem for HorizonProblem {
 }
 
 impl HorizonProblem {
+    /// For each predicted moving threat, the least clearance left over the horizon's sample
+    /// times (distance minus the required clearance, m; negative when it is not met).
+    #[must_use]
+    pub fn clearance_left_m(&self, x: &[f64]) -> Vec<f64> {
+        let ms = self.spec.settings.mover_samples.clamp(1, MAX_MOVER_SAMPLES);
+        self.with_chain(x, |chain| {
+            self.spec
+                .movers
+                .iter()
+                .map(|mv| {
+                    let mut t_start = self.spec.frame.t0_s;
+                    let mut least = f64::INFINITY;
+                    for seg in chain {
+                        let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
+                        for jj in 1..=ms {
+                            let u = jj as f64 / ms as f64;
+                            let tau = t_start + u * seg.duration_s;
+                            let c = mv.position_m + (tau - mv.t_ref_s) * mv.velocity_mps;
+                            least = least.min(curve.point(u).distance(c) - mv.required_m(tau).0);
+                        }
+                        t_start += seg.duration_s;
+                    }
+                    least
+                })
+                .collect()
+        })
+    }
+
     /// Largest violation of the vehicle and fence constraints, and of the moving-threat
     /// clearances, at `x` (each ≤ 0 when met; `-∞` for an empty group).
     #[must_use]
@@ -549,7 +595,7 @@ impl HorizonProblem {
         let mut values = vec![0.0; m];
         self.constraints(x, &mut values, None);
         let per_seg = PER_SEGMENT + self.fence_rows();
-        let clear = self.spec.movers.len() * self.spec.settings.mover_samples;
+        let clear = self.spec.movers.len();
         let mut vehicle = f64::NEG_INFINITY;
         let mut clearance = f64::NEG_INFINITY;
         for i in 0..self.n_segments() {

@@ -6,6 +6,9 @@ use crate::sim::HorizonPlan;
 use crate::solver::slsqp::FEASIBILITY_TOL;
 use crate::solver::{self, NlpProblem, SolverSettings};
 
+/// Slack below the clearance the best flyable plan leaves, when no plan meets them all, m.
+const RESTORE_SLACK_M: f64 = 20.0;
+
 /// Result of one candidate start.
 #[derive(Debug, Clone)]
 struct Candidate {
@@ -57,21 +60,54 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         }
         take
     };
+    let feasible =
+        |b: &Option<Candidate>| b.as_ref().is_some_and(|b| b.vehicle_ok() && b.clearance_violation <= FEASIBILITY_TOL);
     // Starts are tried in order until one solves to a point meeting every constraint.
     for start in starts {
         let out = solver::solve(&problem, start, settings);
         evaluations += out.evaluations;
         consider(&mut best, out.x, out.objective);
-        if best.as_ref().is_some_and(|b| b.vehicle_ok() && b.clearance_violation <= FEASIBILITY_TOL) {
+        if feasible(&best) {
             break;
+        }
+    }
+    // When no solve meets every constraint (a threat manoeuvred onto the UAV), the starts
+    // themselves compete too: SQP from a flyable start can end at a point that breaks the
+    // vehicle limits in trading them against clearances that cannot all be met.
+    let bounds = problem.bounds();
+    if !feasible(&best) {
+        for start in starts {
+            let x: Vec<f64> = start.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
+            let f = problem.objective(&x, None);
+            consider(&mut best, x, f);
         }
     }
     let mut used_fallback = false;
     if best.as_ref().is_none_or(|b| !b.vehicle_ok() || b.clearance_violation > FEASIBILITY_TOL) {
-        let bounds = problem.bounds();
         let fb: Vec<f64> = fallback.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
         let f = problem.objective(&fb, None);
         used_fallback = consider(&mut best, fb, f);
+    }
+    // Clearances that no start can meet (a threat manoeuvred onto the UAV): keep at least the
+    // clearance the best flyable plan leaves, less a slack, and optimise within that, so the
+    // plan is a way out chosen by the objective rather than whatever an infeasible solve
+    // stopped at.
+    if let Some(b) = best.as_ref().filter(|b| b.vehicle_ok() && b.clearance_violation > FEASIBILITY_TOL) {
+        let left = problem.clearance_left_m(&b.x);
+        let mut relaxed = problem.spec().clone();
+        for (mv, l) in relaxed.movers.iter_mut().zip(left) {
+            if l < 0.0 {
+                mv.clearance_m = (mv.clearance_m + l - RESTORE_SLACK_M).max(0.0);
+            }
+        }
+        let restored = HorizonProblem::new(relaxed);
+        let out = solver::solve(&restored, &b.x, settings);
+        evaluations += out.evaluations;
+        let (veh, clr) = restored.violations(&out.x);
+        if veh <= FEASIBILITY_TOL && clr <= FEASIBILITY_TOL {
+            let (vehicle_violation, clearance_violation) = problem.violations(&out.x);
+            best = Some(Candidate { x: out.x, objective: out.objective, vehicle_violation, clearance_violation });
+        }
     }
     let Some(best) = best else {
         return HorizonPlan { segments: Vec::new(), evaluations, feasible: false, fallback: true };

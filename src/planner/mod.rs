@@ -7,6 +7,7 @@
 //! [`Plan::reached_goal`] and [`Plan::reason`]; that is an outcome, not an error.
 
 pub mod global;
+pub mod greedy;
 pub mod horizon;
 pub mod through_out;
 pub mod velocity_obstacle;
@@ -23,6 +24,9 @@ use std::str::FromStr;
 pub enum Method {
     /// The paper's method: receding-horizon Bézier SQP that crosses threats at least cost.
     ThroughOut,
+    /// A greedy velocity-obstacle controller following the global route (a yardstick for
+    /// moving threats).
+    GreedyVo,
 }
 
 impl Method {
@@ -31,6 +35,7 @@ impl Method {
     pub fn name(&self) -> &'static str {
         match self {
             Method::ThroughOut => "through-out",
+            Method::GreedyVo => "greedy-vo",
         }
     }
 }
@@ -46,7 +51,8 @@ impl FromStr for Method {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "through-out" | "throughout" | "through_out" => Ok(Method::ThroughOut),
-            other => Err(format!("unknown method `{other}`; expected through-out")),
+            "greedy-vo" => Ok(Method::GreedyVo),
+            other => Err(format!("unknown method `{other}`; expected through-out or greedy-vo")),
         }
     }
 }
@@ -100,6 +106,15 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             let mut record = sim::run(scenario, &mut pilot, &config, started);
             record.planning_time = started.elapsed();
             Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes() }
+        }
+        Method::GreedyVo => {
+            let started = std::time::Instant::now();
+            let mut pilot = greedy::GreedyVo::new(scenario);
+            // one decision a second: bounded by the mission-time limit, not the horizon count
+            let config = SimConfig { max_horizons: (config.max_mission_s / greedy::STEP_S) as usize + 1, ..config };
+            let mut record = sim::run(scenario, &mut pilot, &config, started);
+            record.planning_time = started.elapsed();
+            Plan { method, record, route: None, notes: Vec::new() }
         }
     }
 }

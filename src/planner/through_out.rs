@@ -23,19 +23,27 @@ use crate::vehicle::VehicleState;
 
 /// Chords per segment for the exact cost.
 const CHORDS: usize = 16;
-/// Clearance samples per segment.
-const MOVER_SAMPLES: usize = 8;
+/// Clearance samples per segment: about 20 s apart on a stretched 600 s segment, where the
+/// clearance between samples can dip by some 15 m (covered by [`SAMPLING_ALLOWANCE_M`]).
+const MOVER_SAMPLES: usize = 32;
+/// Extra clearance that covers the dip of the path between clearance samples, m.
+const SAMPLING_ALLOWANCE_M: f64 = 30.0;
 /// Clearance kept from static threats the route does not cross, m.
 const KEEP_OUT_CLEARANCE_M: f64 = 30.0;
 /// Growth of the required clearance with prediction time, m/s: an allowance for threats that
 /// manoeuvre away from their constant-velocity prediction.
 const CLEARANCE_GROWTH_MPS: f64 = 1.0;
 /// Largest such allowance, m.
-const CLEARANCE_GROWTH_CAP_M: f64 = 1_000.0;
+const CLEARANCE_GROWTH_CAP_M: f64 = 1_500.0;
 /// Weight of time lost against the cruise speed while moving threats are known (a second lost
 /// costs a second of cruise). Without moving threats time does not enter the mission cost and
 /// the planner cruises.
 const SLOWDOWN_WEIGHT: f64 = 1.0;
+/// Below this much more than the wanted clearance, a threat counts as on top of the UAV: the
+/// requirement shrinks to what is left and escape starts are added, m.
+const ESCAPE_BAND_M: f64 = 300.0;
+/// Slack on the clearance left when escaping, m.
+const ESCAPE_SLACK_M: f64 = 100.0;
 /// Longest segment time while an encounter lies ahead, in nominal segment times.
 const MAX_TIME_STRETCH: f64 = 4.0;
 
@@ -66,6 +74,33 @@ impl Guidance {
         }
         Self { route, points, s_m, remaining_m }
     }
+}
+
+/// Segment ends and durations of a flyable turn by `turn_rad` (positive to the left) on
+/// arcs of `radius_m` at the present speed, split over the first segments so that no
+/// segment turns more than 60°, the rest straight on for `t_nom` each.
+fn turn_start(state: VehicleState, turn_rad: f64, radius_m: f64, t_nom: f64, n: usize) -> (Vec<Vec2>, Vec<f64>) {
+    let v = state.speed_mps().max(1.0);
+    let arcs = ((turn_rad.abs() / 60f64.to_radians()).ceil() as usize).clamp(1, n);
+    let step = turn_rad / arcs as f64;
+    let mut p = state.position_m;
+    let mut heading = state.velocity_mps.normalize_or(Vec2::X);
+    let (mut ends, mut durs) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for k in 0..n {
+        if k < arcs {
+            // a quadratic Bézier on the arc's tangents: its control point is R·tan(θ/2) ahead
+            let leg = radius_m * (0.5 * step.abs()).tan();
+            let corner = p + leg * heading;
+            heading = crate::geometry::rotate(heading, step);
+            p = corner + leg * heading;
+            durs.push((2.0 * leg / v).max(5.0));
+        } else {
+            p += t_nom * v * heading;
+            durs.push(t_nom);
+        }
+        ends.push(p);
+    }
+    (ends, durs)
 }
 
 /// `count` points spaced `step_m` apart along a polyline from its first point (the last
@@ -354,19 +389,43 @@ impl Pilot for ThroughOut<'_> {
         // moving threats: clearance constraints for those that can come near, eq. 16 when risky
         let horizon_s = n as f64 * dur_bounds.1;
         let mut movers = Vec::new();
+        let mut escapes: Vec<Vec<f64>> = Vec::new();
         let mut risky = false;
         for m in known {
             let r = m.radius_m + p.safety_margin_m;
             let reach_m = horizon_s * (l.speed_max_mps + m.velocity_mps.length()) + r + CLEARANCE_GROWTH_CAP_M;
-            if m.position_m.distance(p0) <= reach_m {
+            let d0 = m.position_m.distance(p0);
+            if d0 <= reach_m {
+                let wanted = r + SAMPLING_ALLOWANCE_M;
+                // Already inside the wanted clearance (a threat manoeuvred onto the UAV): ask
+                // for no less than is left now, so the program stays feasible and its solution
+                // is a way out rather than whatever an infeasible solve stops at.
+                let (clearance_m, growth_mps) = if d0 < wanted + ESCAPE_BAND_M {
+                    (wanted.min(d0 - ESCAPE_SLACK_M).max(m.radius_m + ESCAPE_SLACK_M), 0.0)
+                } else {
+                    // a threat may turn: allow for it to stray from its straight line by up to
+                    // its own speed times the prediction time, within the cap
+                    (wanted, CLEARANCE_GROWTH_MPS.max(m.velocity_mps.length()))
+                };
                 movers.push(PredictedMover {
                     position_m: m.position_m,
                     velocity_mps: m.velocity_mps,
-                    clearance_m: r,
-                    growth_mps: CLEARANCE_GROWTH_MPS,
+                    clearance_m,
+                    growth_mps,
                     growth_cap_m: CLEARANCE_GROWTH_CAP_M,
                     t_ref_s: t_s,
                 });
+                if d0 < wanted + ESCAPE_BAND_M + 3_000.0 && escapes.is_empty() {
+                    // escape starts: flyable turns of 45° to 180° either way, then straight on,
+                    // so that the solver starts from manoeuvres the vehicle can fly
+                    let radius = 1.2 * l.min_turn_radius_m(state.speed_mps());
+                    for deg in [45.0f64, 90.0, 135.0, 180.0] {
+                        for sign in [1.0, -1.0] {
+                            let (ends, durs) = turn_start(state, sign * deg.to_radians(), radius, t_nom, n);
+                            escapes.push(frame.encode(&ends, &durs));
+                        }
+                    }
+                }
             }
             let mu = risk(p0, state.velocity_mps, m.position_m, m.velocity_mps, r);
             let cone = AbsoluteCone::new(p0, m.position_m, m.velocity_mps, r);
@@ -401,11 +460,13 @@ impl Pilot for ThroughOut<'_> {
                 duration_bounds_s: dur_bounds,
             },
         };
+        starts.extend(escapes);
         if std::env::var("UAV_DEBUG").is_ok() {
             let prob = crate::objective::HorizonProblem::new(spec.clone());
             for (i, st) in starts.iter().enumerate() {
                 use crate::solver::NlpProblem;
                 let f = prob.objective(st, None);
+                eprintln!("    start {i} violations at the start {:?}", prob.violations(st));
                 let out = crate::solver::solve(&prob, st, &self.solver);
                 eprintln!(
                     "  start {i}: f0 {:.1} -> f {:.1} status {:?} evals {} viol {:?} x {:?}",

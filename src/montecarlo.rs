@@ -1,0 +1,154 @@
+//! Monte Carlo runs: many seeded variants of a scene, in parallel.
+//!
+//! Variant `i` of a run with seed `S` flies the scenario with threat-manoeuvre seed `S + i`.
+//! Every variant is also compared with the same planner's flight in the same scene without
+//! its moving threats (the *reference flight*): a variant is an *encounter* when the reference
+//! flight would enter one of that variant's moving threats, and its *extra time* is its
+//! flight time minus the reference's.
+
+use crate::planner::{self, Method, PlanOptions};
+use crate::scenario::{Scenario, ThreatSpec};
+use crate::threat::{MotionModel, ThreatTracks};
+use crate::trajectory::Trajectory;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Settings of a Monte Carlo batch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct McConfig {
+    /// Number of variants.
+    pub runs: usize,
+    /// Base seed; variant `i` uses `seed + i`.
+    pub seed: u64,
+    /// Planning method.
+    pub method: Method,
+    /// Motion model of the moving threats.
+    pub threat_motion: MotionModel,
+}
+
+/// One variant's outcome.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct McRun {
+    /// Seed of this variant.
+    pub seed: u64,
+    /// Whether the arrival circle was entered.
+    pub reached_goal: bool,
+    /// Moving threats entered.
+    pub collisions: usize,
+    /// Smallest distance to a moving threat's edge, m.
+    pub min_separation_m: f64,
+    /// Flight time, s.
+    pub flight_time_s: f64,
+    /// Wall time of the run, s.
+    pub planning_time_s: f64,
+    /// Whether the reference flight would enter one of this variant's moving threats.
+    pub encounter: bool,
+    /// Flight time minus the reference flight's, s.
+    pub extra_time_s: f64,
+}
+
+/// Outcome of a batch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct McReport {
+    /// Every variant, in seed order.
+    pub runs: Vec<McRun>,
+    /// Flight time of the reference flight, s.
+    pub reference_flight_time_s: f64,
+    /// Wall time of the whole batch, s.
+    pub wall_time_s: f64,
+}
+
+/// The scenario without its moving threats.
+#[must_use]
+pub fn without_moving_threats(s: &Scenario) -> Scenario {
+    let mut out = s.clone();
+    // keep ids stable: moving threats become absent by filtering them out of the static view
+    out.threats.retain(|t| matches!(t, ThreatSpec::Static { .. }));
+    out
+}
+
+/// Whether `trajectory` (clamped at its end) enters a moving threat of `scenario` flown with
+/// `model` and `seed`, checked at every world step.
+#[must_use]
+pub fn would_collide(scenario: &Scenario, trajectory: &Trajectory, model: MotionModel, seed: u64) -> bool {
+    let movers = scenario.moving_threats();
+    if movers.is_empty() || trajectory.is_empty() {
+        return false;
+    }
+    let mut world = ThreatTracks::new(&movers, model, seed);
+    let dt = scenario.planner.world_step_s;
+    let end = trajectory.end_time_s();
+    let mut k: u64 = 0;
+    loop {
+        let t = k as f64 * dt;
+        if t > end {
+            return false;
+        }
+        if let Some(p) = trajectory.at(t) {
+            if world.states().any(|s| s.position_m.distance(p.position_m) < s.radius_m) {
+                return true;
+            }
+        }
+        world.step(dt);
+        k += 1;
+    }
+}
+
+/// Runs the batch on all cores; `on_done` is called once per finished variant (for a
+/// progress bar).
+#[must_use]
+pub fn run(scenario: &Scenario, cfg: &McConfig, on_done: &(dyn Fn() + Sync)) -> McReport {
+    let started = Instant::now();
+    let calm = without_moving_threats(scenario);
+    let reference = planner::plan(&calm, cfg.method, &PlanOptions::default());
+    let reference_time = reference.record.trajectory.end_time_s();
+    let runs: Vec<McRun> = (0..cfg.runs)
+        .into_par_iter()
+        .map(|i| {
+            let seed = cfg.seed.wrapping_add(i as u64);
+            let opts = PlanOptions { seed, threat_motion: Some(cfg.threat_motion) };
+            let plan = planner::plan(scenario, cfg.method, &opts);
+            let r = &plan.record;
+            let flight = r.trajectory.end_time_s();
+            let out = McRun {
+                seed,
+                reached_goal: r.reached_goal,
+                collisions: r.collisions.len(),
+                min_separation_m: r.min_separation_m.unwrap_or(f64::INFINITY),
+                flight_time_s: flight,
+                planning_time_s: r.planning_time.as_secs_f64(),
+                encounter: would_collide(scenario, &reference.record.trajectory, cfg.threat_motion, seed),
+                extra_time_s: flight - reference_time,
+            };
+            on_done();
+            out
+        })
+        .collect();
+    McReport { runs, reference_flight_time_s: reference_time, wall_time_s: started.elapsed().as_secs_f64() }
+}
+
+/// The `q`-quantile (0..=1) of `values` by nearest rank; `NaN` for none.
+#[must_use]
+pub fn quantile(values: &[f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v: Vec<f64> = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let idx = ((q.clamp(0.0, 1.0) * (v.len() - 1) as f64).round() as usize).min(v.len() - 1);
+    v[idx]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_by_nearest_rank() {
+        let v = [5.0, 1.0, 3.0, 2.0, 4.0];
+        assert_eq!(quantile(&v, 0.0), 1.0);
+        assert_eq!(quantile(&v, 0.5), 3.0);
+        assert_eq!(quantile(&v, 1.0), 5.0);
+        assert!(quantile(&[], 0.5).is_nan());
+    }
+}
