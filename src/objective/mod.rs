@@ -196,6 +196,17 @@ const SLOWDOWN_SMOOTHING_M: f64 = 10.0;
 /// Temperature of the soft minimum over sample points, m.
 const SOFTMIN_M: f64 = 20.0;
 
+/// Largest violation of each group of constraints (≤ 0 when the group is met).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Violations {
+    /// Vehicle limits and the fence.
+    pub vehicle: f64,
+    /// Evasion of static threats the route does not cross.
+    pub keep_out: f64,
+    /// Clearance from moving threats.
+    pub clearance: f64,
+}
+
 /// [`HorizonSpec`] as a [`NlpProblem`].
 #[derive(Debug)]
 pub struct HorizonProblem {
@@ -495,25 +506,36 @@ impl NlpProblem for HorizonProblem {
                         *slot = (g, dhat, u, -dhat.dot(mv.velocity_mps) - dreq);
                         lo = lo.min(g);
                     }
-                    let sum: f64 = gs[..ms].iter().map(|x| (-(x.0 - lo) / SOFTMIN_M).exp()).sum();
+                    // weights of the soft minimum, computed once
+                    let mut sum = 0.0;
+                    for x in &mut gs[..ms] {
+                        let w = (-(x.0 - lo) / SOFTMIN_M).exp();
+                        sum += w;
+                        x.0 = w;
+                    }
                     let softmin = lo - SOFTMIN_M * sum.ln();
                     values[r] = -softmin / ls;
                     if let Some(j) = jacobian.as_deref_mut() {
                         let row = &mut j[r * n..(r + 1) * n];
-                        for &(g, dhat, u, g_tau) in &gs[..ms] {
-                            let w = (-(g - lo) / SOFTMIN_M).exp() / sum;
-                            if w < 1e-12 {
-                                continue;
-                            }
+                        // gather per control point and per time first, chain once
+                        let mut gq = [Vec2::ZERO; 3];
+                        let (mut g_all, mut g_own) = (0.0, 0.0);
+                        for &(w, dhat, u, g_tau) in &gs[..ms] {
+                            let w = w / sum;
                             let gp = -w * dhat / ls;
                             let v = 1.0 - u;
-                            Self::chain_point_grad(seg, &[v * v * gp, 2.0 * u * v * gp, u * u * gp], row);
+                            gq[0] += v * v * gp;
+                            gq[1] += 2.0 * u * v * gp;
+                            gq[2] += u * u * gp;
                             let gt = -w * g_tau / ls * s.frame.time_scale_s;
-                            for prev in 0..i {
-                                row[ChainFrame::var(prev) + 2] += gt;
-                            }
-                            row[ChainFrame::var(i) + 2] += gt * u;
+                            g_all += gt;
+                            g_own += gt * u;
                         }
+                        Self::chain_point_grad(seg, &gq, row);
+                        for prev in 0..i {
+                            row[ChainFrame::var(prev) + 2] += g_all;
+                        }
+                        row[ChainFrame::var(i) + 2] += g_own;
                     }
                     r += 1;
                 }
@@ -536,19 +558,26 @@ impl NlpProblem for HorizonProblem {
                         lo = lo.min(sd);
                     }
                 }
-                let sum: f64 = samples.iter().map(|smp| (-(smp.0 - lo) / SOFTMIN_M).exp()).sum();
+                let mut sum = 0.0;
+                for smp in &mut samples {
+                    let w = (-(smp.0 - lo) / SOFTMIN_M).exp();
+                    sum += w;
+                    smp.0 = w;
+                }
                 let softmin = lo - SOFTMIN_M * sum.ln();
                 values[r] = (s.keep_out_clearance_m - softmin) / ls;
                 if let Some(j) = jacobian.as_deref_mut() {
                     let row = &mut j[r * n..(r + 1) * n];
-                    for &(sd, grad, i, u) in &samples {
-                        let w = (-(sd - lo) / SOFTMIN_M).exp() / sum;
-                        if w < 1e-12 {
-                            continue;
-                        }
+                    let mut gq = [[Vec2::ZERO; 3]; chain::MAX_SEGMENTS];
+                    for &(w, grad, i, u) in &samples {
                         let v = 1.0 - u;
-                        let g = -w * grad / ls;
-                        Self::chain_point_grad(&chain[i], &[v * v * g, 2.0 * u * v * g, u * u * g], row);
+                        let g = -(w / sum) * grad / ls;
+                        gq[i][0] += v * v * g;
+                        gq[i][1] += 2.0 * u * v * g;
+                        gq[i][2] += u * u * g;
+                    }
+                    for (seg, g) in chain.iter().zip(&gq) {
+                        Self::chain_point_grad(seg, g, row);
                     }
                 }
                 r += 1;
@@ -587,30 +616,30 @@ impl HorizonProblem {
         })
     }
 
-    /// Largest violation of the vehicle and fence constraints, and of the moving-threat
-    /// clearances, at `x` (each ≤ 0 when met; `-∞` for an empty group).
+    /// Largest violation of each group of constraints at `x` (each ≤ 0 when met, `-∞` for an
+    /// empty group).
     #[must_use]
-    pub fn violations(&self, x: &[f64]) -> (f64, f64) {
+    pub fn violations(&self, x: &[f64]) -> Violations {
         let m = self.constraint_count();
         let mut values = vec![0.0; m];
         self.constraints(x, &mut values, None);
         let per_seg = PER_SEGMENT + self.fence_rows();
         let clear = self.spec.movers.len();
-        let mut vehicle = f64::NEG_INFINITY;
-        let mut clearance = f64::NEG_INFINITY;
+        let mut out =
+            Violations { vehicle: f64::NEG_INFINITY, keep_out: f64::NEG_INFINITY, clearance: f64::NEG_INFINITY };
         for i in 0..self.n_segments() {
             let base = i * (per_seg + clear);
             for v in &values[base..base + per_seg] {
-                vehicle = vehicle.max(*v);
+                out.vehicle = out.vehicle.max(*v);
             }
             for v in &values[base + per_seg..base + per_seg + clear] {
-                clearance = clearance.max(*v);
+                out.clearance = out.clearance.max(*v);
             }
         }
         for v in &values[self.n_segments() * (per_seg + clear)..] {
-            vehicle = vehicle.max(*v);
+            out.keep_out = out.keep_out.max(*v);
         }
-        (vehicle, clearance)
+        out
     }
 
     /// Eq. 16 avoidance costs with gradient.

@@ -1,7 +1,7 @@
 //! Solving one horizon: several starts, the best feasible result, a safe fallback.
 
 use crate::geometry::TimedBezier;
-use crate::objective::{HorizonProblem, HorizonSpec};
+use crate::objective::{HorizonProblem, HorizonSpec, Violations};
 use crate::sim::HorizonPlan;
 use crate::solver::slsqp::FEASIBILITY_TOL;
 use crate::solver::{self, NlpProblem, SolverSettings};
@@ -14,28 +14,41 @@ const RESTORE_SLACK_M: f64 = 20.0;
 struct Candidate {
     x: Vec<f64>,
     objective: f64,
-    vehicle_violation: f64,
-    clearance_violation: f64,
+    violations: Violations,
 }
 
 impl Candidate {
     fn vehicle_ok(&self) -> bool {
-        self.vehicle_violation <= FEASIBILITY_TOL
+        self.violations.vehicle <= FEASIBILITY_TOL
     }
 
-    /// Ordering: vehicle-feasible first, then clearance-feasible, then lower clearance
-    /// violation, then lower objective.
+    fn clearance_ok(&self) -> bool {
+        self.violations.clearance <= FEASIBILITY_TOL
+    }
+
+    fn keep_out_ok(&self) -> bool {
+        self.violations.keep_out <= FEASIBILITY_TOL
+    }
+
+    fn feasible(&self) -> bool {
+        self.vehicle_ok() && self.clearance_ok() && self.keep_out_ok()
+    }
+
+    /// Ordering: within the vehicle limits first; then clear of moving threats (a collision is
+    /// worse than entering a static threat, which only costs exposure); then clear of the
+    /// static threats to evade; among plans that miss a clearance, the smaller shortfall;
+    /// then the lower objective.
     fn better_than(&self, other: &Candidate) -> bool {
-        let key = |c: &Candidate| {
-            let clear_ok = c.clearance_violation <= FEASIBILITY_TOL;
-            (c.vehicle_ok(), clear_ok)
-        };
+        let key = |c: &Candidate| (c.vehicle_ok(), c.clearance_ok(), c.keep_out_ok());
         let (a, b) = (key(self), key(other));
         if a != b {
             return a > b;
         }
-        if !a.1 && (self.clearance_violation - other.clearance_violation).abs() > 1e-6 {
-            return self.clearance_violation < other.clearance_violation;
+        if !a.1 && (self.violations.clearance - other.violations.clearance).abs() > 1e-6 {
+            return self.violations.clearance < other.violations.clearance;
+        }
+        if !a.2 && (self.violations.keep_out - other.violations.keep_out).abs() > 1e-6 {
+            return self.violations.keep_out < other.violations.keep_out;
         }
         self.objective < other.objective
     }
@@ -52,16 +65,14 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
     let mut evaluations = 0;
     let mut best: Option<Candidate> = None;
     let consider = |best: &mut Option<Candidate>, x: Vec<f64>, objective: f64| -> bool {
-        let (vehicle_violation, clearance_violation) = problem.violations(&x);
-        let c = Candidate { x, objective, vehicle_violation, clearance_violation };
+        let c = Candidate { violations: problem.violations(&x), x, objective };
         let take = best.as_ref().is_none_or(|b| c.better_than(b));
         if take {
             *best = Some(c);
         }
         take
     };
-    let feasible =
-        |b: &Option<Candidate>| b.as_ref().is_some_and(|b| b.vehicle_ok() && b.clearance_violation <= FEASIBILITY_TOL);
+    let feasible = |b: &Option<Candidate>| b.as_ref().is_some_and(Candidate::feasible);
     // Starts are tried in order until one solves to a point meeting every constraint.
     for start in starts {
         let out = solver::solve(&problem, start, settings);
@@ -83,18 +94,20 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         }
     }
     let mut used_fallback = false;
-    if best.as_ref().is_none_or(|b| !b.vehicle_ok() || b.clearance_violation > FEASIBILITY_TOL) {
+    if !feasible(&best) {
         let fb: Vec<f64> = fallback.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
         let f = problem.objective(&fb, None);
         used_fallback = consider(&mut best, fb, f);
     }
-    // Clearances that no start can meet (a threat manoeuvred onto the UAV): keep at least the
-    // clearance the best flyable plan leaves, less a slack, and optimise within that, so the
-    // plan is a way out chosen by the objective rather than whatever an infeasible solve
-    // stopped at.
-    if let Some(b) = best.as_ref().filter(|b| b.vehicle_ok() && b.clearance_violation > FEASIBILITY_TOL) {
+    // Clearances that no start can meet (a threat manoeuvred onto the UAV, or into a narrow
+    // gap it is flying through): keep at least the clearance the best flyable plan leaves,
+    // less a slack, let static threats cost exposure instead of being evaded, and optimise
+    // within that, so the plan is a way out chosen by the objective rather than whatever an
+    // infeasible solve stopped at.
+    if let Some(b) = best.as_ref().filter(|b| b.vehicle_ok() && !b.clearance_ok()) {
         let left = problem.clearance_left_m(&b.x);
         let mut relaxed = problem.spec().clone();
+        relaxed.keep_out.clear();
         for (mv, l) in relaxed.movers.iter_mut().zip(left) {
             if l < 0.0 {
                 mv.clearance_m = (mv.clearance_m + l - RESTORE_SLACK_M).max(0.0);
@@ -103,20 +116,14 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         let restored = HorizonProblem::new(relaxed);
         let out = solver::solve(&restored, &b.x, settings);
         evaluations += out.evaluations;
-        let (veh, clr) = restored.violations(&out.x);
-        if veh <= FEASIBILITY_TOL && clr <= FEASIBILITY_TOL {
-            let (vehicle_violation, clearance_violation) = problem.violations(&out.x);
-            best = Some(Candidate { x: out.x, objective: out.objective, vehicle_violation, clearance_violation });
+        let v = restored.violations(&out.x);
+        if v.vehicle <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL {
+            best = Some(Candidate { violations: problem.violations(&out.x), x: out.x, objective: out.objective });
         }
     }
     let Some(best) = best else {
         return HorizonPlan { segments: Vec::new(), evaluations, feasible: false, fallback: true };
     };
     let segments: Vec<TimedBezier> = problem.segments(&best.x).iter().map(|s| s.timed()).collect();
-    HorizonPlan {
-        segments,
-        evaluations,
-        feasible: best.vehicle_ok() && best.clearance_violation <= FEASIBILITY_TOL,
-        fallback: used_fallback,
-    }
+    HorizonPlan { segments, evaluations, feasible: best.feasible(), fallback: used_fallback }
 }
