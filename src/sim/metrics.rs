@@ -183,7 +183,8 @@ pub fn evaluate(scenario: &Scenario, record: &SimRecord) -> Metrics {
     let traj = &record.trajectory;
     let poly = flatten(traj, FLATTEN_TOLERANCE_M);
     let crossings = crossings(&field, &poly);
-    let exposure_m: f64 = crossings.iter().map(|c| c.exposure_m).sum();
+    // folded from +0 (an empty `sum` of floats is −0, which prints as "-0.00")
+    let exposure_m = crossings.iter().fold(0.0, |acc, c| acc + c.exposure_m);
     let length_m = traj.length_m();
     Metrics {
         length_m,
