@@ -1,11 +1,15 @@
-//! Planners: the paper's Through-out method with its global guidance, and the shared types
-//! every method returns.
+//! Planners: the paper's Through-out method with its global guidance, its comparison methods
+//! Detour and Cross Gaps ([`baseline`]), and the shared types every method returns.
 //!
 //! Every method plans the same way from the outside: [`plan`] takes a validated scenario and
-//! returns a [`Plan`] whose flown [`Trajectory`] comes from the closed-loop simulator in
-//! [`crate::sim`]. A method that cannot reach the arrival circle says so in
-//! [`Plan::reached_goal`] and [`Plan::reason`]; that is an outcome, not an error.
+//! returns a [`Plan`] whose flown [`Trajectory`](crate::trajectory::Trajectory) comes from the
+//! closed-loop simulator in [`crate::sim`]. The baselines compute their whole path first and
+//! fly it through the same loop with a scripted pilot, so arrival, moving-threat tracks,
+//! separation and metrics are measured the same way for every method. A method that cannot
+//! reach the arrival circle says so in [`Plan::reached_goal`] and [`Plan::reason`]; that is an
+//! outcome, not an error.
 
+pub mod baseline;
 pub mod global;
 pub mod horizon;
 pub mod through_out;
@@ -23,14 +27,23 @@ use std::str::FromStr;
 pub enum Method {
     /// The paper's method: receding-horizon Bézier SQP that crosses threats at least cost.
     ThroughOut,
+    /// Go around whole clusters of threats ([`baseline::detour`]).
+    Detour,
+    /// Thread the gaps between threats, never entering one ([`baseline::cross_gaps`]).
+    CrossGaps,
 }
 
 impl Method {
+    /// Every method, in the order `compare` reports them.
+    pub const ALL: [Method; 3] = [Method::ThroughOut, Method::CrossGaps, Method::Detour];
+
     /// Name used in files and on the command line.
     #[must_use]
     pub fn name(&self) -> &'static str {
         match self {
             Method::ThroughOut => "through-out",
+            Method::Detour => "detour",
+            Method::CrossGaps => "cross-gaps",
         }
     }
 }
@@ -46,7 +59,9 @@ impl FromStr for Method {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "through-out" | "throughout" | "through_out" => Ok(Method::ThroughOut),
-            other => Err(format!("unknown method `{other}`; expected through-out")),
+            "detour" => Ok(Method::Detour),
+            "cross-gaps" | "crossgaps" | "cross_gaps" => Ok(Method::CrossGaps),
+            other => Err(format!("unknown method `{other}`; expected through-out, cross-gaps or detour")),
         }
     }
 }
@@ -69,7 +84,8 @@ pub struct Plan {
     pub method: Method,
     /// Closed-loop record: flown trajectory, horizons, threat tracks.
     pub record: SimRecord,
-    /// The global route the horizons were guided by, if any.
+    /// The global route the horizons were guided by, if any; for the baselines, their planned
+    /// polyline.
     pub route: Option<global::Route>,
     /// Remarks for the summary (e.g. the start lies inside a threat).
     pub notes: Vec<String>,
@@ -93,13 +109,47 @@ impl Plan {
 #[must_use]
 pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan {
     let config = SimConfig::from_scenario(scenario, options);
+    let started = std::time::Instant::now();
     match method {
         Method::ThroughOut => {
-            let started = std::time::Instant::now();
             let mut pilot = through_out::ThroughOut::new(scenario);
             let mut record = sim::run(scenario, &mut pilot, &config, started);
             record.planning_time = started.elapsed();
             Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes() }
         }
+        Method::Detour | Method::CrossGaps => {
+            let path = if method == Method::Detour {
+                baseline::detour::plan(scenario)
+            } else {
+                baseline::cross_gaps::plan(scenario)
+            };
+            fly_baseline(scenario, method, path, config, started)
+        }
     }
+}
+
+/// Flies a baseline's precomputed path through the closed loop.
+fn fly_baseline(
+    scenario: &Scenario,
+    method: Method,
+    path: baseline::BaselinePath,
+    mut config: SimConfig,
+    started: std::time::Instant,
+) -> Plan {
+    // the path is planned already: the loop's planning budgets do not apply, and the mission
+    // lasts as long as the path
+    let duration_s = path.segments.last().map_or(0.0, crate::geometry::TimedBezier::t1_s);
+    config.max_horizons = usize::MAX;
+    config.max_wall_s = f64::INFINITY;
+    config.max_mission_s = config.max_mission_s.max(duration_s + 60.0);
+    let mut pilot = baseline::Scripted::new(path.segments);
+    let mut record = sim::run(scenario, &mut pilot, &config, started);
+    if !path.reached_goal {
+        record.reached_goal = false;
+        record.reason = path.reason.or(record.reason);
+    }
+    record.planning_time = started.elapsed();
+    let length_m = path.polyline_m.windows(2).map(|w| w[0].distance(w[1])).sum();
+    let route = Some(global::Route { points: path.polyline_m, cost_m: length_m, length_m });
+    Plan { method, record, route, notes: path.notes }
 }

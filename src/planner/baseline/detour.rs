@@ -1,0 +1,124 @@
+//! Detour: go around whole clusters of threats, never through a gap inside a cluster.
+//!
+//! Threats whose clearance zones overlap or touch (their inflated pieces meet) form a
+//! cluster; the cluster's obstacle is the convex hull of its inflated pieces. Where the hulls
+//! of two clusters overlap, they merge into the hull of both, until no two hulls overlap. The
+//! path then goes around the hulls. A hull vertex is a vertex of one of the inflated pieces,
+//! and the hull turns there by no more than the piece does, so the same smoothing applies.
+
+use super::obstacle::{Obstacle, convex_hull};
+use super::visibility::Scene;
+use super::{BaselinePath, Method, clearance_m, id_list, inflated_pieces, obstacles_covering_goal};
+use crate::scenario::Scenario;
+use crate::threat::ThreatField;
+
+/// Gap below which two clearance zones count as touching, m.
+const TOUCH_GAP_M: f64 = 1e-3;
+
+/// The merged cluster hulls of `pieces`.
+pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<Obstacle> {
+    // clusters: connected components of "inflated pieces meet"
+    let n = pieces.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            let same_threat = pieces[i].threats.iter().any(|t| pieces[j].threats.contains(t));
+            if same_threat || pieces[i].touches(&pieces[j], TOUCH_GAP_M) {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                parent[a] = b;
+            }
+        }
+    }
+    let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+    for i in 0..n {
+        let r = root(&mut parent, i);
+        match groups.iter_mut().find(|(g, _)| *g == r) {
+            Some((_, members)) => members.push(i),
+            None => groups.push((r, vec![i])),
+        }
+    }
+    let hull_of = |members: &[&Obstacle]| {
+        let pts: Vec<_> = members.iter().flat_map(|o| o.vertices.iter().copied()).collect();
+        let mut threats: Vec<usize> = members.iter().flat_map(|o| o.threats.iter().copied()).collect();
+        threats.sort_unstable();
+        threats.dedup();
+        Obstacle::new(convex_hull(&pts), threats)
+    };
+    let mut hulls: Vec<Obstacle> =
+        groups.iter().map(|(_, m)| hull_of(&m.iter().map(|&i| &pieces[i]).collect::<Vec<_>>())).collect();
+    // merge overlapping hulls until none overlap
+    'merge: loop {
+        for i in 0..hulls.len() {
+            for j in i + 1..hulls.len() {
+                if hulls[i].touches(&hulls[j], -TOUCH_GAP_M) {
+                    let b = hulls.swap_remove(j);
+                    let a = hulls.swap_remove(i);
+                    hulls.push(hull_of(&[&a, &b]));
+                    continue 'merge;
+                }
+            }
+        }
+        break;
+    }
+    hulls
+}
+
+/// Plans `scenario` by Detour.
+#[must_use]
+pub fn plan(scenario: &Scenario) -> BaselinePath {
+    let field = scenario.static_field();
+    let (clearance, _) = clearance_m(scenario);
+    let hulls = cluster_hulls(&inflated_pieces(&field, clearance));
+    let why = |scene: &Scene<'_>, _field: &ThreatField| -> String {
+        let lead = "no way around the threat clusters reaches the arrival circle";
+        match obstacles_covering_goal(scenario, scene) {
+            Some(ids) => format!("{lead}: it lies inside the hull of the cluster of threats {}", id_list(&ids)),
+            None => format!("{lead}: the hulls of the clusters wall it off"),
+        }
+    };
+    super::plan(scenario, Method { name: "detour", obstacles: hulls, why_unreachable: &why })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Vec2;
+
+    fn square(x0: f64, y0: f64, id: usize) -> Obstacle {
+        Obstacle::new(
+            vec![Vec2::new(x0, y0), Vec2::new(x0 + 1.0, y0), Vec2::new(x0 + 1.0, y0 + 1.0), Vec2::new(x0, y0 + 1.0)],
+            vec![id],
+        )
+    }
+
+    #[test]
+    fn touching_pieces_form_one_hull_and_separate_ones_stay_apart() {
+        let hulls = cluster_hulls(&[square(0.0, 0.0, 0), square(1.0, 1.0, 1), square(5.0, 0.0, 2)]);
+        assert_eq!(hulls.len(), 2);
+        let joined = hulls.iter().find(|h| h.threats == vec![0, 1]).expect("cluster of 0 and 1");
+        // the hull fills the notch between the two squares
+        assert!(joined.contains(Vec2::new(1.5, 0.5)));
+    }
+
+    #[test]
+    fn overlapping_hulls_merge() {
+        // an L of two touching squares whose hull covers the corner where a third sits apart
+        let l =
+            [square(0.0, 0.0, 0), square(0.0, 1.0, 0), square(0.0, 2.0, 0), square(1.0, 0.0, 1), square(2.0, 0.0, 1)];
+        let mut pieces = l.to_vec();
+        pieces.push(Obstacle::new(
+            vec![Vec2::new(1.6, 1.6), Vec2::new(2.6, 1.6), Vec2::new(2.6, 2.6), Vec2::new(1.6, 2.6)],
+            vec![2],
+        ));
+        let hulls = cluster_hulls(&pieces);
+        assert_eq!(hulls.len(), 1, "{hulls:?}");
+        assert_eq!(hulls[0].threats, vec![0, 1, 2]);
+    }
+}
