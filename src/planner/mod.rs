@@ -142,6 +142,10 @@ fn fly_baseline(
     config.max_horizons = usize::MAX;
     config.max_wall_s = f64::INFINITY;
     config.max_mission_s = config.max_mission_s.max(duration_s + 60.0);
+    // the scripted pilot ignores moving threats: replanning on a predicted conflict or a risk
+    // would only repeat its plan (tracks, separation and collisions are still recorded)
+    config.check_interval_s = f64::INFINITY;
+    config.risk_replan_s = f64::INFINITY;
     let mut pilot = baseline::Scripted::new(path.segments);
     let mut record = sim::run(scenario, &mut pilot, &config, started);
     if !path.reached_goal {
