@@ -1,9 +1,12 @@
-//! Reports of a planning run: the result file, the summary, the explanation and plots.
+//! Reports of a planning run: the result file, the summary, the explanation, plots, and the
+//! comparison of the methods.
 
+pub mod compare;
 pub mod explain;
 pub mod plot;
 pub mod result;
 pub mod summary;
 
-pub use plot::{PlotError, plot};
+pub use compare::{CompareFile, Comparison};
+pub use plot::{PlotError, plot, plot_compare};
 pub use result::{PlanResult, ResultOptions};

@@ -10,6 +10,7 @@ use crate::geometry::Vec2;
 use crate::report::result::PlanResult;
 use crate::scenario::{Scenario, ThreatSpec};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
@@ -76,11 +77,11 @@ fn bezier_points(seg: &crate::report::result::SegmentOut) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// View extent: the area, the arrival circle, the path and the threats near it.
-fn extent(scenario: &Scenario, result: &PlanResult) -> ((f64, f64), (f64, f64)) {
+/// View extent: the area, the arrival circle, the paths and the threats near them.
+fn extent(scenario: &Scenario, results: &[&PlanResult]) -> ((f64, f64), (f64, f64)) {
     use crate::geometry::Aabb;
     let mut view = scenario.area.union(Aabb::around(scenario.goal.center_m, scenario.goal.radius_m));
-    for s in &result.samples {
+    for s in results.iter().flat_map(|r| &r.samples) {
         view = view.including(Vec2::new(s.x_km * 1000.0, s.y_km * 1000.0));
     }
     let core = view;
@@ -102,31 +103,12 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError::Draw(format!("{e:?}"))
 }
 
-/// One panel at time `at_s` (`None`: the whole flight).
-fn panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    scenario: &Scenario,
-    result: &PlanResult,
-    caption: &str,
-    at_s: Option<f64>,
-    legend: bool,
-) -> Result<(), PlotError> {
-    let ((x0, x1), (y0, y1)) = extent(scenario, result);
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(44)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(draw_err)?;
-    chart
-        .configure_mesh()
-        .x_desc("east (km)")
-        .y_desc("north (km)")
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(draw_err)?;
+/// The chart every panel draws on: km on both axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
+/// The scene under the paths: mission area, fence, static threats true to shape with their
+/// ids, and the arrival circle.
+fn draw_scene<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scenario: &Scenario) -> Result<(), PlotError> {
     let threat_fill = RGBColor(214, 39, 40).mix(0.18);
     let threat_edge = RGBColor(180, 30, 30);
     // mission area outline
@@ -186,6 +168,35 @@ fn panel<DB: DrawingBackend>(
         .map_err(draw_err)?
         .label("arrival circle")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], goal_color.stroke_width(2)));
+    Ok(())
+}
+
+/// One panel at time `at_s` (`None`: the whole flight).
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    scenario: &Scenario,
+    result: &PlanResult,
+    caption: &str,
+    at_s: Option<f64>,
+    legend: bool,
+) -> Result<(), PlotError> {
+    let ((x0, x1), (y0, y1)) = extent(scenario, &[result]);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(44)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc("east (km)")
+        .y_desc("north (km)")
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(draw_err)?;
+
+    draw_scene(&mut chart, scenario)?;
 
     // global route
     if !result.route_km.is_empty() {
@@ -314,7 +325,7 @@ fn draw<DB: DrawingBackend>(
 pub fn plot(scenario: &Scenario, result: &PlanResult, path: &Path) -> Result<(), PlotError> {
     register_font();
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let ((x0, x1), (y0, y1)) = extent(scenario, result);
+    let ((x0, x1), (y0, y1)) = extent(scenario, &[result]);
     let aspect = ((y1 - y0) / (x1 - x0)).clamp(0.3, 3.0);
     let multi = !(result.threat_tracks.is_empty() || result.horizons.is_empty());
     let size =
@@ -322,6 +333,160 @@ pub fn plot(scenario: &Scenario, result: &PlanResult, path: &Path) -> Result<(),
     match ext.as_deref() {
         Some("svg") => draw(SVGBackend::new(path, size).into_drawing_area(), scenario, result),
         Some("png") => draw(BitMapBackend::new(path, size).into_drawing_area(), scenario, result),
+        _ => Err(PlotError::Format(path.display().to_string())),
+    }
+}
+
+/// Line style of each method in comparison plots: colour, dash and gap length (px; a gap of
+/// 0 draws a solid line).
+fn method_style(method: &str) -> (RGBColor, u32, u32) {
+    match method {
+        "through-out" => (RGBColor(0, 0, 0), 0, 0),
+        "cross-gaps" => (RGBColor(31, 119, 180), 12, 6),
+        "detour" => (RGBColor(230, 110, 0), 4, 5),
+        _ => (RGBColor(148, 103, 189), 8, 3),
+    }
+}
+
+/// One comparison panel: the scene, moving threats' tracks, and every result's path in its
+/// own style; a path that stops short of the arrival circle ends in a cross.
+fn compare_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    scenario: &Scenario,
+    results: &[PlanResult],
+) -> Result<(), PlotError> {
+    let refs: Vec<&PlanResult> = results.iter().collect();
+    let ((mut x0, mut x1), (mut y0, mut y1)) = extent(scenario, &refs);
+    // the same km per pixel on both axes, so that circles stay round: widen the view along
+    // the axis it is short on (the plotting area is the panel less margins, labels, caption)
+    let (w, h) = area.dim_in_pixel();
+    let plot_w = f64::from(w.saturating_sub(2 * 12 + 44).max(1));
+    let plot_h = f64::from(h.saturating_sub(2 * 12 + 36 + 30).max(1));
+    let (span_x, span_y) = (x1 - x0, y1 - y0);
+    if span_y / span_x < plot_h / plot_w {
+        let grow = 0.5 * (span_x * plot_h / plot_w - span_y);
+        (y0, y1) = (y0 - grow, y1 + grow);
+    } else {
+        let grow = 0.5 * (span_y * plot_w / plot_h - span_x);
+        (x0, x1) = (x0 - grow, x1 + grow);
+    }
+    let mut chart = ChartBuilder::on(area)
+        .caption(format!("{}: the methods compared", scenario.name), ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(44)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc("east (km)")
+        .y_desc("north (km)")
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(draw_err)?;
+    draw_scene(&mut chart, scenario)?;
+    // moving threats: their tracks (the same in every run), where they start
+    if let Some(r) = results.first() {
+        let mover = RGBColor(214, 39, 40);
+        for (i, tr) in r.threat_tracks.iter().enumerate() {
+            let trail: Vec<(f64, f64)> = tr.samples.iter().map(|s| (s.x_km, s.y_km)).collect();
+            chart
+                .draw_series(std::iter::once(PathElement::new(trail, mover.mix(0.35).stroke_width(1))))
+                .map_err(draw_err)?;
+            let now = track_at(&tr.samples, 0.0);
+            let drawn = chart
+                .draw_series(std::iter::once(PathElement::new(circle_km(now, tr.radius_km), mover.stroke_width(2))))
+                .map_err(draw_err)?;
+            if i == 0 {
+                drawn
+                    .label("moving threat at the start, and its track")
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], mover.stroke_width(2)));
+            }
+        }
+    }
+    let mut first_stop = true;
+    for r in results {
+        let (color, dash, gap) = method_style(&r.method);
+        let style = color.stroke_width(2);
+        let path: Vec<(f64, f64)> = r.samples.iter().map(|s| (s.x_km, s.y_km)).collect();
+        let label = format!(
+            "{}: {}, L = {:.1} km, E = {:.2} km, C = {:.1}",
+            r.method,
+            if r.reached_goal { "reached" } else { "not reached" },
+            r.metrics.length_km,
+            r.metrics.exposure_km,
+            r.metrics.cost
+        );
+        let drawn = if gap == 0 {
+            chart.draw_series(std::iter::once(PathElement::new(path.clone(), style))).map_err(draw_err)?
+        } else {
+            chart.draw_series(DashedLineSeries::new(path.clone(), dash, gap, style)).map_err(draw_err)?
+        };
+        drawn.label(label).legend(move |(x, y)| {
+            if gap == 0 {
+                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
+            } else {
+                PathElement::new(vec![(x, y), (x + 9, y)], color.stroke_width(2))
+            }
+        });
+        if !r.reached_goal {
+            if let Some(end) = path.last() {
+                let s =
+                    chart.draw_series(std::iter::once(Cross::new(*end, 7, color.stroke_width(3)))).map_err(draw_err)?;
+                if first_stop {
+                    s.label("stops: closest safe approach")
+                        .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
+                    first_stop = false;
+                }
+            }
+        }
+    }
+    let s0 = km(scenario.start.position_m);
+    chart
+        .draw_series(std::iter::once(TriangleMarker::new(s0, 7, RGBColor(31, 119, 180).filled())))
+        .map_err(draw_err)?
+        .label("start")
+        .legend(|(x, y)| TriangleMarker::new((x + 9, y), 6, RGBColor(31, 119, 180).filled()));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font(("sans-serif", 12))
+        .draw()
+        .map_err(draw_err)?;
+    Ok(())
+}
+
+fn draw_compare<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    scenes: &[(&Scenario, &[PlanResult])],
+    cols: usize,
+) -> Result<(), PlotError> {
+    root.fill(&WHITE).map_err(draw_err)?;
+    let rows = scenes.len().div_ceil(cols);
+    let panels = root.split_evenly((rows, cols));
+    for (area, (scenario, results)) in panels.iter().zip(scenes) {
+        compare_panel(area, scenario, results)?;
+    }
+    root.present().map_err(draw_err)?;
+    Ok(())
+}
+
+/// Draws the paths of several methods over each scenario into `path` (`.svg` or `.png`), one
+/// panel per scenario, two panels a row.
+///
+/// # Errors
+/// [`PlotError::Format`] for other extensions, [`PlotError::Draw`] when drawing fails.
+pub fn plot_compare(scenes: &[(&Scenario, &[PlanResult])], path: &Path) -> Result<(), PlotError> {
+    register_font();
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let cols = scenes.len().clamp(1, 2);
+    let rows = scenes.len().div_ceil(cols).max(1);
+    let size = (900 * cols as u32, 900 * rows as u32);
+    match ext.as_deref() {
+        Some("svg") => draw_compare(SVGBackend::new(path, size).into_drawing_area(), scenes, cols),
+        Some("png") => draw_compare(BitMapBackend::new(path, size).into_drawing_area(), scenes, cols),
         _ => Err(PlotError::Format(path.display().to_string())),
     }
 }
