@@ -8,7 +8,7 @@ use output::{Inputs, write_atomic, write_atomic_with};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use uavplan::planner::{self, Method, PlanOptions};
-use uavplan::report::{self, PlanResult, ResultOptions, explain, summary};
+use uavplan::report::{self, CompareFile, Comparison, PlanResult, ResultOptions, compare, explain, summary};
 use uavplan::scenario::{self, Scenario};
 use uavplan::sim::metrics;
 use uavplan::threat::MotionModel;
@@ -33,9 +33,16 @@ enum ThreatMotionArg {
 
 #[derive(Debug, clap::Args)]
 struct RunArgs {
-    /// Planning method.
+    /// Planning method: through-out, cross-gaps or detour.
     #[arg(long, default_value = "through-out")]
     method: Method,
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+/// Options of a run shared by every method.
+#[derive(Debug, clap::Args)]
+struct CommonArgs {
     /// Seed of the random threat manoeuvres.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -70,6 +77,23 @@ enum Command {
         /// Print the result JSON on stdout instead of the summary.
         #[arg(long)]
         json: bool,
+    },
+    /// Plan missions with every method (through-out, cross-gaps, detour) and compare them.
+    Compare {
+        /// Presets or scenario files.
+        #[arg(required = true)]
+        scenarios: Vec<String>,
+        #[command(flatten)]
+        common: CommonArgs,
+        /// Draw the three paths over each scenario here (.svg or .png).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Write every result here (JSON).
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Interval of the results' `samples`, s.
+        #[arg(long, default_value_t = 1.0)]
+        sample_s: f64,
     },
     /// Check a result file against its scenario, independently of the planner.
     ///
@@ -151,7 +175,7 @@ fn motion_model(arg: ThreatMotionArg, s: &Scenario) -> (Option<MotionModel>, &'s
     }
 }
 
-fn apply_overrides(mut s: Scenario, run: &RunArgs) -> Result<Scenario> {
+fn apply_overrides(mut s: Scenario, run: &CommonArgs) -> Result<Scenario> {
     let mut p = s.planner;
     if let Some(w) = run.exposure_weight {
         anyhow::ensure!(w.is_finite() && w >= 0.0, "--exposure-weight: must be a finite number ≥ 0, got {w}");
@@ -166,10 +190,10 @@ fn apply_overrides(mut s: Scenario, run: &RunArgs) -> Result<Scenario> {
 }
 
 /// Plans and builds the result file.
-fn plan_result(s: &Scenario, run: &RunArgs, sample_s: f64) -> PlanResult {
+fn plan_result(s: &Scenario, method: Method, run: &CommonArgs, sample_s: f64) -> PlanResult {
     let (motion, motion_name) = motion_model(run.threat_motion, s);
     let options = PlanOptions { seed: run.seed, threat_motion: motion };
-    let plan = planner::plan(s, run.method, &options);
+    let plan = planner::plan(s, method, &options);
     let m = metrics::evaluate(s, &plan.record);
     let why = explain::explain(s, &m);
     PlanResult::new(s, &plan, why, motion_name, &ResultOptions { sample_s, seed: run.seed })
@@ -180,11 +204,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Plan { scenario, run, out, plot, sample_s, json } => {
             anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
-            let s = apply_overrides(load(&scenario, &mut inputs)?, &run)?;
+            let s = apply_overrides(load(&scenario, &mut inputs)?, &run.common)?;
             for p in out.iter().chain(plot.iter()) {
                 inputs.check(p)?;
             }
-            let result = plan_result(&s, &run, sample_s);
+            let result = plan_result(&s, run.method, &run.common, sample_s);
             let text = serde_json::to_string_pretty(&result).context("cannot encode the result")?;
             if let Some(path) = &out {
                 write_atomic(&inputs, path, text.as_bytes())?;
@@ -204,6 +228,39 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 if let Some(p) = &plot {
                     println!("  plot:          {}", p.display());
                 }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Compare { scenarios, common, plot, json, sample_s } => {
+            anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
+            let mut loaded = Vec::with_capacity(scenarios.len());
+            for name in &scenarios {
+                loaded.push(apply_overrides(load(name, &mut inputs)?, &common)?);
+            }
+            for p in json.iter().chain(plot.iter()) {
+                inputs.check(p)?;
+            }
+            let mut comparisons = Vec::with_capacity(loaded.len());
+            for s in &loaded {
+                let results = Method::ALL.iter().map(|m| plan_result(s, *m, &common, sample_s)).collect();
+                let c = Comparison { scenario: s.name.clone(), results };
+                print!("{}", compare::table(&c));
+                comparisons.push(c);
+            }
+            if let Some(path) = &json {
+                let file =
+                    CompareFile { format_version: compare::COMPARE_FORMAT_VERSION, comparisons: comparisons.clone() };
+                let text = serde_json::to_string_pretty(&file).context("cannot encode the results")?;
+                write_atomic(&inputs, path, text.as_bytes())?;
+                println!("results: {}", path.display());
+            }
+            if let Some(path) = &plot {
+                let scenes: Vec<(&Scenario, &[PlanResult])> =
+                    loaded.iter().zip(&comparisons).map(|(s, c)| (s, c.results.as_slice())).collect();
+                write_atomic_with(&inputs, path, |tmp| {
+                    report::plot_compare(&scenes, tmp).with_context(|| format!("cannot draw {}", path.display()))
+                })?;
+                println!("plot:    {}", path.display());
             }
             Ok(ExitCode::SUCCESS)
         }
