@@ -181,32 +181,42 @@ radius_km = 10.0
 }
 
 #[test]
-fn a_goal_inside_a_ring_with_one_gap_is_reached_through_the_gap_but_not_by_detour() {
-    // eight 6 km circles on a 15 km ring around the goal, the one facing away from the start
-    // left out: a cluster (neighbours overlap) with one gap
-    let mut threats = String::new();
-    for k in 0..8 {
-        if k == 0 {
-            continue;
-        }
-        let a = std::f64::consts::TAU * f64::from(k) / 8.0;
-        threats += &format!(
-            "[[threats]]\nkind = \"circle\"\ncenter_km = [{}, {}]\nradius_km = 6.5\n",
-            70.0 + 15.0 * a.cos(),
-            15.0 * a.sin()
-        );
-    }
-    let s = common::paper_scene([70.0, 0.0], 3.0, 0.0, 10.0, &threats);
+fn crescent_gap_all_reach_and_detour_goes_around_the_merged_hulls() {
+    let s = uavplan::scenario::resolve("crescent-gap").expect("preset");
+    let cg = checked(&s, Method::CrossGaps);
+    let dt = checked(&s, Method::Detour);
+    assert!(cg.reached_goal && dt.reached_goal, "{:?} {:?}", cg.reason, dt.reason);
+    // under the crescent, over the lone threat: close to the straight 95 km; around both:
+    // under the lone threat's bottom at y = -20 km
+    assert!(cg.metrics.length_km < 97.0, "{}", cg.metrics.length_km);
+    assert!(dt.metrics.length_km > cg.metrics.length_km + 5.0, "{} vs {}", dt.metrics.length_km, cg.metrics.length_km);
+    let lowest = dt.samples.iter().map(|p| p.y_km).fold(f64::INFINITY, f64::min);
+    assert!(lowest < -20.0, "Detour passes under the lone threat: {lowest}");
+    // Through-out takes the same gap
+    let to = common::plan(&s, Method::ThroughOut);
+    assert!(to.reached_goal && to.metrics.exposure_km == 0.0);
+    assert!((to.metrics.length_km - cg.metrics.length_km).abs() < 0.01 * cg.metrics.length_km);
+    through_out_no_worse(&s, &cg);
+}
+
+#[test]
+fn ring_gap_is_entered_through_its_gap_but_not_by_detour() {
+    let s = uavplan::scenario::resolve("ring-gap").expect("preset");
     let cg = checked(&s, Method::CrossGaps);
     assert!(cg.reached_goal, "{:?}", cg.reason);
+    // it comes in through the gap, from the north
+    let last = cg.samples.last().expect("samples");
+    assert!(last.y_km > 60.0, "{last:?}");
     let dt = checked(&s, Method::Detour);
     assert!(!dt.reached_goal);
     let why = dt.reason.as_deref().unwrap_or_default();
-    assert!(why.contains("inside the hull"), "{why}");
-    // the path ends at the closest safe approach: on the hull, outside every threat
+    assert!(why.contains("inside the hull of the cluster of threats 0, 1, 2, 3, 4, 5, 6"), "{why}");
+    // it stops at the closest safe approach: the top of the ring's hull
     let end = dt.samples.last().expect("samples");
-    let gap = (end.x_km - 70.0).hypot(end.y_km) - 3.0;
-    assert!(gap > 0.0 && gap < 25.0, "{gap}");
+    let gap = (end.x_km - 70.0).hypot(end.y_km - 60.0) - 5.0;
+    let hull_top = 15.0 * std::f64::consts::FRAC_PI_4.sin() + 6.5 - 5.0;
+    assert!(gap >= hull_top && gap < hull_top + 0.5, "{gap} vs {hull_top}");
+    through_out_no_worse(&s, &cg);
 }
 
 fn check_preset_baselines(name: &str) {

@@ -34,6 +34,8 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "dynamic-1", source: include_str!("../../scenarios/dynamic-1.toml"), paper_time_s: Some(7.33) },
     Preset { name: "dynamic-2", source: include_str!("../../scenarios/dynamic-2.toml"), paper_time_s: Some(9.56) },
     Preset { name: "dynamic-2x", source: include_str!("../../scenarios/dynamic-2x.toml"), paper_time_s: None },
+    Preset { name: "crescent-gap", source: include_str!("../../scenarios/crescent-gap.toml"), paper_time_s: None },
+    Preset { name: "ring-gap", source: include_str!("../../scenarios/ring-gap.toml"), paper_time_s: None },
 ];
 
 /// The preset called `name`.
