@@ -65,7 +65,8 @@ impl Trajectory {
     /// Total arc length, m.
     #[must_use]
     pub fn length_m(&self) -> f64 {
-        self.segments.iter().map(|s| s.curve.arc_length()).sum()
+        // folded from +0: an empty float sum is −0, which prints as "-0.00"
+        self.segments.iter().fold(0.0, |acc, s| acc + s.curve.arc_length())
     }
 
     /// Index of the segment flown at `t_s` (clamped to the ends).
