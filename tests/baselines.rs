@@ -340,3 +340,61 @@ fn neither_baseline_enters_a_threat_on_random_scenes() {
     // the scenes are not all trivially blocked or trivially open
     assert!(reached[0] >= 4 && reached[1] < 16, "{reached:?}");
 }
+
+#[test]
+fn a_start_enclosed_by_a_ring_stops_at_the_closest_safe_approach_inside_it() {
+    // ten overlapping 8 km circles on a 20 km ring around the start; the goal far outside
+    let mut threats = String::new();
+    for k in 0..10 {
+        let a = std::f64::consts::TAU * f64::from(k) / 10.0;
+        threats += &format!(
+            "[[threats]]\nkind = \"circle\"\ncenter_km = [{}, {}]\nradius_km = 8.0\n",
+            20.0 * a.cos(),
+            20.0 * a.sin()
+        );
+    }
+    let s = common::paper_scene([100.0, 0.0], 5.0, 90.0, 10.0, &threats);
+    for method in [Method::CrossGaps, Method::Detour] {
+        let r = checked(&s, method);
+        assert!(!r.reached_goal);
+        assert!(r.reason.as_deref().is_some_and(|w| w.contains("closest safe approach")), "{:?}", r.reason);
+        // it never leaves the ring: every sample within the inner boundary, which reaches
+        // 20·cos 18° − √(8² − (20·sin 18°)²) = 13.94 km from the centre in the notches
+        let a = 18f64.to_radians();
+        let notch = 20.0 * a.cos() - (64.0 - (20.0 * a.sin()).powi(2)).sqrt();
+        let farthest = r.samples.iter().map(|p| p.x_km.hypot(p.y_km)).fold(0.0, f64::max);
+        assert!(farthest < notch, "{method}: {farthest} km from the centre");
+        assert!(farthest > notch - 0.5, "{method} gets near the notch facing the goal: {farthest}");
+    }
+}
+
+#[test]
+fn the_fence_is_respected() {
+    // the way below the circle would leave the fence: the path goes over the top
+    let mut s = one_circle();
+    let mut file = s.file().clone();
+    file.fence = Some(uavplan::scenario::FenceFile {
+        min_km: Some([-10.0, -12.0]),
+        max_km: Some([110.0, 50.0]),
+        vertices_km: None,
+    });
+    s = uavplan::scenario::from_file(file).expect("valid");
+    for method in [Method::CrossGaps, Method::Detour] {
+        let r = checked(&s, method);
+        assert!(r.reached_goal);
+        assert!(r.samples.iter().all(|p| p.y_km >= -12.0));
+        assert!(r.samples.iter().any(|p| p.y_km > 15.0), "{method} goes over the circle");
+    }
+}
+
+#[test]
+fn a_vehicle_that_cannot_slow_down_is_refused_plainly() {
+    let mut file = one_circle().file().clone();
+    file.vehicle.accel_mps2 = [0.0, 5.0];
+    let s = uavplan::scenario::from_file(file).expect("valid");
+    for method in [Method::CrossGaps, Method::Detour] {
+        let r = common::plan(&s, method);
+        assert!(!r.reached_goal);
+        assert!(r.reason.as_deref().is_some_and(|w| w.contains("both slow down and speed up")), "{:?}", r.reason);
+    }
+}

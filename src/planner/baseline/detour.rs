@@ -5,6 +5,10 @@
 //! of two clusters overlap, they merge into the hull of both, until no two hulls overlap. The
 //! path then goes around the hulls. A hull vertex is a vertex of one of the inflated pieces,
 //! and the hull turns there by no more than the piece does, so the same smoothing applies.
+//!
+//! A cluster whose hull holds the start cannot be gone around: it counts as its separate
+//! threats, so the UAV leaves it through its gaps as Cross Gaps would, and then goes around
+//! every other cluster.
 
 use super::obstacle::{Obstacle, convex_hull};
 use super::visibility::Scene;
@@ -15,8 +19,8 @@ use crate::threat::ThreatField;
 /// Gap below which two clearance zones count as touching, m.
 const TOUCH_GAP_M: f64 = 1e-3;
 
-/// The merged cluster hulls of `pieces`.
-pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<Obstacle> {
+/// The merged cluster hulls of `pieces`, each with the indices of the pieces it holds.
+pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<(Obstacle, Vec<usize>)> {
     // clusters: connected components of "inflated pieces meet"
     let n = pieces.len();
     let mut parent: Vec<usize> = (0..n).collect();
@@ -44,23 +48,22 @@ pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<Obstacle> {
             None => groups.push((r, vec![i])),
         }
     }
-    let hull_of = |members: &[&Obstacle]| {
-        let pts: Vec<_> = members.iter().flat_map(|o| o.vertices.iter().copied()).collect();
-        let mut threats: Vec<usize> = members.iter().flat_map(|o| o.threats.iter().copied()).collect();
+    let hull_of = |members: &[usize]| {
+        let pts: Vec<_> = members.iter().flat_map(|&i| pieces[i].vertices.iter().copied()).collect();
+        let mut threats: Vec<usize> = members.iter().flat_map(|&i| pieces[i].threats.iter().copied()).collect();
         threats.sort_unstable();
         threats.dedup();
-        Obstacle::new(convex_hull(&pts), threats)
+        (Obstacle::new(convex_hull(&pts), threats), members.to_vec())
     };
-    let mut hulls: Vec<Obstacle> =
-        groups.iter().map(|(_, m)| hull_of(&m.iter().map(|&i| &pieces[i]).collect::<Vec<_>>())).collect();
+    let mut hulls: Vec<(Obstacle, Vec<usize>)> = groups.iter().map(|(_, m)| hull_of(m)).collect();
     // merge overlapping hulls until none overlap
     'merge: loop {
         for i in 0..hulls.len() {
             for j in i + 1..hulls.len() {
-                if hulls[i].touches(&hulls[j], -TOUCH_GAP_M) {
-                    let b = hulls.swap_remove(j);
-                    let a = hulls.swap_remove(i);
-                    hulls.push(hull_of(&[&a, &b]));
+                if hulls[i].0.touches(&hulls[j].0, -TOUCH_GAP_M) {
+                    let (_, b) = hulls.swap_remove(j);
+                    let (_, a) = hulls.swap_remove(i);
+                    hulls.push(hull_of(&[a, b].concat()));
                     continue 'merge;
                 }
             }
@@ -70,12 +73,27 @@ pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<Obstacle> {
     hulls
 }
 
+/// Detour's obstacles: the merged cluster hulls, except that a cluster whose hull holds
+/// `start` counts as its separate pieces (the UAV is inside it already and cannot go around
+/// it; it leaves the way Cross Gaps would).
+pub(crate) fn obstacles(pieces: Vec<Obstacle>, start: crate::geometry::Vec2) -> Vec<Obstacle> {
+    let mut out = Vec::new();
+    for (hull, members) in cluster_hulls(&pieces) {
+        if hull.contains(start) {
+            out.extend(members.iter().map(|&i| pieces[i].clone()));
+        } else {
+            out.push(hull);
+        }
+    }
+    out
+}
+
 /// Plans `scenario` by Detour.
 #[must_use]
 pub fn plan(scenario: &Scenario) -> BaselinePath {
     let field = scenario.static_field();
     let (clearance, _) = clearance_m(scenario);
-    let hulls = cluster_hulls(&inflated_pieces(&field, clearance));
+    let hulls = obstacles(inflated_pieces(&field, clearance), scenario.start.position_m);
     let why = |scene: &Scene<'_>, _field: &ThreatField| -> String {
         let lead = "no way around the threat clusters reaches the arrival circle";
         match obstacles_covering_goal(scenario, scene) {
@@ -100,9 +118,11 @@ mod tests {
 
     #[test]
     fn touching_pieces_form_one_hull_and_separate_ones_stay_apart() {
-        let hulls = cluster_hulls(&[square(0.0, 0.0, 0), square(1.0, 1.0, 1), square(5.0, 0.0, 2)]);
+        let pieces = [square(0.0, 0.0, 0), square(1.0, 1.0, 1), square(5.0, 0.0, 2)];
+        let hulls = cluster_hulls(&pieces);
         assert_eq!(hulls.len(), 2);
-        let joined = hulls.iter().find(|h| h.threats == vec![0, 1]).expect("cluster of 0 and 1");
+        let (joined, members) = hulls.iter().find(|h| h.0.threats == vec![0, 1]).expect("cluster of 0 and 1");
+        assert_eq!(members.len(), 2);
         // the hull fills the notch between the two squares
         assert!(joined.contains(Vec2::new(1.5, 0.5)));
     }
@@ -119,6 +139,9 @@ mod tests {
         ));
         let hulls = cluster_hulls(&pieces);
         assert_eq!(hulls.len(), 1, "{hulls:?}");
-        assert_eq!(hulls[0].threats, vec![0, 1, 2]);
+        assert_eq!(hulls[0].0.threats, vec![0, 1, 2]);
+        // a start inside the merged hull turns it back into its pieces
+        assert_eq!(obstacles(pieces.clone(), Vec2::new(1.5, 1.5)).len(), pieces.len());
+        assert_eq!(obstacles(pieces, Vec2::new(9.0, 9.0)).len(), 1);
     }
 }

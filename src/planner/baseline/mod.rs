@@ -25,8 +25,7 @@
 //! approach*: the point, reachable from the start and outside every obstacle, nearest the
 //! arrival circle. The result says so (`reached_goal` false, a reason) and the path ends there.
 //!
-//! A start inside an obstacle (within `ρ` of a threat, inside a threat, or inside a cluster's
-//! hull) is left first: the obstacles holding the start do not block the first leg, whose
+//! A start inside an obstacle (within `ρ` of a threat, or inside a threat) is left first: the obstacles holding the start do not block the first leg, whose
 //! turn and leg are chosen for the least exposure to the threats themselves (to the metre),
 //! then the least length. A start inside a threat therefore leaves it by the shortest way out
 //! that the turn allows, and the result notes the exposure.
@@ -58,6 +57,8 @@ const CLEARANCE_RATIO: f64 = 1.25;
 const RAMP_ACCEL_RATIO: f64 = 0.5;
 /// Start connections tried before giving up.
 const MAX_TRIES: usize = 40;
+/// Reachable vertices, nearest first, from which a candidate closest approach is looked at.
+const APPROACH_VIEWERS: usize = 64;
 /// Flattening tolerance of the final check, m.
 const CHECK_TOLERANCE_M: f64 = 0.05;
 /// The last leg runs this far into the arrival circle, so that arrival never hangs on
@@ -401,15 +402,21 @@ impl<'a> Planner<'a> {
         }
         cands.retain(|(p, _)| !g.contains(*p) && self.scene.is_free_point(*p));
         cands.sort_by(|a, b| a.0.distance(g.center_m).total_cmp(&b.0.distance(g.center_m)));
-        let reachable_nodes: Vec<Vec2> =
+        let mut reachable_nodes: Vec<Vec2> =
             self.graph.nodes.iter().zip(&reach).filter(|(_, r)| **r).map(|(p, _)| *p).collect();
         for (p, known) in cands {
             if known || self.scene.free(self.start, p, &self.except) {
                 return Some(p);
             }
-            let mut by_distance = reachable_nodes.clone();
-            by_distance.sort_by(|a, b| a.distance(p).total_cmp(&b.distance(p)));
-            if by_distance.iter().any(|u| self.scene.free(*u, p, &[])) {
+            // a point on an obstacle boundary that can be reached is seen from a reachable
+            // vertex near it (the ends of its own edge, at the latest): look from the nearest
+            // few only, which keeps the search linear in the number of candidates
+            let near = APPROACH_VIEWERS.min(reachable_nodes.len());
+            if near == 0 {
+                continue;
+            }
+            reachable_nodes.select_nth_unstable_by(near - 1, |a, b| a.distance(p).total_cmp(&b.distance(p)));
+            if reachable_nodes[..near].iter().any(|u| self.scene.free(*u, p, &[])) {
                 return Some(p);
             }
         }
@@ -469,6 +476,16 @@ pub(crate) fn plan(scenario: &Scenario, method: Method<'_>) -> BaselinePath {
     };
     if scenario.goal.contains(planner.start) {
         out.reached_goal = true;
+        return out;
+    }
+    // every turn dips the speed by a hair and regains it: a vehicle that cannot both slow
+    // down and speed up cannot fly it
+    let l = scenario.vehicle;
+    if l.accel_min_mps2 >= 0.0 || l.accel_max_mps2 <= 0.0 {
+        out.reason = Some(format!(
+            "{} needs a vehicle that can both slow down and speed up (vehicle.accel_mps2 with min < 0 < max, got [{}, {}]): its turns dip the speed slightly and regain it",
+            method.name, l.accel_min_mps2, l.accel_max_mps2
+        ));
         return out;
     }
 
