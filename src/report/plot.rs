@@ -5,6 +5,10 @@
 //! panels at evenly spaced replanning times (the paper's Fig. 7 view): the path flown so far
 //! (solid), the planned but unflown segments (dashed), each threat where it is then (solid
 //! circle) and where it will be at the end of the plan (dashed circle).
+//!
+//! Comparison plots ([`plot_compare`]) draw one panel per scenario with every method's flown
+//! path in its own style over the threats, and end a path that stops short of the arrival
+//! circle in a cross.
 
 use crate::geometry::Vec2;
 use crate::report::result::PlanResult;

@@ -8,7 +8,7 @@
 
 use super::visibility::Scene;
 use super::{
-    BaselinePath, Method, clearance_m, id_list, inflated_pieces, obstacles_covering_goal, threats_covering_goal,
+    BaselinePath, Setup, clearance_m, id_list, inflated_pieces, obstacles_covering_goal, threats_covering_goal,
 };
 use crate::scenario::Scenario;
 use crate::threat::ThreatField;
@@ -35,6 +35,6 @@ pub fn plan(scenario: &Scenario) -> BaselinePath {
     };
     super::plan(
         scenario,
-        Method { name: "cross-gaps", obstacles: inflated_pieces(&field, clearance), why_unreachable: &why },
+        Setup { name: "cross-gaps", obstacles: inflated_pieces(&field, clearance), why_unreachable: &why },
     )
 }

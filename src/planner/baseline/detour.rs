@@ -12,7 +12,7 @@
 
 use super::obstacle::{Obstacle, convex_hull};
 use super::visibility::Scene;
-use super::{BaselinePath, Method, clearance_m, id_list, inflated_pieces, obstacles_covering_goal};
+use super::{BaselinePath, Setup, clearance_m, id_list, inflated_pieces, obstacles_covering_goal};
 use crate::scenario::Scenario;
 use crate::threat::ThreatField;
 
@@ -101,7 +101,7 @@ pub fn plan(scenario: &Scenario) -> BaselinePath {
             None => format!("{lead}: the hulls of the clusters wall it off"),
         }
     };
-    super::plan(scenario, Method { name: "detour", obstacles: hulls, why_unreachable: &why })
+    super::plan(scenario, Setup { name: "detour", obstacles: hulls, why_unreachable: &why })
 }
 
 #[cfg(test)]

@@ -10,14 +10,14 @@
 //! The shared machinery:
 //!
 //! 1. every threat is split into convex pieces and each piece inflated by the clearance `ρ`
-//!    into a circumscribed polygon ([`obstacle`]): outside it, a point is farther than `ρ`
+//!    into a circumscribed polygon (`obstacle.rs`): outside it, a point is farther than `ρ`
 //!    from the threat; `ρ` is 1.25 times the fillet radius `R`, itself 1.05 times the
 //!    tightest turn radius at the faster of the start and cruise speeds;
 //! 2. the shortest path to the arrival circle among the obstacles comes from the reduced
-//!    visibility graph ([`visibility`]), priced backwards from the circle;
+//!    visibility graph (`visibility.rs`), priced backwards from the circle;
 //! 3. the start is joined to it by a turn from the start heading and a tangent leg (tried to
 //!    every node, both turning senses, cheapest first), and the polyline is flown with fillets
-//!    ([`smooth`]);
+//!    (`smooth.rs`);
 //! 4. the finished chain is checked against the exact threat shapes and the vehicle limits;
 //!    a candidate that fails is dropped for the next one.
 //!
@@ -85,7 +85,7 @@ pub struct BaselinePath {
 }
 
 /// What a method contributes: its obstacles and how it explains a goal it cannot reach.
-pub(crate) struct Method<'a> {
+pub(crate) struct Setup<'a> {
     /// Name, as in result files.
     pub name: &'static str,
     /// Obstacles.
@@ -202,7 +202,7 @@ impl<'a> Planner<'a> {
         let scene = Scene { obstacles, fence: scenario.fence.as_ref(), goal: scenario.goal };
         let graph = Graph::build(&scene);
         let start = scenario.start.position_m;
-        let dir = scenario.start.velocity_mps.normalize_or(crate::geometry::Vec2::X);
+        let dir = scenario.start.velocity_mps.normalize_or(Vec2::X);
         let except = scene.holding(start);
         let l = scenario.vehicle;
         let ramp = if scenario.planner.cruise_speed_mps >= scenario.start.speed_mps() {
@@ -437,7 +437,7 @@ fn segment_crossing(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> Option<Vec2> {
 }
 
 /// Plans `scenario` with `method`'s obstacles.
-pub(crate) fn plan(scenario: &Scenario, method: Method<'_>) -> BaselinePath {
+pub(crate) fn plan(scenario: &Scenario, method: Setup<'_>) -> BaselinePath {
     let (clearance, radius) = clearance_m(scenario);
     let planner = Planner::new(scenario, method.obstacles, radius);
     let mut notes = vec![format!(

@@ -20,8 +20,8 @@
 //! # Why it keeps clear
 //! A fillet lies in the triangle of its two tangent points and the corner, which is within
 //! the cut length `R·tan(θ/2)` of the corner; the quadratic pieces lie outside the arc they
-//! approximate but inside that triangle. The planner checks the finished chain against the
-//! exact threat shapes anyway ([`super::check`]).
+//! approximate but inside that triangle. The planner checks every finished chain against the
+//! exact threat shapes and the vehicle limits anyway (see [`super`]).
 
 use crate::geometry::{QuadBezier, TimedBezier, Vec2};
 use std::f64::consts::PI;
