@@ -32,7 +32,7 @@
 pub mod chain;
 pub mod terms;
 
-use crate::geometry::{QuadBezier, Vec2};
+use crate::geometry::{Aabb, QuadBezier, Vec2};
 use crate::scenario::Fence;
 use crate::solver::NlpProblem;
 use crate::threat::Shape;
@@ -189,6 +189,16 @@ pub struct HorizonSpec {
 }
 
 const PER_SEGMENT: usize = 6;
+/// Beyond this gap between boxes a static threat to evade cannot bind, m.
+const FAR_M: f64 = 2_000.0;
+
+/// Distance between two boxes (0 when they overlap), m.
+fn box_gap_m(a: &Aabb, b: &Aabb) -> f64 {
+    let dx = (b.min.x - a.max.x).max(a.min.x - b.max.x).max(0.0);
+    let dy = (b.min.y - a.max.y).max(a.min.y - b.max.y).max(0.0);
+    dx.hypot(dy)
+}
+
 /// Most clearance samples per segment and moving threat.
 const MAX_MOVER_SAMPLES: usize = 64;
 /// Smoothing of the slowdown hinge, m.
@@ -211,6 +221,7 @@ pub struct Violations {
 #[derive(Debug)]
 pub struct HorizonProblem {
     spec: HorizonSpec,
+    keep_out_boxes: Vec<Aabb>,
     chain: RefCell<Vec<ChainSegment>>,
 }
 
@@ -227,7 +238,8 @@ impl HorizonProblem {
     /// Wraps a spec.
     #[must_use]
     pub fn new(spec: HorizonSpec) -> Self {
-        Self { spec, chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)) }
+        let keep_out_boxes = spec.keep_out.iter().map(Shape::bounding_box).collect();
+        Self { spec, keep_out_boxes, chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)) }
     }
 
     /// The spec.
@@ -546,7 +558,17 @@ impl NlpProblem for HorizonProblem {
             let chords = s.settings.chords.clamp(1, 64);
             let ls = s.frame.length_scale_m;
             let mut samples: Vec<(f64, Vec2, usize, f64)> = Vec::with_capacity(chain.len() * chords);
-            for shape in &s.keep_out {
+            // The curve lies in the box of its control points: a threat whose box is farther
+            // from it than [`FAR_M`] cannot bind, and its row is that box distance, a lower
+            // bound of the true clearance, with no gradient.
+            let chain_box = chain.iter().fold(Aabb::EMPTY, |b, sg| b.union(Aabb::from_points([sg.p0, sg.p1, sg.p2])));
+            for (shape, shape_box) in s.keep_out.iter().zip(&self.keep_out_boxes) {
+                let gap = box_gap_m(&chain_box, shape_box);
+                if gap > FAR_M {
+                    values[r] = (s.keep_out_clearance_m - gap) / ls;
+                    r += 1;
+                    continue;
+                }
                 samples.clear();
                 let mut lo = f64::INFINITY;
                 for (i, seg) in chain.iter().enumerate() {
