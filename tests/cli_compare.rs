@@ -60,7 +60,11 @@ fn unknown_method_and_output_over_an_input_are_refused() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = uavplan(dir.path(), &["plan", "static-1", "--method", "zigzag"]);
     assert!(!out.status.success());
-    assert!(text(&out.stderr).contains("expected through-out, cross-gaps, detour or greedy-vo"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("expected through-out, cross-gaps, detour or greedy-vo"),
+        "{}",
+        text(&out.stderr)
+    );
 
     let scene = dir.path().join("scene.toml");
     let shown = uavplan(dir.path(), &["scenario", "show", "ring-gap"]);

@@ -1,5 +1,21 @@
 //! Command-line interface: parse, load and validate, call the library, write outputs.
 
+/// `print!` that ignores a closed stdout (e.g. `uavplan … | head`) instead of panicking.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
+/// `println!` that ignores a closed stdout.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
 mod output;
 
 use anyhow::{Context, Result};
@@ -321,17 +337,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 write_atomic(&inputs, path, report::html::html(&s, &result).as_bytes())?;
             }
             if json {
-                println!("{text}");
+                outln!("{text}");
             } else {
-                print!("{}", summary::summary(&result));
+                out!("{}", summary::summary(&result));
                 if let Some(p) = &out {
-                    println!("  result:        {}", p.display());
+                    outln!("  result:        {}", p.display());
                 }
                 if let Some(p) = &plot {
-                    println!("  plot:          {}", p.display());
+                    outln!("  plot:          {}", p.display());
                 }
                 if let Some(p) = &html {
-                    println!("  view:          {}", p.display());
+                    outln!("  view:          {}", p.display());
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -349,7 +365,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             for s in &loaded {
                 let results = Method::ALL.iter().map(|m| plan_result(s, *m, &common, sample_s)).collect();
                 let c = Comparison { scenario: s.name.clone(), results };
-                print!("{}", compare::table(&c));
+                out!("{}", compare::table(&c));
                 comparisons.push(c);
             }
             if let Some(path) = &json {
@@ -357,7 +373,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     CompareFile { format_version: compare::COMPARE_FORMAT_VERSION, comparisons: comparisons.clone() };
                 let text = serde_json::to_string_pretty(&file).context("cannot encode the results")?;
                 write_atomic(&inputs, path, text.as_bytes())?;
-                println!("results: {}", path.display());
+                outln!("results: {}", path.display());
             }
             if let Some(path) = &plot {
                 let scenes: Vec<(&Scenario, &[PlanResult])> =
@@ -365,7 +381,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 write_atomic_with(&inputs, path, |tmp| {
                     report::plot_compare(&scenes, tmp).with_context(|| format!("cannot draw {}", path.display()))
                 })?;
-                println!("plot:    {}", path.display());
+                outln!("plot:    {}", path.display());
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -376,7 +392,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 .with_context(|| format!("{} is not a result file in the documented format", result.display()))?;
             let rep = uavplan::verify::verify(s.file(), &r);
             let m = &rep.measured;
-            println!(
+            outln!(
                 "{}: {} samples; arrived {}; length {:.2} km; exposure {:.3} km; max depth {:.3} km; speed {:.1}–{:.1} km/h; accel {:.2}..{:.2} m/s²; turn ≤ {:.0}% of the bank limit",
                 result.display(),
                 r.samples.len(),
@@ -391,16 +407,16 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 100.0 * m.turn_ratio_max
             );
             if let Some(sep) = m.min_separation_km {
-                println!("  closest approach to a moving threat's edge: {sep:.3} km");
+                outln!("  closest approach to a moving threat's edge: {sep:.3} km");
             }
             if rep.ok() {
-                println!("  all checks hold");
+                outln!("  all checks hold");
                 Ok(ExitCode::SUCCESS)
             } else {
                 for v in &rep.violations {
-                    println!("  VIOLATION {v}");
+                    outln!("  VIOLATION {v}");
                 }
-                println!("  {} violation(s)", rep.violations.len());
+                outln!("  {} violation(s)", rep.violations.len());
                 Ok(ExitCode::FAILURE)
             }
         }
@@ -425,7 +441,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let report = uavplan::montecarlo::run(&s, &cfg, &|| bar.inc(1));
             bar.finish_and_clear();
             let stats = montecarlo_stats(&report);
-            print!("{}", montecarlo_text(&s.name, method, motion_name, &cfg, &stats));
+            out!("{}", montecarlo_text(&s.name, method, motion_name, &cfg, &stats));
             if let Some(p) = &json {
                 let doc = serde_json::json!({
                     "scenario": s.name,
@@ -438,28 +454,28 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     "variants": report.runs,
                 });
                 write_atomic(&inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
-                println!("  json:                 {}", p.display());
+                outln!("  json:                 {}", p.display());
             }
             Ok(ExitCode::SUCCESS)
         }
         Command::Scenarios => {
             for p in scenario::PRESETS {
                 let s = p.load().with_context(|| format!("preset {} is broken", p.name))?;
-                println!("{:<12} {}", p.name, s.description.unwrap_or_default());
+                outln!("{:<12} {}", p.name, s.description.unwrap_or_default());
             }
             Ok(ExitCode::SUCCESS)
         }
         Command::Scenario { command } => match command {
             ScenarioCommand::Show { scenario: name, format } => {
                 if let (Some(p), FormatArg::Toml) = (scenario::preset(&name), format) {
-                    print!("{}", p.source);
+                    out!("{}", p.source);
                     return Ok(ExitCode::SUCCESS);
                 }
                 let s = load(&name, &mut inputs)?;
                 match format {
-                    FormatArg::Toml => print!("{}", toml::to_string_pretty(s.file()).context("cannot encode TOML")?),
+                    FormatArg::Toml => out!("{}", toml::to_string_pretty(s.file()).context("cannot encode TOML")?),
                     FormatArg::Json => {
-                        println!("{}", serde_json::to_string_pretty(s.file()).context("cannot encode JSON")?)
+                        outln!("{}", serde_json::to_string_pretty(s.file()).context("cannot encode JSON")?)
                     }
                 }
                 Ok(ExitCode::SUCCESS)
@@ -467,7 +483,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             ScenarioCommand::Check { scenario: name } => {
                 let s = load(&name, &mut inputs)?;
                 let field = s.static_field();
-                println!(
+                outln!(
                     "{}: valid; {} static and {} moving threats; start ({:.1}, {:.1}) km, goal ({:.1}, {:.1}) km r {:.1} km",
                     s.name,
                     field.len(),
@@ -479,7 +495,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     s.goal.radius_m / 1e3
                 );
                 if let Some(ids) = explain::goal_cover(&s, &field) {
-                    println!("  the arrival circle is covered by threats {ids:?}: every way in crosses a threat");
+                    outln!("  the arrival circle is covered by threats {ids:?}: every way in crosses a threat");
                 }
                 Ok(ExitCode::SUCCESS)
             }

@@ -461,38 +461,6 @@ impl Pilot for ThroughOut<'_> {
             },
         };
         starts.extend(escapes);
-        if std::env::var("UAV_DEBUG").is_ok() {
-            let prob = crate::objective::HorizonProblem::new(spec.clone());
-            for (i, st) in starts.iter().enumerate() {
-                use crate::solver::NlpProblem;
-                let f = prob.objective(st, None);
-                eprintln!("    start {i} violations at the start {:?}", prob.violations(st));
-                let out = crate::solver::solve(&prob, st, &self.solver);
-                eprintln!(
-                    "  start {i}: f0 {:.1} -> f {:.1} status {:?} evals {} viol {:?} x {:?}",
-                    f,
-                    out.objective,
-                    out.status,
-                    out.evaluations,
-                    prob.violations(&out.x),
-                    out.x.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()
-                );
-            }
-            if let Terminal::Route { points, remaining_m, .. } = &spec.terminal {
-                eprintln!(
-                    "  window {:?}",
-                    points
-                        .iter()
-                        .zip(remaining_m)
-                        .map(|(q, r)| (
-                            (q.x / 100.0).round() / 10.0,
-                            (q.y / 100.0).round() / 10.0,
-                            (r / 100.0).round() / 10.0
-                        ))
-                        .collect::<Vec<_>>()
-                );
-            }
-        }
         horizon::solve(spec, &starts, fallback, &self.solver)
     }
 }
