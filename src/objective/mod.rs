@@ -559,13 +559,14 @@ impl NlpProblem for HorizonProblem {
             let ls = s.frame.length_scale_m;
             let mut samples: Vec<(f64, Vec2, usize, f64)> = Vec::with_capacity(chain.len() * chords);
             // The curve lies in the box of its control points: a threat whose box is farther
-            // from it than [`FAR_M`] cannot bind, and its row is that box distance, a lower
-            // bound of the true clearance, with no gradient.
+            // from it than [`FAR_M`] cannot bind; its row reads as if the threat were exactly
+            // FAR_M away, a constant lower bound of the clearance, so the row and its zero
+            // gradient agree.
             let chain_box = chain.iter().fold(Aabb::EMPTY, |b, sg| b.union(Aabb::from_points([sg.p0, sg.p1, sg.p2])));
             for (shape, shape_box) in s.keep_out.iter().zip(&self.keep_out_boxes) {
                 let gap = box_gap_m(&chain_box, shape_box);
                 if gap > FAR_M {
-                    values[r] = (s.keep_out_clearance_m - gap) / ls;
+                    values[r] = (s.keep_out_clearance_m - FAR_M) / ls;
                     r += 1;
                     continue;
                 }

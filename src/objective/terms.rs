@@ -227,8 +227,10 @@ impl ChordCost {
         out
     }
 
-    /// Cost of flying straight from `p` to the nearest point of the arrival circle; adds its
-    /// gradient into `grad` when given. Zero inside the circle.
+    /// Cost of flying straight from `p` into the arrival circle, to the point
+    /// [`ARRIVAL_INSET_M`](crate::planner::global::ARRIVAL_INSET_M) inside the rim nearest `p`
+    /// (so a plan ending there has arrived); adds its gradient into `grad` when given. Zero
+    /// inside the circle.
     pub fn to_goal(&self, p: Vec2, grad: Option<&mut Vec2>) -> f64 {
         let g = self.goal;
         let off = p - g.center_m;
@@ -237,14 +239,16 @@ impl ChordCost {
             return 0.0;
         }
         let u = off / dist;
-        let q = g.center_m + g.radius_m * u;
+        // aim a little inside the rim, so that a plan ending there has arrived
+        let inset = crate::planner::global::arrival_radius_m(&g);
+        let q = g.center_m + inset * u;
         let Some(gp) = grad else {
             return self.chord(p, q, None);
         };
         let (mut ga, mut gq) = (Vec2::ZERO, Vec2::ZERO);
         let cost = self.chord(p, q, Some((&mut ga, &mut gq)));
         // dq/dp = (r/|off|)(I − u uᵀ)
-        let k = g.radius_m / dist;
+        let k = inset / dist;
         *gp += ga + k * (gq - gq.dot(u) * u);
         cost
     }
@@ -278,7 +282,8 @@ mod tests {
         let v = c.chord(Vec2::new(-20_000.0, 0.0), Vec2::new(20_000.0, 0.0), None);
         assert_relative_eq!(v, 40_000.0 + 10.0 * 20_000.0, max_relative = 1e-12);
         assert_eq!(c.goal_entry(Vec2::new(40_000.0, 0.0), Vec2::new(60_000.0, 0.0)), Some(0.25));
-        assert_relative_eq!(c.to_goal(Vec2::new(40_000.0, 0.0), None), 5_000.0, max_relative = 1e-12);
+        let inset = crate::planner::global::ARRIVAL_INSET_M;
+        assert_relative_eq!(c.to_goal(Vec2::new(40_000.0, 0.0), None), 5_000.0 + inset, max_relative = 1e-12);
         let seg = c.bezier(&QuadBezier::line(Vec2::new(30_000.0, 0.0), Vec2::new(60_000.0, 0.0)), 8, None);
         assert!(seg.arrived);
         assert_relative_eq!(seg.cost_m, 15_000.0, max_relative = 1e-12);

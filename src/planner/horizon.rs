@@ -6,6 +6,9 @@ use crate::sim::HorizonPlan;
 use crate::solver::slsqp::FEASIBILITY_TOL;
 use crate::solver::{self, NlpProblem, SolverSettings};
 
+/// Most extra solves from starts that beat the first solution as they are.
+const EXTRA_SOLVES: usize = 2;
+
 /// Slack below the clearance the best flyable plan leaves, when no plan meets them all, m.
 const RESTORE_SLACK_M: f64 = 20.0;
 
@@ -74,12 +77,38 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
     };
     let feasible = |b: &Option<Candidate>| b.as_ref().is_some_and(Candidate::feasible);
     // Starts are tried in order until one solves to a point meeting every constraint.
-    for start in starts {
+    let mut solved = vec![false; starts.len()];
+    for (k, start) in starts.iter().enumerate() {
         let out = solver::solve(&problem, start, settings);
         evaluations += out.evaluations;
+        solved[k] = true;
         consider(&mut best, out.x, out.objective);
         if feasible(&best) {
             break;
+        }
+    }
+    // A local optimum is not the optimum: any start not yet solved that meets every
+    // constraint as it is and already beats the best solution lies in a better basin; solve
+    // from the most promising of those too.
+    if let Some(b) = best.as_ref().filter(|b| b.feasible()) {
+        let bar = b.objective - 1e-4 * b.objective.abs().max(1.0);
+        let mut promising: Vec<(f64, usize)> = starts
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !solved[*k])
+            .filter_map(|(k, x)| {
+                let f = problem.objective(x, None);
+                let v = problem.violations(x);
+                let ok =
+                    v.vehicle <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL && v.keep_out <= FEASIBILITY_TOL;
+                (ok && f < bar).then_some((f, k))
+            })
+            .collect();
+        promising.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &(_, k) in promising.iter().take(EXTRA_SOLVES) {
+            let out = solver::solve(&problem, &starts[k], settings);
+            evaluations += out.evaluations;
+            consider(&mut best, out.x, out.objective);
         }
     }
     // When no solve meets every constraint (a threat manoeuvred onto the UAV), the starts

@@ -343,6 +343,40 @@ impl Pilot for ThroughOut<'_> {
         if let Some(ends) = &route_start {
             starts.push(frame.encode(ends, &vec![t_nom; n]));
         }
+        // the rest of the route into the arrival circle, when it is within reach: the chain
+        // spread evenly over it ends where the route enters the circle
+        if let Some(g) = &self.guidance {
+            let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
+            let rest = g.route.length_m - s_now;
+            if rest > 0.0 && rest <= n as f64 * dur_bounds.1 * p.cruise_speed_mps {
+                let step = rest / n as f64;
+                let ends: Vec<Vec2> = (1..=n).map(|k| g.route.point_at(s_now + k as f64 * step)).collect();
+                let dur = (step / p.cruise_speed_mps).clamp(dur_bounds.0, dur_bounds.1);
+                starts.push(frame.encode(&ends, &vec![dur; n]));
+            }
+        }
+        // flyable turns toward the route ahead (or the goal), and 30° either side of it: the
+        // previous plan can sit in a local optimum that heads the wrong way
+        {
+            let aim = self
+                .guidance
+                .as_ref()
+                .map(|g| {
+                    let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
+                    g.route.point_at(s_now + 1.5 * len)
+                })
+                .unwrap_or(s.goal.center_m);
+            let v0 = state.velocity_mps;
+            let to = aim - p0;
+            let delta = v0.perp_dot(to).atan2(v0.dot(to));
+            if delta.abs() > 0.2 && to.length() > 1.0 {
+                let radius = 1.2 * l.min_turn_radius_m(state.speed_mps());
+                for extra in [0.0f64, 0.52, -0.52] {
+                    let (ends, durs) = turn_start(state, delta + extra, radius, t_nom, n);
+                    starts.push(frame.encode(&ends, &durs));
+                }
+            }
+        }
         // dodging starts: pass each threat on a collision course on either side
         for m in known {
             let r = m.radius_m + p.safety_margin_m + CLEARANCE_GROWTH_CAP_M;

@@ -149,7 +149,7 @@ fn nodes(problem: &RouteProblem<'_>) -> Vec<(Vec2, bool)> {
     let n = ((std::f64::consts::TAU * g.radius_m / spacing).ceil() as usize).max(32);
     for k in 0..n {
         let a = std::f64::consts::TAU * k as f64 / n as f64;
-        let p = g.center_m + g.radius_m * (1.0 - 1e-9) * Vec2::new(a.cos(), a.sin());
+        let p = g.center_m + super::arrival_radius_m(&g) * Vec2::new(a.cos(), a.sin());
         if problem.fence.is_none_or(|f| f.contains(p)) {
             out.push((p, true));
         }
