@@ -184,6 +184,10 @@ pub struct HorizonSpec {
     pub keep_out_clearance_m: f64,
     /// Eq. 16 costs, when avoidance is active.
     pub avoidance: Option<Avoidance>,
+    /// Shortest total duration of the horizon, s: while a moving threat is on a collision
+    /// course, the horizon must reach past the closest approach, so the dodge is planned now
+    /// instead of pushed beyond the horizon's end.
+    pub min_total_s: Option<f64>,
     /// Tuning.
     pub settings: HorizonSettings,
 }
@@ -317,7 +321,7 @@ impl NlpProblem for HorizonProblem {
 
     fn constraint_count(&self) -> usize {
         let n = self.n_segments();
-        n * self.rows_per_segment() + self.spec.keep_out.len()
+        n * self.rows_per_segment() + self.spec.keep_out.len() + usize::from(self.spec.min_total_s.is_some())
     }
 
     fn bounds(&self) -> Vec<(f64, f64)> {
@@ -605,6 +609,17 @@ impl NlpProblem for HorizonProblem {
                 }
                 r += 1;
             }
+            // the horizon reaches past a moving threat's closest approach
+            if let Some(t_min) = s.min_total_s {
+                let total: f64 = chain.iter().map(|sg| sg.duration_s).sum();
+                values[r] = (t_min - total) / s.frame.time_scale_s;
+                if let Some(j) = jacobian.as_deref_mut() {
+                    for i in 0..chain.len() {
+                        j[r * n + ChainFrame::var(i) + 2] = -1.0;
+                    }
+                }
+                r += 1;
+            }
             debug_assert_eq!(r, values.len());
         });
     }
@@ -659,8 +674,12 @@ impl HorizonProblem {
                 out.clearance = out.clearance.max(*v);
             }
         }
-        for v in &values[self.n_segments() * (per_seg + clear)..] {
+        let tail = self.n_segments() * (per_seg + clear);
+        for v in &values[tail..tail + self.spec.keep_out.len()] {
             out.keep_out = out.keep_out.max(*v);
+        }
+        for v in &values[tail + self.spec.keep_out.len()..] {
+            out.clearance = out.clearance.max(*v);
         }
         out
     }

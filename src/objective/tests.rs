@@ -57,6 +57,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
             scale_m: 1_000.0,
             heading0: Vec2::new(30.0, 18.0).normalize(),
         }),
+        min_total_s: Some(500.0),
         settings: HorizonSettings {
             chords: 16,
             mover_samples: 6,

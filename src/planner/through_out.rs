@@ -377,7 +377,9 @@ impl Pilot for ThroughOut<'_> {
                 }
             }
         }
-        // dodging starts: pass each threat on a collision course on either side
+        // dodging starts: pass each threat on a collision course on either side; the horizon
+        // must then reach past the earliest such closest approach
+        let mut min_total_s: Option<f64> = None;
         for m in known {
             let r = m.radius_m + p.safety_margin_m + CLEARANCE_GROWTH_CAP_M;
             let (t_cpa, d_cpa) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
@@ -401,6 +403,8 @@ impl Pilot for ThroughOut<'_> {
                 let ends = along_polyline(&[p0, dodge, after], len, n);
                 starts.push(frame.encode(&ends, &vec![t_nom; n]));
             }
+            let need = (t_cpa + 60.0).min(0.9 * n as f64 * dur_bounds.1);
+            min_total_s = Some(min_total_s.map_or(need, |t: f64| t.min(need)));
         }
         let straight: Vec<Vec2> = (1..=n).map(|k| p0 + (k as f64 * t_nom) * state.velocity_mps).collect();
         let fallback = frame.encode(&straight, &vec![t_nom; n]);
@@ -484,6 +488,7 @@ impl Pilot for ThroughOut<'_> {
             keep_out,
             keep_out_clearance_m: KEEP_OUT_CLEARANCE_M,
             avoidance,
+            min_total_s,
             settings: HorizonSettings {
                 chords: CHORDS,
                 mover_samples: MOVER_SAMPLES,
@@ -495,6 +500,7 @@ impl Pilot for ThroughOut<'_> {
             },
         };
         starts.extend(escapes);
+
         horizon::solve(spec, &starts, fallback, &self.solver)
     }
 }
