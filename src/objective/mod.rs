@@ -613,7 +613,7 @@ impl NlpProblem for HorizonProblem {
             if let Some(t_min) = s.min_total_s {
                 let total: f64 = chain.iter().map(|sg| sg.duration_s).sum();
                 values[r] = (t_min - total) / s.frame.time_scale_s;
-                if let Some(j) = jacobian.as_deref_mut() {
+                if let Some(j) = jacobian {
                     for i in 0..chain.len() {
                         j[r * n + ChainFrame::var(i) + 2] = -1.0;
                     }
