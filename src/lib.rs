@@ -13,3 +13,4 @@ pub mod trajectory;
 pub mod units;
 pub mod vehicle;
 pub mod verify;
+pub mod bench;

@@ -146,6 +146,18 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Time the planner on every preset (and, with --scaling, on growing random scenes).
+    Bench {
+        /// Runs per preset (the median is reported).
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// Also sweep the number of threats and the mission length.
+        #[arg(long)]
+        scaling: bool,
+        /// Write the figures here (JSON).
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
     /// List the built-in scenarios.
     Scenarios,
     /// Work with scenario files.
@@ -455,6 +467,52 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 });
                 write_atomic(&inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
                 outln!("  json:                 {}", p.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench { runs, scaling, json } => {
+            anyhow::ensure!(runs > 0, "--runs: must be > 0");
+            if let Some(p) = &json {
+                inputs.check(p)?;
+            }
+            let rows = uavplan::bench::presets(runs).context("a preset failed to load")?;
+            outln!(
+                "{:<13} {:>8} {:>10} {:>9} {:>8} {:>11} {:>11} {:>10} {:>8}",
+                "scenario", "paper s", "here ms", "speedup", "horizons", "horizon ms", "horizon max", "evals/h", "peak MB"
+            );
+            for r in &rows {
+                outln!(
+                    "{:<13} {:>8} {:>10.1} {:>9} {:>8} {:>11.3} {:>11.3} {:>10.1} {:>8}",
+                    r.scenario,
+                    r.paper_s.map_or("-".into(), |p| format!("{p:.3}")),
+                    r.median_ms,
+                    r.speedup.map_or("-".into(), |x| format!("{x:.0}x")),
+                    r.horizons,
+                    r.horizon_median_ms,
+                    r.horizon_max_ms,
+                    r.evaluations_per_horizon,
+                    r.peak_mb.map_or("-".into(), |m| format!("{m:.1}"))
+                );
+            }
+            let mut sweeps = Vec::new();
+            if scaling {
+                outln!("\nscaling: random circles and sectors, one per 2500 km², mission along y = 0");
+                outln!("{:>8} {:>12} {:>11} {:>10} {:>9} {:>11} {:>8}", "threats", "near path", "mission km", "total ms", "horizons", "horizon ms", "reached");
+                let mut cases: Vec<(usize, f64)> = [10usize, 100, 1_000, 10_000].iter().map(|&n| (n, 300.0)).collect();
+                cases.extend([(100usize, 100.0), (1_000, 1_000.0), (10_000, 3_000.0)]);
+                for (n, km) in cases {
+                    let scene = uavplan::bench::scaling_scene(n, km, 2_500.0, 7).context("scaling scene")?;
+                    let pt = uavplan::bench::time_scaling(&scene);
+                    outln!(
+                        "{:>8} {:>12} {:>11.0} {:>10.1} {:>9} {:>11.3} {:>8}",
+                        pt.threats, pt.threats_near_path, pt.mission_km, pt.total_ms, pt.horizons, pt.horizon_median_ms, pt.reached_goal
+                    );
+                    sweeps.push(pt);
+                }
+            }
+            if let Some(p) = &json {
+                let doc = serde_json::json!({"presets": rows, "scaling": sweeps, "runs": runs});
+                write_atomic(&inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -175,9 +175,6 @@ pub struct SimRecord {
     pub planning_time: Duration,
 }
 
-fn sensed(tracks: &ThreatTracks, p: Vec2, range_m: f64) -> Vec<MovingState> {
-    tracks.states().filter(|s| s.position_m.distance(p) <= range_m).copied().collect()
-}
 
 /// The part of `plan` from `t_s` on (the segment flown at `t_s` split there).
 fn remainder(plan: &[TimedBezier], t_s: f64) -> Vec<TimedBezier> {
@@ -283,18 +280,23 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
 
     let mut plan: Vec<TimedBezier> = Vec::new();
     let mut known_ids: Vec<usize> = Vec::new();
+    let mut known: Vec<MovingState> = Vec::new();
     let mut last_replan_tick = 0u64;
     let mut trigger = Some(Trigger::Start);
     let mut k: u64 = 0;
     loop {
         let t = k as f64 * dt;
-        let known = sensed(&tracks, state.position_m, config.sensing_range_m);
+        // sensing, reused buffers (no moving threats: nothing to sense)
+        known.clear();
+        if !tracks.is_empty() {
+            known.extend(tracks.states().filter(|s| s.position_m.distance(state.position_m) <= config.sensing_range_m));
+        }
         // triggers other than the start and segment end
-        if trigger.is_none() {
-            let ids: Vec<usize> = known.iter().map(|s| s.id).collect();
-            if ids.iter().any(|i| !known_ids.contains(i)) {
+        let newly_known = known.iter().any(|s| !known_ids.contains(&s.id));
+        if trigger.is_none() && !known.is_empty() {
+            if newly_known {
                 trigger = Some(Trigger::NewThreat);
-            } else if !known.is_empty() && k % check_every == 0 && k > last_replan_tick {
+            } else if k % check_every == 0 && k > last_replan_tick {
                 if !plan_is_clear(&plan, t, &known, config.safety_margin_m, 600.0) {
                     trigger = Some(Trigger::Clearance);
                 } else if k - last_replan_tick >= risk_every
@@ -311,9 +313,10 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
                     trigger = Some(Trigger::Risk);
                 }
             }
-            known_ids = ids;
-        } else {
-            known_ids = known.iter().map(|s| s.id).collect();
+        }
+        if newly_known || known.len() != known_ids.len() {
+            known_ids.clear();
+            known_ids.extend(known.iter().map(|s| s.id));
         }
         if plan.first().is_none_or(|s| t + dt > s.t1_s() - 1e-9) && trigger.is_none() {
             trigger = Some(Trigger::SegmentEnd);

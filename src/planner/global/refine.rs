@@ -98,30 +98,31 @@ fn split(problem: &RouteProblem<'_>, pts: &[Vec2], max_edge_m: f64) -> Vec<Vec2>
     out
 }
 
-/// Cost of the two edges at vertex `i` (one for the last vertex).
-fn local_cost(problem: &RouteProblem<'_>, pts: &[Vec2], i: usize, p: Vec2) -> f64 {
-    let mut c = problem.edge_cost(pts[i - 1], p);
-    if i + 1 < pts.len() {
-        c += problem.edge_cost(p, pts[i + 1]);
-    }
-    c
-}
-
 /// Pattern search on vertex positions.
+///
+/// Edge costs are cached, and a vertex is looked at again at the same step only when it or
+/// a neighbour moved since it was last found stuck.
 fn relax(problem: &RouteProblem<'_>, pts: &mut [Vec2], first_step_m: f64) {
     let n = pts.len();
     if n < 2 {
         return;
     }
     let g = problem.goal;
+    let mut edge: Vec<f64> = pts.windows(2).map(|w| problem.edge_cost(w[0], w[1])).collect();
     let mut step = first_step_m.max(FINEST_STEP_M);
     loop {
+        let mut dirty = vec![true; n];
         for _ in 0..SWEEPS_PER_STEP {
             let mut improved = false;
             for i in 1..n {
+                if !dirty[i] {
+                    continue;
+                }
+                dirty[i] = false;
                 let p = pts[i];
-                let here = local_cost(problem, pts, i, p);
-                let candidates: [Vec2; 4] = if i + 1 < n {
+                let last = i + 1 == n;
+                let here = edge[i - 1] + if last { 0.0 } else { edge[i] };
+                let candidates: [Vec2; 4] = if !last {
                     let along = (pts[i + 1] - pts[i - 1]).normalize_or_zero();
                     let along = if along == Vec2::ZERO { Vec2::X } else { along };
                     let across = along.perp();
@@ -134,16 +135,30 @@ fn relax(problem: &RouteProblem<'_>, pts: &mut [Vec2], first_step_m: f64) {
                     let on = |x: f64| g.center_m + r * Vec2::new(x.cos(), x.sin());
                     [on(a + da), on(a - da), on(a + 2.0 * da), on(a - 2.0 * da)]
                 };
-                let mut best = (here, p);
+                let mut best = (here, p, 0.0, 0.0);
                 for q in candidates {
-                    let c = local_cost(problem, pts, i, q);
+                    let before = problem.edge_cost(pts[i - 1], q);
+                    if before >= best.0 {
+                        continue;
+                    }
+                    let after = if last { 0.0 } else { problem.edge_cost(q, pts[i + 1]) };
+                    let c = before + after;
                     if c < best.0 - 1e-9 {
-                        best = (c, q);
+                        best = (c, q, before, after);
                     }
                 }
                 if best.1 != p {
                     pts[i] = best.1;
+                    edge[i - 1] = best.2;
+                    if !last {
+                        edge[i] = best.3;
+                    }
                     improved = true;
+                    dirty[i] = true;
+                    dirty[i - 1] = true;
+                    if !last {
+                        dirty[i + 1] = true;
+                    }
                 }
             }
             if !improved {

@@ -1,0 +1,192 @@
+//! Measuring the planner: the presets against the paper's reported times, and scaling with
+//! the number of threats and the mission length.
+//!
+//! Timings are wall-clock medians over repeated runs in this process, single-threaded.
+//! Memory is the process's peak resident set (Linux `VmHWM`), reset before each scene where
+//! the kernel allows (`/proc/self/clear_refs`).
+
+use crate::planner::{self, Method, PlanOptions};
+use crate::scenario::{self, AreaFile, GoalFile, Scenario, ScenarioFile, StartFile, ThreatFile, VehicleFile};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Timing of one scene.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SceneTiming {
+    /// Scenario name.
+    pub scenario: String,
+    /// Planning time the paper reports, s.
+    pub paper_s: Option<f64>,
+    /// Median wall time of a whole run, ms.
+    pub median_ms: f64,
+    /// Paper time over this median.
+    pub speedup: Option<f64>,
+    /// Horizons of a run.
+    pub horizons: usize,
+    /// Median time of one horizon solve, ms.
+    pub horizon_median_ms: f64,
+    /// Slowest horizon solve, ms.
+    pub horizon_max_ms: f64,
+    /// Objective evaluations per horizon.
+    pub evaluations_per_horizon: f64,
+    /// Peak resident memory, MB (`None` where unknown).
+    pub peak_mb: Option<f64>,
+    /// Whether the run reached the arrival circle.
+    pub reached_goal: bool,
+    /// Moving threats entered.
+    pub collisions: usize,
+}
+
+/// Median of `v` (`NaN` when empty).
+#[must_use]
+pub fn median(v: &[f64]) -> f64 {
+    crate::montecarlo::quantile(v, 0.5)
+}
+
+fn reset_peak_memory() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
+/// Peak resident memory of this process, MB, where the platform tells it.
+#[must_use]
+pub fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// Plans `scenario` `runs` times and times it.
+#[must_use]
+pub fn time_scene(scenario: &Scenario, paper_s: Option<f64>, runs: usize) -> SceneTiming {
+    reset_peak_memory();
+    let mut walls = Vec::with_capacity(runs);
+    let mut last = None;
+    for _ in 0..runs.max(1) {
+        let t = Instant::now();
+        let plan = planner::plan(scenario, Method::ThroughOut, &PlanOptions::default());
+        walls.push(t.elapsed().as_secs_f64() * 1e3);
+        last = Some(plan);
+    }
+    let plan = last.expect("at least one run");
+    let h = &plan.record.horizons;
+    let solves: Vec<f64> = h.iter().map(|x| x.solve_time_s * 1e3).collect();
+    let evals: usize = h.iter().map(|x| x.plan.evaluations).sum();
+    let m = median(&walls);
+    SceneTiming {
+        scenario: scenario.name.clone(),
+        paper_s,
+        median_ms: m,
+        speedup: paper_s.map(|p| p * 1e3 / m),
+        horizons: h.len(),
+        horizon_median_ms: median(&solves),
+        horizon_max_ms: solves.iter().copied().fold(0.0, f64::max),
+        evaluations_per_horizon: evals as f64 / h.len().max(1) as f64,
+        peak_mb: peak_memory_mb(),
+        reached_goal: plan.reached_goal(),
+        collisions: plan.record.collisions.len(),
+    }
+}
+
+/// Times every preset.
+///
+/// # Errors
+/// Only if a shipped preset fails to load.
+pub fn presets(runs: usize) -> Result<Vec<SceneTiming>, scenario::ScenarioError> {
+    scenario::PRESETS.iter().map(|p| Ok(time_scene(&p.load()?, p.paper_time_s, runs))).collect()
+}
+
+/// One point of a scaling sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ScalingPoint {
+    /// Threats in the scene.
+    pub threats: usize,
+    /// Threats whose box lies within 20 km of the straight start–goal line.
+    pub threats_near_path: usize,
+    /// Start–goal distance, km.
+    pub mission_km: f64,
+    /// Wall time of the whole run, ms.
+    pub total_ms: f64,
+    /// Horizons.
+    pub horizons: usize,
+    /// Median time of one horizon solve, ms.
+    pub horizon_median_ms: f64,
+    /// Whether the run reached the arrival circle.
+    pub reached_goal: bool,
+}
+
+/// A seeded random scene: a straight mission of `mission_km` east along `y = 0` through
+/// `threats` random circles and sectors scattered at a fixed density (one per
+/// `km2_per_threat` km²) over a square centred on the mission, large enough to hold them.
+///
+/// # Errors
+/// Never for sensible arguments; the scene is validated like any file.
+pub fn scaling_scene(threats: usize, mission_km: f64, km2_per_threat: f64, seed: u64) -> Result<Scenario, scenario::ScenarioError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let side = (threats as f64 * km2_per_threat).sqrt().max(mission_km * 1.2);
+    let (cx, cy) = (0.5 * mission_km, 0.0);
+    let mut list = Vec::with_capacity(threats);
+    let clear = |x: f64, y: f64, r: f64| x.hypot(y) > r + 3.0 && (x - mission_km).hypot(y) > r + 8.0;
+    while list.len() < threats {
+        let x = cx + rng.random_range(-0.5..0.5) * side;
+        let y = cy + rng.random_range(-0.5..0.5) * side;
+        if rng.random_bool(0.6) {
+            let r: f64 = rng.random_range(3.0..10.0);
+            if clear(x, y, r) {
+                list.push(ThreatFile::Circle { center_km: [x, y], radius_km: r, name: None });
+            }
+        } else {
+            let r: f64 = rng.random_range(5.0..15.0);
+            if clear(x, y, r) {
+                list.push(ThreatFile::Sector {
+                    center_km: [x, y],
+                    radius_km: r,
+                    axis_deg: rng.random_range(0.0..360.0),
+                    span_deg: rng.random_range(40.0..200.0),
+                    name: None,
+                });
+            }
+        }
+    }
+    let file = ScenarioFile {
+        name: format!("scaling-{threats}-{mission_km:.0}km"),
+        description: Some("random circles and sectors at a fixed density".into()),
+        area: AreaFile { min_km: [-10.0, -0.25 * mission_km - 10.0], max_km: [mission_km + 10.0, 0.25 * mission_km + 10.0] },
+        fence: None,
+        start: StartFile { position_km: [0.0, 0.0], heading_deg: 0.0, speed_kmh: 125.0 },
+        goal: GoalFile { center_km: [mission_km, 0.0], radius_km: 5.0 },
+        vehicle: VehicleFile { speed_kmh: [100.0, 150.0], accel_mps2: [-5.0, 5.0], max_bank_deg: 30.0, sensing_range_km: None },
+        threats: list,
+        threat_motion: None,
+        planner: scenario::PlannerFile { max_planning_time_s: Some(600.0), max_horizons: Some(100_000), ..Default::default() },
+    };
+    scenario::from_file(file)
+}
+
+/// Plans a scaling scene once and times it.
+#[must_use]
+pub fn time_scaling(s: &Scenario) -> ScalingPoint {
+    let t = Instant::now();
+    let plan = planner::plan(s, Method::ThroughOut, &PlanOptions::default());
+    let total_ms = t.elapsed().as_secs_f64() * 1e3;
+    let solves: Vec<f64> = plan.record.horizons.iter().map(|x| x.solve_time_s * 1e3).collect();
+    let field = s.static_field();
+    let (a, b) = (s.start.position_m, s.goal.center_m);
+    let near = (0..field.len())
+        .filter(|&k| {
+            let bb = field.bounding_box(k).inflated(20_000.0);
+            bb.intersects(&crate::geometry::Aabb::from_corners(a, b))
+        })
+        .count();
+    ScalingPoint {
+        threats: field.len(),
+        threats_near_path: near,
+        mission_km: a.distance(b) / 1000.0,
+        total_ms,
+        horizons: solves.len(),
+        horizon_median_ms: median(&solves),
+        reached_goal: plan.reached_goal(),
+    }
+}
