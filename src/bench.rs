@@ -123,7 +123,12 @@ pub struct ScalingPoint {
 ///
 /// # Errors
 /// Never for sensible arguments; the scene is validated like any file.
-pub fn scaling_scene(threats: usize, mission_km: f64, km2_per_threat: f64, seed: u64) -> Result<Scenario, scenario::ScenarioError> {
+pub fn scaling_scene(
+    threats: usize,
+    mission_km: f64,
+    km2_per_threat: f64,
+    seed: u64,
+) -> Result<Scenario, scenario::ScenarioError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let side = (threats as f64 * km2_per_threat).sqrt().max(mission_km * 1.2);
     let (cx, cy) = (0.5 * mission_km, 0.0);
@@ -153,14 +158,26 @@ pub fn scaling_scene(threats: usize, mission_km: f64, km2_per_threat: f64, seed:
     let file = ScenarioFile {
         name: format!("scaling-{threats}-{mission_km:.0}km"),
         description: Some("random circles and sectors at a fixed density".into()),
-        area: AreaFile { min_km: [-10.0, -0.25 * mission_km - 10.0], max_km: [mission_km + 10.0, 0.25 * mission_km + 10.0] },
+        area: AreaFile {
+            min_km: [-10.0, -0.25 * mission_km - 10.0],
+            max_km: [mission_km + 10.0, 0.25 * mission_km + 10.0],
+        },
         fence: None,
         start: StartFile { position_km: [0.0, 0.0], heading_deg: 0.0, speed_kmh: 125.0 },
         goal: GoalFile { center_km: [mission_km, 0.0], radius_km: 5.0 },
-        vehicle: VehicleFile { speed_kmh: [100.0, 150.0], accel_mps2: [-5.0, 5.0], max_bank_deg: 30.0, sensing_range_km: None },
+        vehicle: VehicleFile {
+            speed_kmh: [100.0, 150.0],
+            accel_mps2: [-5.0, 5.0],
+            max_bank_deg: 30.0,
+            sensing_range_km: None,
+        },
         threats: list,
         threat_motion: None,
-        planner: scenario::PlannerFile { max_planning_time_s: Some(600.0), max_horizons: Some(100_000), ..Default::default() },
+        planner: scenario::PlannerFile {
+            max_planning_time_s: Some(600.0),
+            max_horizons: Some(100_000),
+            ..Default::default()
+        },
     };
     scenario::from_file(file)
 }

@@ -1,5 +1,6 @@
 //! Threat-aware path planning for fixed-wing UAVs.
 #![allow(missing_docs)]
+pub mod bench;
 pub mod geometry;
 pub mod montecarlo;
 pub mod objective;
@@ -13,4 +14,3 @@ pub mod trajectory;
 pub mod units;
 pub mod vehicle;
 pub mod verify;
-pub mod bench;

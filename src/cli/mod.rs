@@ -478,7 +478,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let rows = uavplan::bench::presets(runs).context("a preset failed to load")?;
             outln!(
                 "{:<13} {:>8} {:>10} {:>9} {:>8} {:>11} {:>11} {:>10} {:>8}",
-                "scenario", "paper s", "here ms", "speedup", "horizons", "horizon ms", "horizon max", "evals/h", "peak MB"
+                "scenario",
+                "paper s",
+                "here ms",
+                "speedup",
+                "horizons",
+                "horizon ms",
+                "horizon max",
+                "evals/h",
+                "peak MB"
             );
             for r in &rows {
                 outln!(
@@ -497,7 +505,16 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let mut sweeps = Vec::new();
             if scaling {
                 outln!("\nscaling: random circles and sectors, one per 2500 km², mission along y = 0");
-                outln!("{:>8} {:>12} {:>11} {:>10} {:>9} {:>11} {:>8}", "threats", "near path", "mission km", "total ms", "horizons", "horizon ms", "reached");
+                outln!(
+                    "{:>8} {:>12} {:>11} {:>10} {:>9} {:>11} {:>8}",
+                    "threats",
+                    "near path",
+                    "mission km",
+                    "total ms",
+                    "horizons",
+                    "horizon ms",
+                    "reached"
+                );
                 let mut cases: Vec<(usize, f64)> = [10usize, 100, 1_000, 10_000].iter().map(|&n| (n, 300.0)).collect();
                 cases.extend([(100usize, 100.0), (1_000, 1_000.0), (10_000, 3_000.0)]);
                 for (n, km) in cases {
@@ -505,7 +522,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     let pt = uavplan::bench::time_scaling(&scene);
                     outln!(
                         "{:>8} {:>12} {:>11.0} {:>10.1} {:>9} {:>11.3} {:>8}",
-                        pt.threats, pt.threats_near_path, pt.mission_km, pt.total_ms, pt.horizons, pt.horizon_median_ms, pt.reached_goal
+                        pt.threats,
+                        pt.threats_near_path,
+                        pt.mission_km,
+                        pt.total_ms,
+                        pt.horizons,
+                        pt.horizon_median_ms,
+                        pt.reached_goal
                     );
                     sweeps.push(pt);
                 }

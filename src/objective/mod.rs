@@ -192,6 +192,7 @@ pub struct HorizonSpec {
     pub settings: HorizonSettings,
 }
 
+/// Kinematic rows per segment, at most: v_max, v_min, |a|, lateral, a_t max, a_t min.
 const PER_SEGMENT: usize = 6;
 /// Beyond this gap between boxes a static threat to evade cannot bind, m.
 const FAR_M: f64 = 2_000.0;
@@ -225,6 +226,8 @@ pub struct Violations {
 #[derive(Debug)]
 pub struct HorizonProblem {
     spec: HorizonSpec,
+    /// Which kinematic rows are not implied by the others (see [`HorizonProblem::new`]).
+    kinematic_rows: [bool; PER_SEGMENT],
     keep_out_boxes: Vec<Aabb>,
     chain: RefCell<Vec<ChainSegment>>,
 }
@@ -242,8 +245,16 @@ impl HorizonProblem {
     /// Wraps a spec.
     #[must_use]
     pub fn new(spec: HorizonSpec) -> Self {
+        // Rows implied by the acceleration-magnitude row are left out: fewer constraints make
+        // each SQP iteration cheaper. Tangential acceleration never exceeds the magnitude, so a
+        // tangential bound equal to the magnitude bound is implied, and so is the bank limit
+        // when g·tan φ is at least the magnitude bound.
+        let l = &spec.limits;
+        let a_mag = l.accel_magnitude_max_mps2();
+        let kinematic_rows =
+            [true, true, true, l.lateral_accel_max_mps2() < a_mag, l.accel_max_mps2 < a_mag, -l.accel_min_mps2 < a_mag];
         let keep_out_boxes = spec.keep_out.iter().map(Shape::bounding_box).collect();
-        Self { spec, keep_out_boxes, chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)) }
+        Self { spec, kinematic_rows, keep_out_boxes, chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)) }
     }
 
     /// The spec.
@@ -269,7 +280,7 @@ impl HorizonProblem {
     }
 
     fn rows_per_segment(&self) -> usize {
-        PER_SEGMENT + self.fence_rows() + self.spec.movers.len()
+        self.kinematic_rows.iter().filter(|k| **k).count() + self.fence_rows() + self.spec.movers.len()
     }
 
     /// Adds `∂/∂(a, b, T)` of one segment into a gradient row through the chain Jacobians.
@@ -481,7 +492,10 @@ impl NlpProblem for HorizonProblem {
                     (l.accel_min_mps2 - f0 / t2) / a_mag,
                     SegGrad { a: -df0_da / (t2 * a_mag), b: -df0_db / (t2 * a_mag), t: 2.0 * f0 / (t3 * a_mag) },
                 );
-                for (v, g) in rows {
+                for ((v, g), keep) in rows.into_iter().zip(self.kinematic_rows) {
+                    if !keep {
+                        continue;
+                    }
                     values[r] = v;
                     if let Some(j) = jacobian.as_deref_mut() {
                         self.chain_seg_grad(seg, i, &g, &mut j[r * n..(r + 1) * n]);
@@ -661,7 +675,7 @@ impl HorizonProblem {
         let m = self.constraint_count();
         let mut values = vec![0.0; m];
         self.constraints(x, &mut values, None);
-        let per_seg = PER_SEGMENT + self.fence_rows();
+        let per_seg = self.kinematic_rows.iter().filter(|k| **k).count() + self.fence_rows();
         let clear = self.spec.movers.len();
         let mut out =
             Violations { vehicle: f64::NEG_INFINITY, keep_out: f64::NEG_INFINITY, clearance: f64::NEG_INFINITY };

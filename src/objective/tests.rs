@@ -125,6 +125,7 @@ fn constraints_measure_the_true_kinematics() {
     s.movers.clear();
     s.fence = None;
     s.keep_out.clear();
+    s.min_total_s = None;
     s.frame.segments = 1;
     let vmax = s.limits.speed_max_mps;
     s.frame.v0_mps = Vec2::new(vmax, 0.0);
@@ -143,6 +144,9 @@ fn constraints_measure_the_true_kinematics() {
     p.constraints(&brake, &mut c, None);
     assert_relative_eq!(c[1], 0.0, epsilon = 1e-12);
     assert!(c[0] < 0.0);
-    assert_relative_eq!(c[5], (-3.0 + (vmax - vmin) / 4.0) / 5.0, epsilon = 1e-12);
-    assert!(c[5] > 0.0);
+    // rows: v_max, v_min, |a|, lateral (25° of bank: 4.57 < 5 m/s²), a_t min (−3 > −5); the
+    // a_t max row (5 m/s², the magnitude bound itself) is implied and left out
+    assert_eq!(c.len(), 5);
+    assert_relative_eq!(c[4], (-3.0 + (vmax - vmin) / 4.0) / 5.0, epsilon = 1e-12);
+    assert!(c[4] > 0.0);
 }

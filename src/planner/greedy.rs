@@ -111,6 +111,7 @@ impl Pilot for GreedyVo<'_> {
             evaluations: 0,
             feasible: best.is_some_and(|b| b.0),
             fallback: false,
+            replan_after_s: None,
         }
     }
 }

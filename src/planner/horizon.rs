@@ -151,8 +151,14 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         }
     }
     let Some(best) = best else {
-        return HorizonPlan { segments: Vec::new(), evaluations, feasible: false, fallback: true };
+        return HorizonPlan {
+            segments: Vec::new(),
+            evaluations,
+            feasible: false,
+            fallback: true,
+            replan_after_s: None,
+        };
     };
     let segments: Vec<TimedBezier> = problem.segments(&best.x).iter().map(|s| s.timed()).collect();
-    HorizonPlan { segments, evaluations, feasible: best.feasible(), fallback: used_fallback }
+    HorizonPlan { segments, evaluations, feasible: best.feasible(), fallback: used_fallback, replan_after_s: None }
 }

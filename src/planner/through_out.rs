@@ -103,6 +103,32 @@ fn turn_start(state: VehicleState, turn_rad: f64, radius_m: f64, t_nom: f64, n: 
     (ends, durs)
 }
 
+/// Mission cost of flying `chain` until `until_s` (or into the arrival circle), plus the
+/// cost-to-go from where it stops, m.
+fn cost_to_go(cost: &ChordCost, terminal: &Terminal, chain: &[TimedBezier], until_s: f64) -> f64 {
+    let mut total = 0.0;
+    let mut end = None;
+    for sg in chain {
+        if sg.t0_s >= until_s {
+            break;
+        }
+        let piece = if sg.t1_s() > until_s { sg.split_at_time(until_s).0 } else { *sg };
+        let c = cost.bezier(&piece.curve, CHORDS, None);
+        total += c.cost_m;
+        if c.arrived {
+            return total;
+        }
+        end = Some(piece.curve.p2);
+    }
+    end.map_or(f64::INFINITY, |p| total + terminal.eval(cost, p, None))
+}
+
+/// A tracked route must beat the SQP plan by this much, plus [`TRACK_PREFERENCE_RATIO`] of
+/// its cost, to be flown instead, m.
+const TRACK_PREFERENCE_M: f64 = 0.0;
+/// See [`TRACK_PREFERENCE_M`].
+const TRACK_PREFERENCE_RATIO: f64 = 0.0;
+
 /// `count` points spaced `step_m` apart along a polyline from its first point (the last
 /// point repeats past the end).
 fn along_polyline(points: &[Vec2], step_m: f64, count: usize) -> Vec<Vec2> {
@@ -253,6 +279,66 @@ impl<'a> ThroughOut<'a> {
 }
 
 impl ThroughOut<'_> {
+    /// The route ahead flown from `state`: a turn from the present heading onto the route,
+    /// then the route's legs with their corners rounded at a flyable radius.
+    fn track_route(&self, state: VehicleState, t_s: f64) -> Option<Vec<TimedBezier>> {
+        use super::baseline::smooth::{EndRule, Flight, build, start_turn};
+        let g = self.guidance.as_ref()?;
+        let l = &self.scenario.vehicle;
+        let p0 = state.position_m;
+        let dir = state.velocity_mps.normalize_or_zero();
+        if dir == Vec2::ZERO {
+            return None;
+        }
+        let speed = state.speed_mps();
+        let cruise = self.scenario.planner.cruise_speed_mps;
+        let radius = 1.15 * l.min_turn_radius_m(speed.max(cruise));
+        let s_now = g.route.project(p0, (self.progress_s - self.segment_length_m).max(0.0));
+        let flight = Flight {
+            start_speed_mps: speed,
+            cruise_speed_mps: cruise,
+            speed_min_mps: l.speed_min_mps,
+            radius_m: radius,
+            ramp_accel_mps2: 0.5 * l.accel_max_mps2.min(-l.accel_min_mps2).max(0.1),
+        };
+        for lead in [3.0, 6.0, 12.0] {
+            let s_target = s_now + lead * radius + g.route.point_at(s_now).distance(p0);
+            if s_target >= g.route.length_m {
+                break;
+            }
+            let target = g.route.point_at(s_target);
+            let side = if dir.perp_dot(target - p0) >= 0.0 { 1.0 } else { -1.0 };
+            let Some(turn) = start_turn(p0, dir, radius, side, target) else { continue };
+            let mut legs = vec![turn.exit, target];
+            let mut acc = 0.0;
+            for w in g.route.points.windows(2) {
+                acc += w[0].distance(w[1]);
+                if acc > s_target + 1.0 {
+                    legs.push(w[1]);
+                }
+            }
+            // Shift every corner outward by the depth its fillet cuts, so the rounded path
+            // passes through the route's corners instead of inside them: where the route
+            // hugs a threat, the threat is on the inside of the turn.
+            // (not the first target: the start turn leaves on the tangent through it)
+            let mut shifted = legs.clone();
+            for i in 2..legs.len().saturating_sub(1) {
+                let d_in = (legs[i] - legs[i - 1]).normalize_or_zero();
+                let d_out = (legs[i + 1] - legs[i]).normalize_or_zero();
+                let theta = d_in.perp_dot(d_out).atan2(d_in.dot(d_out)).abs();
+                let inward = (d_out - d_in).normalize_or_zero();
+                let cut = radius * (1.0 / (0.5 * theta).cos().max(0.05) - 1.0);
+                shifted[i] = legs[i] - cut * inward;
+            }
+            if let Some(chain) = build(p0, &turn, &shifted, flight, EndRule::Extend) {
+                return Some(
+                    chain.into_iter().map(|sg| TimedBezier::new(sg.curve, sg.t0_s + t_s, sg.duration_s)).collect(),
+                );
+            }
+        }
+        None
+    }
+
     /// Static threats near `region` that the route ahead does not cross and that do not
     /// contain `p0`: the horizon evades them by constraint (eq. 9, `d > r`).
     fn keep_out(&self, p0: Vec2, region: Aabb, len: f64) -> Vec<crate::threat::Shape> {
@@ -501,6 +587,35 @@ impl Pilot for ThroughOut<'_> {
         };
         starts.extend(escapes);
 
-        horizon::solve(spec, &starts, fallback, &self.solver)
+        // Route tracking: the route's corners rounded into a flyable chain from the present
+        // state. Where SQP lands in a worse local optimum (sharp corners near a covered
+        // arrival circle), flying the tracked route for one nominal segment is the better
+        // plan, judged by the same mission cost-to-go.
+        let judge = (spec.cost.clone(), spec.terminal.clone());
+        let evade = ChordCost::new(spec.keep_out.clone(), 1.0, s.goal);
+        let tracked = if known.is_empty() { self.track_route(state, t_s) } else { None };
+        let solved = horizon::solve(spec, &starts, fallback, &self.solver);
+        // the tracker rounds corners inside them: it must not cut into a threat to evade
+        let tracked = tracked.filter(|track| {
+            track.iter().all(|sg| {
+                let c = evade.bezier(&sg.curve, CHORDS, None);
+                c.cost_m <= c.length_m + 1e-6
+            })
+        });
+        if let Some(track) = tracked {
+            let horizon_end = solved.segments.last().map_or(t_s, TimedBezier::t1_s).max(t_s + t_nom);
+            let cost_track = cost_to_go(&judge.0, &judge.1, &track, horizon_end);
+            let cost_solved = cost_to_go(&judge.0, &judge.1, &solved.segments, horizon_end);
+            if cost_track < cost_solved - TRACK_PREFERENCE_M - TRACK_PREFERENCE_RATIO * cost_solved.abs() {
+                return HorizonPlan {
+                    segments: track,
+                    evaluations: solved.evaluations,
+                    feasible: true,
+                    fallback: false,
+                    replan_after_s: Some(t_s + t_nom),
+                };
+            }
+        }
+        solved
     }
 }

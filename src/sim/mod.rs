@@ -46,6 +46,17 @@ pub struct HorizonPlan {
     pub feasible: bool,
     /// Whether it is a fallback (no solve succeeded).
     pub fallback: bool,
+    /// Replan when this time is reached, s; `None`: at the end of the first segment (the
+    /// paper's receding horizon).
+    pub replan_after_s: Option<f64>,
+}
+
+impl HorizonPlan {
+    /// When the loop replans if nothing else triggers it, s.
+    #[must_use]
+    pub fn replan_time_s(&self) -> Option<f64> {
+        self.replan_after_s.or_else(|| self.segments.first().map(TimedBezier::t1_s))
+    }
 }
 
 /// Why a horizon was planned.
@@ -175,7 +186,6 @@ pub struct SimRecord {
     pub planning_time: Duration,
 }
 
-
 /// The part of `plan` from `t_s` on (the segment flown at `t_s` split there).
 fn remainder(plan: &[TimedBezier], t_s: f64) -> Vec<TimedBezier> {
     let mut out = Vec::with_capacity(plan.len());
@@ -279,6 +289,7 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
     let max_ticks = (config.max_mission_s / dt).ceil() as u64;
 
     let mut plan: Vec<TimedBezier> = Vec::new();
+    let mut replan_at: Option<f64> = None;
     let mut known_ids: Vec<usize> = Vec::new();
     let mut known: Vec<MovingState> = Vec::new();
     let mut last_replan_tick = 0u64;
@@ -318,7 +329,7 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
             known_ids.clear();
             known_ids.extend(known.iter().map(|s| s.id));
         }
-        if plan.first().is_none_or(|s| t + dt > s.t1_s() - 1e-9) && trigger.is_none() {
+        if replan_at.is_none_or(|at| t + dt > at - 1e-9) && trigger.is_none() {
             trigger = Some(Trigger::SegmentEnd);
         }
         if let Some(why) = trigger.take() {
@@ -338,6 +349,7 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
             let hp = pilot.plan(state, t, &known, &previous);
             let solve_time_s = t0.elapsed().as_secs_f64();
             plan = hp.segments.clone();
+            replan_at = hp.replan_time_s();
             record.horizons.push(HorizonRecord { t_s: t, trigger: why, plan: hp, solve_time_s });
             last_replan_tick = k;
         }

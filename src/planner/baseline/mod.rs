@@ -33,7 +33,7 @@
 pub mod cross_gaps;
 pub mod detour;
 mod obstacle;
-mod smooth;
+pub(crate) mod smooth;
 mod visibility;
 
 use crate::geometry::{TimedBezier, Vec2};
@@ -580,7 +580,7 @@ impl Pilot for Scripted {
                 break;
             }
         }
-        HorizonPlan { segments, evaluations: 0, feasible: true, fallback: false }
+        HorizonPlan { segments, evaluations: 0, feasible: true, fallback: false, replan_after_s: None }
     }
 }
 
