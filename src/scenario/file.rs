@@ -44,8 +44,10 @@ pub struct ScenarioFile {
 #[serde(deny_unknown_fields)]
 pub struct AreaFile {
     /// South-west corner, km.
+    #[serde(deserialize_with = "point::exact")]
     pub min_km: [f64; 2],
     /// North-east corner, km.
+    #[serde(deserialize_with = "point::exact")]
     pub max_km: [f64; 2],
 }
 
@@ -55,13 +57,13 @@ pub struct AreaFile {
 #[serde(deny_unknown_fields)]
 pub struct FenceFile {
     /// South-west corner of a rectangular fence, km.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "point::exact_opt")]
     pub min_km: Option<[f64; 2]>,
     /// North-east corner of a rectangular fence, km.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "point::exact_opt")]
     pub max_km: Option<[f64; 2]>,
     /// Vertices of a convex polygonal fence, km.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "point::exact_vec_opt")]
     pub vertices_km: Option<Vec<[f64; 2]>>,
 }
 
@@ -70,6 +72,7 @@ pub struct FenceFile {
 #[serde(deny_unknown_fields)]
 pub struct StartFile {
     /// Position, km.
+    #[serde(deserialize_with = "point::exact")]
     pub position_km: [f64; 2],
     /// Heading, degrees from east, counter-clockwise.
     pub heading_deg: f64,
@@ -82,6 +85,7 @@ pub struct StartFile {
 #[serde(deny_unknown_fields)]
 pub struct GoalFile {
     /// Centre, km.
+    #[serde(deserialize_with = "point::exact")]
     pub center_km: [f64; 2],
     /// Arrival radius, km.
     pub radius_km: f64,
@@ -108,8 +112,13 @@ fn default_bank_deg() -> f64 {
 }
 
 /// One threat area.
+///
+/// Read through [`raw::ThreatRaw`], a flat table of every key any kind has, rather than
+/// serde's internally tagged enums: those buffer the table before looking at `kind`, which
+/// loses the path of a field with the wrong type (`threats[2]` instead of
+/// `threats[2].radius_km`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case", try_from = "raw::ThreatRaw")]
 pub enum ThreatFile {
     /// Disc.
     Circle {
@@ -161,8 +170,10 @@ pub enum ThreatFile {
 }
 
 /// Motion model of moving threats.
+///
+/// Read through [`raw::MotionRaw`], for the same reason as [`ThreatFile`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "model", rename_all = "snake_case", try_from = "raw::MotionRaw")]
 pub enum MotionFile {
     /// Straight line at the initial velocity.
     ConstantVelocity,
@@ -242,5 +253,224 @@ pub struct PlannerFile {
 impl PlannerFile {
     fn is_default(&self) -> bool {
         *self == Self::default()
+    }
+}
+
+/// Points `[x, y]` read strictly: exactly two numbers.
+///
+/// serde's `[f64; 2]` stops reading after two elements; TOML then silently drops a third one
+/// (`[1, 2, 3]` reads as `[1, 2]`) and JSON reports "trailing characters". Both are wrong
+/// for a file format whose every point is a pair.
+mod point {
+    use serde::Deserialize;
+    use serde::de::{self, Deserializer, IgnoredAny, SeqAccess, Visitor};
+    use std::fmt;
+
+    /// A point read strictly.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Pt(pub [f64; 2]);
+
+    impl<'de> Deserialize<'de> for Pt {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl<'de> Visitor<'de> for V {
+                type Value = Pt;
+                fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                    f.write_str("a point [x, y] of two numbers")
+                }
+                fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Pt, A::Error> {
+                    let x: f64 = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(0, &self))?;
+                    let y: f64 = seq.next_element()?.ok_or_else(|| de::Error::invalid_length(1, &self))?;
+                    let mut n = 2;
+                    while seq.next_element::<IgnoredAny>()?.is_some() {
+                        n += 1;
+                    }
+                    if n > 2 {
+                        return Err(de::Error::invalid_length(n, &self));
+                    }
+                    Ok(Pt([x, y]))
+                }
+            }
+            d.deserialize_seq(V)
+        }
+    }
+
+    /// `[f64; 2]`, strictly.
+    pub fn exact<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+        Pt::deserialize(d).map(|p| p.0)
+    }
+
+    /// `Option<[f64; 2]>`, strictly.
+    pub fn exact_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        Option::<Pt>::deserialize(d).map(|p| p.map(|p| p.0))
+    }
+
+    /// `Option<Vec<[f64; 2]>>`, strictly.
+    pub fn exact_vec_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+        Option::<Vec<Pt>>::deserialize(d).map(|v| v.map(|v| v.into_iter().map(|p| p.0).collect()))
+    }
+}
+
+/// Flat forms of the tagged threat and motion tables, read field by field so that every
+/// error keeps its full path; [`TryFrom`] then checks which keys the kind allows.
+mod raw {
+    use super::point::{exact_opt, exact_vec_opt};
+    use super::{MotionFile, ThreatFile};
+    use serde::Deserialize;
+
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum ThreatKind {
+        Circle,
+        Sector,
+        Polygon,
+        MovingCircle,
+    }
+
+    /// Every key of every threat kind.
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct ThreatRaw {
+        kind: ThreatKind,
+        #[serde(default, deserialize_with = "exact_opt")]
+        center_km: Option<[f64; 2]>,
+        #[serde(default)]
+        radius_km: Option<f64>,
+        #[serde(default)]
+        axis_deg: Option<f64>,
+        #[serde(default)]
+        span_deg: Option<f64>,
+        #[serde(default, deserialize_with = "exact_vec_opt")]
+        vertices_km: Option<Vec<[f64; 2]>>,
+        #[serde(default, deserialize_with = "exact_opt")]
+        velocity_mps: Option<[f64; 2]>,
+        #[serde(default)]
+        manoeuvre: Option<MotionFile>,
+        #[serde(default)]
+        name: Option<String>,
+    }
+
+    /// The keys given, in declaration order.
+    fn given(r: &ThreatRaw) -> Vec<&'static str> {
+        let mut out = Vec::new();
+        let mut key = |present: bool, name: &'static str| {
+            if present {
+                out.push(name);
+            }
+        };
+        key(r.center_km.is_some(), "center_km");
+        key(r.radius_km.is_some(), "radius_km");
+        key(r.axis_deg.is_some(), "axis_deg");
+        key(r.span_deg.is_some(), "span_deg");
+        key(r.vertices_km.is_some(), "vertices_km");
+        key(r.velocity_mps.is_some(), "velocity_mps");
+        key(r.manoeuvre.is_some(), "manoeuvre");
+        out
+    }
+
+    fn only(kind: &str, given: &[&'static str], allowed: &[&'static str]) -> Result<(), String> {
+        match given.iter().find(|k| !allowed.contains(k)) {
+            None => Ok(()),
+            Some(k) => {
+                let expected: Vec<String> = allowed.iter().chain(["name"].iter()).map(|a| format!("`{a}`")).collect();
+                Err(format!("unknown field `{k}` for kind `{kind}`, expected one of {}", expected.join(", ")))
+            }
+        }
+    }
+
+    fn need<T>(v: Option<T>, key: &str) -> Result<T, String> {
+        v.ok_or_else(|| format!("missing field `{key}`"))
+    }
+
+    impl TryFrom<ThreatRaw> for ThreatFile {
+        type Error = String;
+        fn try_from(r: ThreatRaw) -> Result<Self, String> {
+            let keys = given(&r);
+            match r.kind {
+                ThreatKind::Circle => {
+                    only("circle", &keys, &["center_km", "radius_km"])?;
+                    Ok(ThreatFile::Circle {
+                        center_km: need(r.center_km, "center_km")?,
+                        radius_km: need(r.radius_km, "radius_km")?,
+                        name: r.name,
+                    })
+                }
+                ThreatKind::Sector => {
+                    only("sector", &keys, &["center_km", "radius_km", "axis_deg", "span_deg"])?;
+                    Ok(ThreatFile::Sector {
+                        center_km: need(r.center_km, "center_km")?,
+                        radius_km: need(r.radius_km, "radius_km")?,
+                        axis_deg: need(r.axis_deg, "axis_deg")?,
+                        span_deg: need(r.span_deg, "span_deg")?,
+                        name: r.name,
+                    })
+                }
+                ThreatKind::Polygon => {
+                    only("polygon", &keys, &["vertices_km"])?;
+                    Ok(ThreatFile::Polygon { vertices_km: need(r.vertices_km, "vertices_km")?, name: r.name })
+                }
+                ThreatKind::MovingCircle => {
+                    only("moving_circle", &keys, &["center_km", "radius_km", "velocity_mps", "manoeuvre"])?;
+                    Ok(ThreatFile::MovingCircle {
+                        center_km: need(r.center_km, "center_km")?,
+                        radius_km: need(r.radius_km, "radius_km")?,
+                        velocity_mps: need(r.velocity_mps, "velocity_mps")?,
+                        manoeuvre: r.manoeuvre,
+                        name: r.name,
+                    })
+                }
+            }
+        }
+    }
+
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    pub enum MotionModelName {
+        ConstantVelocity,
+        RandomManoeuvre,
+    }
+
+    /// Every key of every motion model.
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct MotionRaw {
+        model: MotionModelName,
+        #[serde(default)]
+        speed_max_kmh: Option<f64>,
+        #[serde(default)]
+        accel_max_mps2: Option<f64>,
+        #[serde(default)]
+        turn_rate_max_radps: Option<f64>,
+        #[serde(default)]
+        command_hold_s: Option<f64>,
+    }
+
+    impl TryFrom<MotionRaw> for MotionFile {
+        type Error = String;
+        fn try_from(r: MotionRaw) -> Result<Self, String> {
+            match r.model {
+                MotionModelName::ConstantVelocity => {
+                    let keys: Vec<&'static str> = [
+                        (r.speed_max_kmh.is_some(), "speed_max_kmh"),
+                        (r.accel_max_mps2.is_some(), "accel_max_mps2"),
+                        (r.turn_rate_max_radps.is_some(), "turn_rate_max_radps"),
+                        (r.command_hold_s.is_some(), "command_hold_s"),
+                    ]
+                    .into_iter()
+                    .filter_map(|(present, k)| present.then_some(k))
+                    .collect();
+                    match keys.first() {
+                        None => Ok(MotionFile::ConstantVelocity),
+                        Some(k) => Err(format!("unknown field `{k}` for model `constant_velocity`, which has none")),
+                    }
+                }
+                MotionModelName::RandomManoeuvre => Ok(MotionFile::RandomManoeuvre {
+                    speed_max_kmh: r.speed_max_kmh.unwrap_or_else(super::default_threat_speed_kmh),
+                    accel_max_mps2: r.accel_max_mps2.unwrap_or_else(super::default_threat_accel),
+                    turn_rate_max_radps: r.turn_rate_max_radps.unwrap_or_else(super::default_threat_turn),
+                    command_hold_s: r.command_hold_s.unwrap_or_else(super::default_hold_s),
+                }),
+            }
+        }
     }
 }

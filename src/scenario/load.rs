@@ -21,6 +21,18 @@ pub const MAX_AREA_SIDE_KM: f64 = 5_000.0;
 pub const MAX_THREAT_SPEED_KMH: f64 = 600.0;
 /// Most vertices of one polygon.
 pub const MAX_POLYGON_VERTICES: usize = 5_000;
+/// Most polygon vertices of a whole scenario (threats and fence): the simplicity check is
+/// quadratic per polygon, and the global route places nodes along every edge.
+pub const MAX_TOTAL_VERTICES: usize = 100_000;
+/// Largest absolute coordinate of any position, km: the frame is a flat local east-north
+/// plane, which means nothing beyond a few thousand km, and bounding it keeps every squared
+/// distance far from overflow.
+pub const MAX_COORDINATE_KM: f64 = 10_000.0;
+/// Largest radius of a threat or of the arrival circle, km.
+pub const MAX_RADIUS_KM: f64 = 5_000.0;
+/// Largest absolute angle (headings, sector axes), degrees: one turn either way is enough
+/// to write any direction; a larger value is almost certainly a unit mistake (radians × 1000?).
+pub const MAX_ANGLE_DEG: f64 = 360.0;
 
 /// One problem found in a scenario: the field's path and what is wrong with it.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -117,6 +129,8 @@ pub enum Format {
 /// # Errors
 /// [`ScenarioError::Empty`], [`ScenarioError::Parse`] or [`ScenarioError::Invalid`].
 pub fn from_str(text: &str, format: Format) -> Result<Scenario, ScenarioError> {
+    // editors on Windows start UTF-8 files with a byte-order mark; neither parser accepts it
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if text.trim().is_empty() {
         return Err(ScenarioError::Empty);
     }
@@ -128,6 +142,16 @@ pub fn from_str(text: &str, format: Format) -> Result<Scenario, ScenarioError> {
 }
 
 fn parse_json(text: &str) -> Result<ScenarioFile, ScenarioError> {
+    // serde reads a struct from an array of its fields in order too; a scenario is an object
+    if text.trim_start().starts_with('[') {
+        return Err(ScenarioError::Parse {
+            format: "JSON",
+            path: ".".into(),
+            message: "the document is an array; a scenario is a JSON object `{...}` (see docs/formats.md)".into(),
+            line: Some(1),
+            column: text.find('[').map(|i| i + 1),
+        });
+    }
     let de = &mut serde_json::Deserializer::from_str(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
@@ -169,7 +193,11 @@ fn parse_toml(text: &str) -> Result<ScenarioFile, ScenarioError> {
 }
 
 fn line_col(text: &str, offset: usize) -> (Option<usize>, Option<usize>) {
-    let before = &text[..offset.min(text.len())];
+    let mut end = offset.min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    let before = &text[..end];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (Some(line), Some(column))
@@ -185,7 +213,7 @@ fn with_hint(text: &str, message: String) -> String {
             format!("{message} (this looks like a plan result, not a scenario)")
         }
         serde_json::Value::Object(map) if map.contains_key("features") || map.contains_key("type") => {
-            format!("{message} (this looks like GeoJSON; use `uavplan import geojson`)")
+            format!("{message} (this looks like GeoJSON, which is not a scenario format; see docs/formats.md)")
         }
         serde_json::Value::Object(_) => message,
         _ => format!("{message} (a scenario is a JSON object)"),
@@ -245,15 +273,37 @@ impl Check {
         if v.is_finite() {
             true
         } else {
-            self.fail(path, format!("must be a finite number, got {v}"));
+            self.fail(path, format!("must be a finite number, got {}", num(v)));
             false
         }
     }
 
-    fn point(&mut self, path: &str, p: [f64; 2]) -> bool {
+    /// A pair of finite numbers (e.g. a velocity).
+    fn pair(&mut self, path: &str, p: [f64; 2]) -> bool {
         let a = self.finite(&format!("{path}[0]"), p[0]);
         let b = self.finite(&format!("{path}[1]"), p[1]);
         a && b
+    }
+
+    /// A position, km: finite and within [`MAX_COORDINATE_KM`] of the origin on each axis.
+    fn point(&mut self, path: &str, p: [f64; 2]) -> bool {
+        let mut ok = true;
+        for (k, v) in p.iter().enumerate() {
+            ok &= self.within(&format!("{path}[{k}]"), *v, -MAX_COORDINATE_KM, MAX_COORDINATE_KM);
+        }
+        ok
+    }
+
+    /// A radius, km: in `(0, MAX_RADIUS_KM]`.
+    fn radius(&mut self, path: &str, v: f64) -> bool {
+        if !self.positive(path, v) {
+            return false;
+        }
+        if v > MAX_RADIUS_KM {
+            self.fail(path, format!("must be ≤ {MAX_RADIUS_KM} km, got {}", num(v)));
+            return false;
+        }
+        true
     }
 
     fn positive(&mut self, path: &str, v: f64) -> bool {
@@ -263,7 +313,7 @@ impl Check {
         if v > 0.0 {
             true
         } else {
-            self.fail(path, format!("must be > 0, got {v}"));
+            self.fail(path, format!("must be > 0, got {}", num(v)));
             false
         }
     }
@@ -275,10 +325,15 @@ impl Check {
         if v >= lo && v <= hi {
             true
         } else {
-            self.fail(path, format!("must be in [{lo}, {hi}], got {v}"));
+            self.fail(path, format!("must be in [{lo}, {hi}], got {}", num(v)));
             false
         }
     }
+}
+
+/// A number as a reader wants to see it in a message: `-5`, `0.25`, `1e300` (not 301 digits).
+fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e9).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
 }
 
 fn v2(p: [f64; 2]) -> Vec2 {
@@ -312,7 +367,7 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
                 );
             } else if a.max_km[axis] - a.min_km[axis] > MAX_AREA_SIDE_KM {
                 ck.fail(
-                    "area",
+                    format!("area.max_km[{axis}]"),
                     format!(
                         "side {} km is longer than the limit of {MAX_AREA_SIDE_KM} km",
                         a.max_km[axis] - a.min_km[axis]
@@ -332,7 +387,7 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
             ck.fail("vehicle.speed_kmh", format!("range is empty or inverted: [{smin}, {smax}]"));
             vehicle_ok = false;
         } else if smax > 2000.0 {
-            ck.fail("vehicle.speed_kmh[1]", format!("must be ≤ 2000 km/h, got {smax}"));
+            ck.fail("vehicle.speed_kmh[1]", format!("must be ≤ 2000 km/h, got {}", num(smax)));
             vehicle_ok = false;
         }
     } else {
@@ -378,9 +433,12 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
             );
         }
     }
-    ck.finite("start.heading_deg", s.heading_deg);
+    ck.within("start.heading_deg", s.heading_deg, -MAX_ANGLE_DEG, MAX_ANGLE_DEG);
     if ck.finite("start.speed_kmh", s.speed_kmh) && vehicle_ok && (s.speed_kmh < smin || s.speed_kmh > smax) {
-        ck.fail("start.speed_kmh", format!("must be within vehicle.speed_kmh [{smin}, {smax}], got {}", s.speed_kmh));
+        ck.fail(
+            "start.speed_kmh",
+            format!("must be within vehicle.speed_kmh [{smin}, {smax}], got {}", num(s.speed_kmh)),
+        );
     }
     let start = VehicleState::new(start_pos, deg_to_rad(s.heading_deg), kmh_to_mps(s.speed_kmh));
 
@@ -397,7 +455,7 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
             );
         }
     }
-    if ck.positive("goal.radius_km", g.radius_km) {
+    if ck.radius("goal.radius_km", g.radius_km) {
         goal.radius_m = km_to_m(g.radius_km);
     }
 
@@ -422,6 +480,23 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     // Threats.
     if file.threats.len() > MAX_THREATS {
         ck.fail("threats", format!("{} threats exceed the limit of {MAX_THREATS}", file.threats.len()));
+    }
+    let total_vertices: usize = file
+        .threats
+        .iter()
+        .map(|t| match t {
+            ThreatFile::Polygon { vertices_km, .. } => vertices_km.len(),
+            _ => 0,
+        })
+        .sum::<usize>()
+        + file.fence.as_ref().and_then(|f| f.vertices_km.as_ref()).map_or(0, Vec::len);
+    if total_vertices > MAX_TOTAL_VERTICES {
+        ck.fail(
+            "threats",
+            format!("{total_vertices} polygon vertices in all exceed the limit of {MAX_TOTAL_VERTICES}"),
+        );
+        // checking each polygon would take long; the file is refused anyway
+        return Err(ScenarioError::Invalid(ck.problems));
     }
     let mut threats = Vec::with_capacity(file.threats.len());
     for (i, t) in file.threats.iter().enumerate() {
@@ -518,7 +593,10 @@ fn check_motion(ck: &mut Check, path: &str, m: &MotionFile) -> MotionModel {
             if ck.positive(&format!("{path}.speed_max_kmh"), *speed_max_kmh) && *speed_max_kmh > MAX_THREAT_SPEED_KMH {
                 ck.fail(
                     format!("{path}.speed_max_kmh"),
-                    format!("must be ≤ {MAX_THREAT_SPEED_KMH} km/h (the threat model's range), got {speed_max_kmh}"),
+                    format!(
+                        "must be ≤ {MAX_THREAT_SPEED_KMH} km/h (the threat model's range), got {}",
+                        num(*speed_max_kmh)
+                    ),
                 );
             }
             ck.within(&format!("{path}.accel_max_mps2"), *accel_max_mps2, 0.0, 50.0);
@@ -539,7 +617,7 @@ fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: Moti
     let spec = match t {
         ThreatFile::Circle { center_km, radius_km, name } => {
             ck.point(&format!("{path}.center_km"), *center_km);
-            ck.positive(&format!("{path}.radius_km"), *radius_km);
+            ck.radius(&format!("{path}.radius_km"), *radius_km);
             ThreatSpec::Static {
                 name: name.clone(),
                 shape: Shape::Circle(Circle::new(v2(*center_km), km_to_m(*radius_km))),
@@ -547,10 +625,10 @@ fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: Moti
         }
         ThreatFile::Sector { center_km, radius_km, axis_deg, span_deg, name } => {
             ck.point(&format!("{path}.center_km"), *center_km);
-            ck.positive(&format!("{path}.radius_km"), *radius_km);
-            ck.finite(&format!("{path}.axis_deg"), *axis_deg);
+            ck.radius(&format!("{path}.radius_km"), *radius_km);
+            ck.within(&format!("{path}.axis_deg"), *axis_deg, -MAX_ANGLE_DEG, MAX_ANGLE_DEG);
             if ck.finite(&format!("{path}.span_deg"), *span_deg) && !(*span_deg > 0.0 && *span_deg <= 360.0) {
-                ck.fail(format!("{path}.span_deg"), format!("must be in (0, 360], got {span_deg}"));
+                ck.fail(format!("{path}.span_deg"), format!("must be in (0, 360], got {}", num(*span_deg)));
             }
             ThreatSpec::Static {
                 name: name.clone(),
@@ -591,9 +669,9 @@ fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: Moti
         }
         ThreatFile::MovingCircle { center_km, radius_km, velocity_mps, manoeuvre, name } => {
             ck.point(&format!("{path}.center_km"), *center_km);
-            ck.positive(&format!("{path}.radius_km"), *radius_km);
+            ck.radius(&format!("{path}.radius_km"), *radius_km);
             let motion = manoeuvre.as_ref().map(|m| check_motion(ck, &format!("{path}.manoeuvre"), m));
-            if ck.point(&format!("{path}.velocity_mps"), *velocity_mps) {
+            if ck.pair(&format!("{path}.velocity_mps"), *velocity_mps) {
                 let speed_kmh = 3.6 * Vec2::from(*velocity_mps).length();
                 let bound_kmh = match motion.unwrap_or(default_motion) {
                     MotionModel::RandomManoeuvre { speed_max_mps, .. } => {
@@ -696,7 +774,7 @@ fn check_planner(
         if ck.finite("planner.cruise_speed_kmh", v) {
             let mps = kmh_to_mps(v);
             if vehicle_ok && (mps < vehicle.speed_min_mps - 1e-9 || mps > vehicle.speed_max_mps + 1e-9) {
-                ck.fail("planner.cruise_speed_kmh", format!("must be within vehicle.speed_kmh, got {v}"));
+                ck.fail("planner.cruise_speed_kmh", format!("must be within vehicle.speed_kmh, got {}", num(v)));
             }
             s.cruise_speed_mps = mps;
         }
