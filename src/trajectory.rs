@@ -65,7 +65,8 @@ impl Trajectory {
     /// Total arc length, m.
     #[must_use]
     pub fn length_m(&self) -> f64 {
-        self.segments.iter().map(|s| s.curve.arc_length()).sum()
+        // fold from +0: `sum` of no floats is -0.0, which reports print as "-0.00 km"
+        self.segments.iter().map(|s| s.curve.arc_length()).fold(0.0, |a, b| a + b)
     }
 
     /// Index of the segment flown at `t_s` (clamped to the ends).

@@ -89,6 +89,14 @@ impl Plan {
     }
 }
 
+/// When the planning-time budget of `scenario` runs out for a run started at `started`
+/// (`None` when it is too large to represent, i.e. never).
+#[must_use]
+pub fn deadline(started: std::time::Instant, scenario: &Scenario) -> Option<std::time::Instant> {
+    let budget = std::time::Duration::try_from_secs_f64(scenario.planner.max_planning_time_s).ok()?;
+    started.checked_add(budget)
+}
+
 /// Plans `scenario` with `method`.
 #[must_use]
 pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan {
@@ -96,7 +104,7 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
     match method {
         Method::ThroughOut => {
             let started = std::time::Instant::now();
-            let mut pilot = through_out::ThroughOut::new(scenario);
+            let mut pilot = through_out::ThroughOut::with_deadline(scenario, deadline(started, scenario));
             let mut record = sim::run(scenario, &mut pilot, &config, started);
             record.planning_time = started.elapsed();
             Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes() }

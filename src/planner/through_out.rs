@@ -20,6 +20,7 @@ use crate::sim::{HorizonPlan, Pilot};
 use crate::solver::SolverSettings;
 use crate::threat::{MovingState, ThreatField};
 use crate::vehicle::VehicleState;
+use std::time::Instant;
 
 /// Chords per segment for the exact cost.
 const CHORDS: usize = 16;
@@ -82,12 +83,21 @@ pub struct ThroughOut<'a> {
     notes: Vec<String>,
     segment_length_m: f64,
     solver: SolverSettings,
+    deadline: Option<Instant>,
 }
 
 impl<'a> ThroughOut<'a> {
     /// Prepares the planner: static threat field and, unless disabled, the global route.
     #[must_use]
     pub fn new(scenario: &'a Scenario) -> Self {
+        Self::with_deadline(scenario, None)
+    }
+
+    /// As [`ThroughOut::new`], with a wall-time deadline for the global route searches (the
+    /// first one and any reroute): a search that does not finish in time leaves the
+    /// horizons without guidance, flying by the straight distance to the arrival circle.
+    #[must_use]
+    pub fn with_deadline(scenario: &'a Scenario, deadline: Option<Instant>) -> Self {
         let field = scenario.static_field();
         let p = &scenario.planner;
         let segment_length_m = p.cruise_speed_mps * p.segment_time_s;
@@ -111,8 +121,12 @@ impl<'a> ThroughOut<'a> {
             notes,
             segment_length_m,
             solver: SolverSettings { max_evaluations: 120, ftol_rel: 1e-7, xtol_abs: 1e-5 },
+            deadline,
         };
-        if p.global_guidance {
+        // from inside the arrival circle there is nothing to plan (and no route to search)
+        if scenario.goal.contains(scenario.start.position_m) {
+            me.notes.push("the start lies inside the arrival circle: the mission is complete before it starts".into());
+        } else if p.global_guidance {
             me.reroute(scenario.start.position_m);
         }
         me
@@ -144,8 +158,8 @@ impl<'a> ThroughOut<'a> {
 
     fn reroute(&mut self, from: Vec2) {
         let problem = self.route_problem(from);
-        match global::plan_route(&problem) {
-            Some(route) => {
+        match global::plan_route_until(&problem, self.deadline) {
+            Ok(route) => {
                 self.guidance = Some(Guidance::new(
                     route,
                     &self.field,
@@ -154,9 +168,18 @@ impl<'a> ThroughOut<'a> {
                 ));
                 self.progress_s = 0.0;
             }
-            None => {
-                if self.notes.iter().all(|n| !n.starts_with("no global route")) {
-                    self.notes.push("no global route reaches the arrival circle inside the fence".into());
+            Err(why) => {
+                let note = match why {
+                    global::SearchFailure::Unreachable if self.scenario.fence.is_some() => {
+                        "no global route reaches the arrival circle inside the fence"
+                    }
+                    global::SearchFailure::Unreachable => "no global route reaches the arrival circle",
+                    global::SearchFailure::OutOfTime => {
+                        "the global route search ran out of planning time; no route guided the horizons"
+                    }
+                };
+                if !self.notes.iter().any(|n| n == note) {
+                    self.notes.push(note.into());
                 }
                 self.guidance = None;
             }

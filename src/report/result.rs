@@ -257,17 +257,22 @@ impl PlanResult {
     ) -> Self {
         let m = metrics::evaluate(scenario, &plan.record);
         let traj = &plan.record.trajectory;
-        let samples = traj
-            .sample(options.sample_s)
-            .into_iter()
-            .map(|p| SampleOut {
-                t_s: p.t_s,
-                x_km: m_to_km(p.position_m.x),
-                y_km: m_to_km(p.position_m.y),
-                speed_kmh: mps_to_kmh(p.velocity_mps.length()),
-                heading_deg: rad_to_deg(p.velocity_mps.y.atan2(p.velocity_mps.x)),
-            })
-            .collect();
+        let sample = |t_s: f64, position_m: Vec2, velocity_mps: Vec2| SampleOut {
+            t_s,
+            x_km: m_to_km(position_m.x),
+            y_km: m_to_km(position_m.y),
+            speed_kmh: mps_to_kmh(velocity_mps.length()),
+            heading_deg: rad_to_deg(velocity_mps.y.atan2(velocity_mps.x)),
+        };
+        let mut samples: Vec<SampleOut> =
+            traj.sample(options.sample_s).into_iter().map(|p| sample(p.t_s, p.position_m, p.velocity_mps)).collect();
+        if samples.is_empty() {
+            // Nothing was flown (the start is in the arrival circle, or the budget ran out
+            // before the first horizon): the path is the start state alone, so that the
+            // result still says where the UAV is and `verify` can check it.
+            let s = scenario.start;
+            samples.push(sample(0.0, s.position_m, s.velocity_mps));
+        }
         Self {
             format_version: FORMAT_VERSION,
             scenario: scenario.name.clone(),

@@ -168,7 +168,9 @@ pub fn kinematics(scenario: &Scenario, trajectory: &Trajectory) -> Kinematics {
         k.turn_rate_ratio_max = k.turn_rate_ratio_max.max(lat / l.lateral_accel_max_mps2());
     }
     if trajectory.is_empty() {
-        k.speed_min_mps = 0.0;
+        // nothing flown: the vehicle is still at its start state
+        k.speed_min_mps = scenario.start.speed_mps();
+        k.speed_max_mps = scenario.start.speed_mps();
     }
     let (dv, dp) = trajectory.max_join_error();
     k.join_velocity_error_mps = dv;
@@ -183,7 +185,8 @@ pub fn evaluate(scenario: &Scenario, record: &SimRecord) -> Metrics {
     let traj = &record.trajectory;
     let poly = flatten(traj, FLATTEN_TOLERANCE_M);
     let crossings = crossings(&field, &poly);
-    let exposure_m: f64 = crossings.iter().map(|c| c.exposure_m).sum();
+    // fold from +0: `sum` of no floats is -0.0, which reports print as "-0.00 km"
+    let exposure_m: f64 = crossings.iter().map(|c| c.exposure_m).fold(0.0, |a, b| a + b);
     let length_m = traj.length_m();
     Metrics {
         length_m,

@@ -28,6 +28,9 @@ use crate::trajectory::Trajectory;
 use crate::vehicle::VehicleState;
 use std::time::{Duration, Instant};
 
+/// Ticks between checks of the wall-time budget while flying a plan.
+const WALL_CHECK_TICKS: u64 = 256;
+
 /// A planner as the closed loop drives it.
 pub trait Pilot {
     /// Plans a horizon from `state` at `t_s`. `known` are the moving threats in sensing range;
@@ -318,17 +321,28 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
         if plan.first().is_none_or(|s| t + dt > s.t1_s() - 1e-9) && trigger.is_none() {
             trigger = Some(Trigger::SegmentEnd);
         }
+        // the budget is also checked between horizons, in case one horizon is flown for many ticks
+        let out_of_time = |started: Instant| started.elapsed().as_secs_f64() > config.max_wall_s;
+        if trigger.is_none() && k % WALL_CHECK_TICKS == 0 && out_of_time(started) {
+            if let Some(first) = plan.first() {
+                commit(&mut record.trajectory, &plan, first.t0_s, t);
+            }
+            record.reason = Some(format!("stopped after the planning-time limit of {} s", config.max_wall_s));
+            break;
+        }
         if let Some(why) = trigger.take() {
+            // what was flown of the last plan is kept whether or not another horizon follows,
+            // so a run stopped by a budget returns its whole path so far
+            if let Some(first) = plan.first() {
+                commit(&mut record.trajectory, &plan, first.t0_s, t);
+            }
             if record.horizons.len() >= config.max_horizons {
                 record.reason = Some(format!("stopped after the limit of {} horizons", config.max_horizons));
                 break;
             }
-            if started.elapsed().as_secs_f64() > config.max_wall_s {
+            if out_of_time(started) {
                 record.reason = Some(format!("stopped after the planning-time limit of {} s", config.max_wall_s));
                 break;
-            }
-            if let Some(first) = plan.first() {
-                commit(&mut record.trajectory, &plan, first.t0_s, t);
             }
             let previous = remainder(&plan, t);
             let t0 = Instant::now();

@@ -245,7 +245,7 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
     }
     m.exposure_by_threat_km =
         statics.iter().zip(&exposure).filter(|(_, e)| **e > 0.0).map(|((i, _), e)| (*i, *e)).collect();
-    m.exposure_km = exposure.iter().sum();
+    m.exposure_km = exposure.iter().fold(0.0, |a, b| a + b);
     m.max_depth_km = depth_max;
     let weight = scenario.planner.exposure_weight.unwrap_or(10.0);
     m.cost_km = m.length_km + weight * m.exposure_km;
@@ -264,7 +264,8 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
         );
     }
     for (id, e) in &m.exposure_by_threat_km {
-        let claimed: f64 = result.crossings.iter().filter(|x| x.threat == *id).map(|x| x.exposure_km).sum();
+        let claimed: f64 =
+            result.crossings.iter().filter(|x| x.threat == *id).map(|x| x.exposure_km).fold(0.0, |a, b| a + b);
         if claim_differs(claimed, *e) {
             fail(None, "crossings", format!("threat {id}: crossings claim {claimed:.3} km, samples give {e:.3} km"));
         }

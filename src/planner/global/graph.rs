@@ -12,6 +12,7 @@ use crate::geometry::{Aabb, Vec2, rotate};
 use crate::threat::Shape;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::time::Instant;
 
 /// Grid nodes along the longer side of the region.
 pub const GRID_NODES: usize = 48;
@@ -118,8 +119,9 @@ pub fn boundary_nodes(shape: &Shape, spacing_m: f64, offset_m: f64) -> Vec<Vec2>
     out
 }
 
-/// All nodes of the search graph: `(position, is_arrival)`. The start is node 0.
-fn nodes(problem: &RouteProblem<'_>) -> Vec<(Vec2, bool)> {
+/// All nodes of the search graph: `(position, is_arrival)`. The start is node 0. `None` when
+/// `deadline` passes first.
+fn nodes(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Option<Vec<(Vec2, bool)>> {
     let region = problem.region;
     let h = grid_spacing_m(&region);
     let keep = |p: Vec2| region.contains(p) && !problem.goal.contains(p) && problem.fence.is_none_or(|f| f.contains(p));
@@ -138,6 +140,9 @@ fn nodes(problem: &RouteProblem<'_>) -> Vec<(Vec2, bool)> {
     let mut near = Vec::new();
     problem.field.near(&region, &mut near);
     for k in near {
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            return None;
+        }
         for p in boundary_nodes(problem.field.shape(k), spacing, BOUNDARY_OFFSET_M) {
             if keep(p) {
                 out.push((p, false));
@@ -154,13 +159,31 @@ fn nodes(problem: &RouteProblem<'_>) -> Vec<(Vec2, bool)> {
             out.push((p, true));
         }
     }
-    out
+    Some(out)
+}
+
+/// Why [`search_until`] found no path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SearchFailure {
+    /// No path reaches the arrival circle (only possible with a fence, or with infinite λ).
+    Unreachable,
+    /// The deadline passed before the search ended.
+    OutOfTime,
 }
 
 /// Cheapest graph path from the start to the arrival circle, as a polyline.
 #[must_use]
 pub fn search(problem: &RouteProblem<'_>) -> Option<Vec<Vec2>> {
-    let nodes = nodes(problem);
+    search_until(problem, None).ok()
+}
+
+/// As [`search`], giving up once `deadline` has passed (checked every few hundred nodes, so
+/// the search overruns it by well under a millisecond on ordinary scenes).
+///
+/// # Errors
+/// [`SearchFailure::Unreachable`] or [`SearchFailure::OutOfTime`].
+pub fn search_until(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Result<Vec<Vec2>, SearchFailure> {
+    let nodes = nodes(problem, deadline).ok_or(SearchFailure::OutOfTime)?;
     let region = problem.region;
     let h = grid_spacing_m(&region);
     let radius = NEIGHBOUR_RADIUS_STEPS * h;
@@ -186,9 +209,14 @@ pub fn search(problem: &RouteProblem<'_>) -> Option<Vec<Vec2>> {
     dist[0] = 0.0;
     heap.push(Entry { cost: 0.0, node: 0 });
     let r2 = radius * radius;
+    let mut settled = 0usize;
     while let Some(Entry { cost, node }) = heap.pop() {
         if done[node] {
             continue;
+        }
+        settled += 1;
+        if settled % 256 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+            return Err(SearchFailure::OutOfTime);
         }
         done[node] = true;
         let (p, arrival) = nodes[node];
@@ -200,7 +228,7 @@ pub fn search(problem: &RouteProblem<'_>) -> Option<Vec<Vec2>> {
                 path.push(nodes[k].0);
             }
             path.reverse();
-            return Some(path);
+            return Ok(path);
         }
         let (c, r) = cell_of(p);
         for rr in r.saturating_sub(1)..=(r + 1).min(rows - 1) {
@@ -227,5 +255,5 @@ pub fn search(problem: &RouteProblem<'_>) -> Option<Vec<Vec2>> {
             }
         }
     }
-    None
+    Err(SearchFailure::Unreachable)
 }

@@ -22,6 +22,8 @@ pub mod refine;
 use crate::geometry::{Aabb, Vec2};
 use crate::scenario::{Fence, Goal};
 use crate::threat::ThreatField;
+pub use graph::SearchFailure;
+use std::time::Instant;
 
 /// The cost model shared by the graph search and the refinement.
 #[derive(Debug, Clone, Copy)]
@@ -95,7 +97,7 @@ impl Route {
     #[must_use]
     pub fn new(problem: &RouteProblem<'_>, points: Vec<Vec2>) -> Self {
         let cost_m = problem.polyline_cost(&points);
-        let length_m = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        let length_m = points.windows(2).map(|w| w[0].distance(w[1])).fold(0.0, |a, b| a + b);
         Self { points, cost_m, length_m }
     }
 
@@ -154,7 +156,17 @@ impl Route {
 /// infinite λ when the arrival circle is covered or walled off).
 #[must_use]
 pub fn plan_route(problem: &RouteProblem<'_>) -> Option<Route> {
-    let path = graph::search(problem)?;
-    let refined = refine::refine(problem, path, graph::grid_spacing_m(&problem.region));
-    Some(Route::new(problem, refined))
+    plan_route_until(problem, None).ok()
+}
+
+/// As [`plan_route`], within a wall-time `deadline`: the graph search gives up when it
+/// passes, the refinement stops improving (its route so far is still valid).
+///
+/// # Errors
+/// [`SearchFailure::Unreachable`] when no route reaches the arrival circle,
+/// [`SearchFailure::OutOfTime`] when the graph search did not finish in time.
+pub fn plan_route_until(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Result<Route, SearchFailure> {
+    let path = graph::search_until(problem, deadline)?;
+    let refined = refine::refine_until(problem, path, graph::grid_spacing_m(&problem.region), deadline);
+    Ok(Route::new(problem, refined))
 }

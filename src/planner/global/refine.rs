@@ -16,6 +16,7 @@
 use super::RouteProblem;
 use crate::geometry::Vec2;
 use crate::threat::Intervals;
+use std::time::Instant;
 
 /// Smallest pattern-search step, m.
 pub const FINEST_STEP_M: f64 = 2.0;
@@ -27,13 +28,33 @@ const SWEEPS_PER_STEP: usize = 12;
 /// Refines `path` (start first, last point on the arrival circle) for `problem`.
 #[must_use]
 pub fn refine(problem: &RouteProblem<'_>, path: Vec<Vec2>, grid_step_m: f64) -> Vec<Vec2> {
+    refine_until(problem, path, grid_step_m, None)
+}
+
+/// As [`refine`], but stops improving once `deadline` has passed. Every intermediate path
+/// is a valid route (same ends, never costlier than the graph path), so stopping early only
+/// gives a less tight route.
+#[must_use]
+pub fn refine_until(
+    problem: &RouteProblem<'_>,
+    path: Vec<Vec2>,
+    grid_step_m: f64,
+    deadline: Option<Instant>,
+) -> Vec<Vec2> {
     let mut pts = shortcut(problem, path);
     for _ in 0..ROUNDS {
+        if past(deadline) {
+            break;
+        }
         pts = split(problem, &pts, 2.0 * grid_step_m);
-        relax(problem, &mut pts, 0.5 * grid_step_m);
+        relax(problem, &mut pts, 0.5 * grid_step_m, deadline);
         pts = shortcut(problem, pts);
     }
     pts
+}
+
+fn past(deadline: Option<Instant>) -> bool {
+    deadline.is_some_and(|d| Instant::now() >= d)
 }
 
 /// Greedy shortcutting: from each kept vertex jump to the farthest one that the direct edge
@@ -108,7 +129,7 @@ fn local_cost(problem: &RouteProblem<'_>, pts: &[Vec2], i: usize, p: Vec2) -> f6
 }
 
 /// Pattern search on vertex positions.
-fn relax(problem: &RouteProblem<'_>, pts: &mut [Vec2], first_step_m: f64) {
+fn relax(problem: &RouteProblem<'_>, pts: &mut [Vec2], first_step_m: f64, deadline: Option<Instant>) {
     let n = pts.len();
     if n < 2 {
         return;
@@ -117,6 +138,9 @@ fn relax(problem: &RouteProblem<'_>, pts: &mut [Vec2], first_step_m: f64) {
     let mut step = first_step_m.max(FINEST_STEP_M);
     loop {
         for _ in 0..SWEEPS_PER_STEP {
+            if past(deadline) {
+                return;
+            }
             let mut improved = false;
             for i in 1..n {
                 let p = pts[i];
