@@ -4,7 +4,7 @@ mod output;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use output::{Inputs, write_atomic, write_atomic_with};
+use output::{Inputs, Staged, check_distinct};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use uavplan::planner::{self, Method, PlanOptions};
@@ -158,7 +158,11 @@ fn apply_overrides(mut s: Scenario, run: &RunArgs) -> Result<Scenario> {
         p = p.with_exposure_weight(w);
     }
     if let Some(t) = run.max_planning_time_s {
-        anyhow::ensure!(t.is_finite() && t > 0.0, "--max-planning-time-s: must be > 0, got {t}");
+        // the same range as the file's planner.max_planning_time_s
+        anyhow::ensure!(
+            t.is_finite() && (0.001..=3600.0).contains(&t),
+            "--max-planning-time-s: must be in [0.001, 3600], got {t}"
+        );
         p = p.with_max_planning_time_s(t);
     }
     s = s.with_planner(p);
@@ -175,24 +179,43 @@ fn plan_result(s: &Scenario, run: &RunArgs, sample_s: f64) -> PlanResult {
     PlanResult::new(s, &plan, why, motion_name, &ResultOptions { sample_s, seed: run.seed })
 }
 
+/// Plots are drawn by extension; anything but `.svg` and `.png` is refused before planning.
+fn check_plot_extension(path: &Path) -> Result<()> {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("svg" | "png") => Ok(()),
+        _ => anyhow::bail!("--plot {}: unsupported plot format; use a .svg or .png file", path.display()),
+    }
+}
+
 fn run(cli: Cli) -> Result<ExitCode> {
     let mut inputs = Inputs::default();
     match cli.command {
         Command::Plan { scenario, run, out, plot, sample_s, json } => {
             anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let s = apply_overrides(load(&scenario, &mut inputs)?, &run)?;
+            // every check that can fail without planning comes first, so that a bad output
+            // argument costs nothing and leaves nothing behind
             for p in out.iter().chain(plot.iter()) {
                 inputs.check(p)?;
             }
+            if let Some(p) = &plot {
+                check_plot_extension(p)?;
+            }
+            check_distinct(&out.iter().chain(plot.iter()).map(PathBuf::as_path).collect::<Vec<_>>())?;
             let result = plan_result(&s, &run, sample_s);
             let text = serde_json::to_string_pretty(&result).context("cannot encode the result")?;
-            if let Some(path) = &out {
-                write_atomic(&inputs, path, text.as_bytes())?;
-            }
+            // all outputs are complete in temporary files before any is renamed into place
+            let mut staged = Vec::new();
             if let Some(path) = &plot {
-                write_atomic_with(&inputs, path, |tmp| {
+                staged.push(Staged::with(&inputs, path, |tmp| {
                     report::plot(&s, &result, tmp).with_context(|| format!("cannot draw {}", path.display()))
-                })?;
+                })?);
+            }
+            if let Some(path) = &out {
+                staged.push(Staged::bytes(&inputs, path, text.as_bytes())?);
+            }
+            for output in staged {
+                output.commit()?;
             }
             if json {
                 println!("{text}");

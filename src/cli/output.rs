@@ -2,7 +2,9 @@
 //!
 //! Every output is written to a temporary file in the target's directory and renamed into
 //! place once complete, so a failed run never leaves a half-written file, and no output may
-//! replace one of the run's input files.
+//! replace one of the run's input files. A run with several outputs first writes all of them
+//! to temporary files ([`Staged`]) and renames them only when every one is complete, so a
+//! failure in the last output does not leave the first one behind.
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;
@@ -22,17 +24,49 @@ impl Inputs {
         }
     }
 
-    /// Fails when `out` is one of the inputs.
+    /// Fails when `out` is one of the inputs: the same path after resolving links, or (on
+    /// Unix) another name, a hard link, of the same file.
     pub fn check(&self, out: &Path) -> Result<()> {
         let target = match out.canonicalize() {
             Ok(p) => p,
             Err(_) => return Ok(()),
         };
-        if self.paths.contains(&target) {
+        if self.paths.iter().any(|p| *p == target || same_file(p, &target)) {
             bail!("refusing to write output over the input file {}", out.display());
         }
         Ok(())
     }
+}
+
+#[cfg(unix)]
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_file(_: &Path, _: &Path) -> bool {
+    false
+}
+
+/// Fails when two outputs of one run name the same file: the second would silently replace
+/// the first.
+pub fn check_distinct(outputs: &[&Path]) -> Result<()> {
+    let key = |p: &Path| {
+        let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        abs.canonicalize().unwrap_or(abs)
+    };
+    for (i, a) in outputs.iter().enumerate() {
+        for b in &outputs[i + 1..] {
+            if key(a) == key(b) {
+                bail!("two outputs name the same file {}", a.display());
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The directory of `path`, created when missing.
@@ -45,30 +79,63 @@ fn dir_of(path: &Path) -> Result<PathBuf> {
     Ok(dir)
 }
 
-/// Writes `bytes` to `path` atomically.
-pub fn write_atomic(inputs: &Inputs, path: &Path, bytes: &[u8]) -> Result<()> {
-    inputs.check(path)?;
+/// A temporary file beside `path`, with the same extension (plot backends choose their
+/// encoding by it); deleted when dropped unless persisted.
+fn temp_beside(path: &Path) -> Result<tempfile::NamedTempFile> {
     let dir = dir_of(path)?;
-    let mut tmp = tempfile::NamedTempFile::new_in(&dir)
-        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
-    tmp.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
-    tmp.as_file().sync_all().ok();
-    tmp.persist(path).with_context(|| format!("cannot move the output into place at {}", path.display()))?;
-    Ok(())
+    let suffix = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
+    tempfile::Builder::new()
+        .prefix(".uavplan-")
+        .suffix(&suffix)
+        .tempfile_in(&dir)
+        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))
+}
+
+/// A complete output waiting in a temporary file to be renamed into place.
+#[derive(Debug)]
+pub struct Staged {
+    tmp: tempfile::NamedTempFile,
+    target: PathBuf,
+}
+
+impl Staged {
+    /// Writes `bytes` to a temporary file for `path`.
+    pub fn bytes(inputs: &Inputs, path: &Path, bytes: &[u8]) -> Result<Self> {
+        inputs.check(path)?;
+        let mut tmp = temp_beside(path)?;
+        tmp.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
+        tmp.as_file().sync_all().ok();
+        Ok(Self { tmp, target: path.to_path_buf() })
+    }
+
+    /// Lets `draw` write a temporary file for `path` (same extension), by its path.
+    pub fn with(inputs: &Inputs, path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<Self> {
+        inputs.check(path)?;
+        let tmp = temp_beside(path)?;
+        draw(tmp.path())?;
+        Ok(Self { tmp, target: path.to_path_buf() })
+    }
+
+    /// Renames the output into place.
+    pub fn commit(self) -> Result<()> {
+        let target = self.target;
+        self.tmp
+            .persist(&target)
+            .map_err(|e| e.error)
+            .with_context(|| format!("cannot move the output into place at {}", target.display()))?;
+        Ok(())
+    }
+}
+
+/// Writes `bytes` to `path` atomically.
+#[allow(dead_code, reason = "kept for commands with a single output")]
+pub fn write_atomic(inputs: &Inputs, path: &Path, bytes: &[u8]) -> Result<()> {
+    Staged::bytes(inputs, path, bytes)?.commit()
 }
 
 /// Lets `draw` write a file at a temporary path with the same extension as `path`, then
 /// renames it into place.
+#[allow(dead_code, reason = "kept for commands with a single output")]
 pub fn write_atomic_with(inputs: &Inputs, path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    inputs.check(path)?;
-    let dir = dir_of(path)?;
-    let suffix = path.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
-    let tmp = tempfile::Builder::new()
-        .prefix(".uavplan-")
-        .suffix(&suffix)
-        .tempfile_in(&dir)
-        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
-    draw(tmp.path())?;
-    tmp.persist(path).with_context(|| format!("cannot move the output into place at {}", path.display()))?;
-    Ok(())
+    Staged::with(inputs, path, draw)?.commit()
 }
