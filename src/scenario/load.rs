@@ -703,10 +703,6 @@ fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: Moti
 /// Why a ring is not a simple polygon, if it is not.
 fn simple_polygon_problem(ring: &[Vec2]) -> Option<String> {
     let n = ring.len();
-    let area: f64 = 0.5 * (0..n).map(|i| ring[i].perp_dot(ring[(i + 1) % n])).sum::<f64>();
-    if area.abs() < 1.0 {
-        return Some("polygon has no area (all vertices on a line?)".into());
-    }
     for i in 0..n {
         if ring[i].distance(ring[(i + 1) % n]) < 1e-6 {
             return Some(format!("vertices {i} and {} coincide", (i + 1) % n));
@@ -725,6 +721,12 @@ fn simple_polygon_problem(ring: &[Vec2]) -> Option<String> {
                 return Some(format!("polygon is not simple: edges {i} and {j} cross"));
             }
         }
+    }
+    // after the crossing test, so that a figure-eight, whose two halves cancel, is called
+    // what it is rather than "no area"
+    let area: f64 = 0.5 * (0..n).map(|i| ring[i].perp_dot(ring[(i + 1) % n])).sum::<f64>();
+    if area.abs() < 1.0 {
+        return Some("polygon has no area (all vertices on a line?)".into());
     }
     None
 }
