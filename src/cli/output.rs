@@ -25,17 +25,41 @@ impl Inputs {
     }
 
     /// Fails when `out` is one of the inputs: the same path after resolving links, or (on
-    /// Unix) another name, a hard link, of the same file.
+    /// Unix) another name, a hard link, of the same file, or the same path once `.` and `..`
+    /// are taken literally. The last matters for a path through a directory that does not
+    /// exist yet: `new/../scen.json` cannot be resolved now, but names `scen.json` once the
+    /// output's directory `new` has been created.
     pub fn check(&self, out: &Path) -> Result<()> {
-        let target = match out.canonicalize() {
-            Ok(p) => p,
-            Err(_) => return Ok(()),
-        };
-        if self.paths.iter().any(|p| *p == target || same_file(p, &target)) {
+        let lexical = lexical_absolute(out);
+        let resolved = out.canonicalize().ok();
+        let hit = self.paths.iter().any(|p| {
+            Some(p) == resolved.as_ref()
+                || resolved.as_ref().is_some_and(|r| same_file(p, r))
+                || Some(p) == lexical.as_ref()
+        });
+        if hit {
             bail!("refusing to write output over the input file {}", out.display());
         }
         Ok(())
     }
+}
+
+/// `path` made absolute with `.` and `..` removed without looking at the file system.
+fn lexical_absolute(path: &Path) -> Option<PathBuf> {
+    use std::path::Component;
+    let abs = std::path::absolute(path).ok()?;
+    let mut out = PathBuf::new();
+    for c in abs.components() {
+        match c {
+            Component::ParentDir => {
+                out.pop();
+            }
+            Component::CurDir => {}
+            other => out.push(other.as_os_str()),
+        }
+    }
+    // the inputs are canonical: resolve what exists of the result too
+    Some(out.canonicalize().unwrap_or(out))
 }
 
 #[cfg(unix)]
@@ -103,6 +127,8 @@ impl Staged {
     pub fn bytes(inputs: &Inputs, path: &Path, bytes: &[u8]) -> Result<Self> {
         inputs.check(path)?;
         let mut tmp = temp_beside(path)?;
+        // again, now that the output's directory exists and the path resolves
+        inputs.check(path)?;
         tmp.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
         tmp.as_file().sync_all().ok();
         Ok(Self { tmp, target: path.to_path_buf() })
@@ -112,6 +138,7 @@ impl Staged {
     pub fn with(inputs: &Inputs, path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<Self> {
         inputs.check(path)?;
         let tmp = temp_beside(path)?;
+        inputs.check(path)?;
         draw(tmp.path())?;
         Ok(Self { tmp, target: path.to_path_buf() })
     }
