@@ -301,6 +301,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     s.goal.center_m.y / 1e3,
                     s.goal.radius_m / 1e3
                 );
+                let inside: Vec<usize> = (0..field.len())
+                    .filter(|&k| field.shape(k).contains(s.start.position_m))
+                    .map(|k| field.id(k))
+                    .collect();
+                if !inside.is_empty() {
+                    println!(
+                        "  the start lies inside threats {inside:?}: allowed; the planner leaves by the cheapest way"
+                    );
+                }
+                if s.goal.contains(s.start.position_m) {
+                    println!("  the start lies inside the arrival circle: the mission is complete before it starts");
+                }
                 if let Some(ids) = explain::goal_cover(&s, &field) {
                     println!("  the arrival circle is covered by threats {ids:?}: every way in crosses a threat");
                 }

@@ -19,7 +19,13 @@ pub fn scene(toml: &str) -> Scenario {
 /// A scene with the paper's vehicle on a 100 km area, start (0, 0) heading east, goal at
 /// `goal` with radius `goal_r`, and `threats` (TOML `[[threats]]` tables).
 pub fn paper_scene(goal: [f64; 2], goal_r: f64, heading_deg: f64, exposure_weight: f64, threats: &str) -> Scenario {
-    scene(&format!(
+    scene(&paper_scene_toml(goal, goal_r, heading_deg, exposure_weight, threats))
+}
+
+/// The TOML text of [`paper_scene`]; `extra` follows the `[planner]` table's
+/// `exposure_weight` line, so it may add planner keys before any `[[threats]]`.
+pub fn paper_scene_toml(goal: [f64; 2], goal_r: f64, heading_deg: f64, exposure_weight: f64, extra: &str) -> String {
+    format!(
         r#"
 name = "test"
 [area]
@@ -38,8 +44,8 @@ accel_mps2 = [-5.0, 5.0]
 max_bank_deg = 30.0
 [planner]
 exposure_weight = {exposure_weight}
-{threats}
+{extra}
 "#,
         goal[0], goal[1]
-    ))
+    )
 }
