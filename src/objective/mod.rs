@@ -182,6 +182,20 @@ pub struct HorizonSpec {
     pub settings: HorizonSettings,
 }
 
+/// Largest constraint violation of a horizon's plan per group (see
+/// [`HorizonProblem::violation_groups`]); each ≤ 0 when the group is met.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViolationGroups {
+    /// Speed, acceleration and bank limits.
+    pub vehicle: f64,
+    /// The fence.
+    pub fence: f64,
+    /// Clearance from static threats to be evaded.
+    pub keep_out: f64,
+    /// Clearance from moving threats.
+    pub movers: f64,
+}
+
 const PER_SEGMENT: usize = 6;
 /// Temperature of the soft minimum over sample points, m.
 const SOFTMIN_M: f64 = 20.0;
@@ -527,8 +541,39 @@ impl NlpProblem for HorizonProblem {
 }
 
 impl HorizonProblem {
-    /// Largest violation of the vehicle and fence constraints, and of the moving-threat
-    /// clearances, at `x` (each ≤ 0 when met; `-∞` for an empty group).
+    /// Largest violation at `x` of the constraints in each group: the vehicle's own limits
+    /// (speed, acceleration, bank), the fence, the static keep-out clearances and the
+    /// moving-threat clearances (each ≤ 0 when met; `-∞` for an empty group).
+    ///
+    /// The groups matter when no candidate meets every constraint: a path that breaks the
+    /// vehicle's limits cannot be flown at all, while one that breaks a clearance can.
+    #[must_use]
+    pub fn violation_groups(&self, x: &[f64]) -> ViolationGroups {
+        let m = self.constraint_count();
+        let mut values = vec![0.0; m];
+        self.constraints(x, &mut values, None);
+        let fence = self.fence_rows();
+        let clear = self.spec.movers.len() * self.spec.settings.mover_samples;
+        let max = |vs: &[f64]| vs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mut g = ViolationGroups {
+            vehicle: f64::NEG_INFINITY,
+            fence: f64::NEG_INFINITY,
+            keep_out: f64::NEG_INFINITY,
+            movers: f64::NEG_INFINITY,
+        };
+        let per_seg = PER_SEGMENT + fence + clear;
+        for i in 0..self.n_segments() {
+            let base = i * per_seg;
+            g.vehicle = g.vehicle.max(max(&values[base..base + PER_SEGMENT]));
+            g.fence = g.fence.max(max(&values[base + PER_SEGMENT..base + PER_SEGMENT + fence]));
+            g.movers = g.movers.max(max(&values[base + PER_SEGMENT + fence..base + per_seg]));
+        }
+        g.keep_out = max(&values[self.n_segments() * per_seg..]);
+        g
+    }
+
+    /// Largest violation of the vehicle, fence and static keep-out constraints, and of the
+    /// moving-threat clearances, at `x` (each ≤ 0 when met; `-∞` for an empty group).
     #[must_use]
     pub fn violations(&self, x: &[f64]) -> (f64, f64) {
         let m = self.constraint_count();

@@ -1,7 +1,7 @@
 //! Solving one horizon: several starts, the best feasible result, a safe fallback.
 
 use crate::geometry::TimedBezier;
-use crate::objective::{HorizonProblem, HorizonSpec};
+use crate::objective::{HorizonProblem, HorizonSpec, ViolationGroups};
 use crate::sim::HorizonPlan;
 use crate::solver::slsqp::FEASIBILITY_TOL;
 use crate::solver::{self, NlpProblem, SolverSettings};
@@ -11,27 +11,57 @@ use crate::solver::{self, NlpProblem, SolverSettings};
 struct Candidate {
     x: Vec<f64>,
     objective: f64,
+    /// Speed, acceleration and bank limits: a plan that breaks them cannot be flown.
     vehicle_violation: f64,
+    /// The fence.
+    fence_violation: f64,
+    /// Static keep-out and moving-threat clearances.
     clearance_violation: f64,
 }
 
 impl Candidate {
+    fn new(x: Vec<f64>, objective: f64, g: ViolationGroups) -> Self {
+        Self {
+            x,
+            objective,
+            vehicle_violation: g.vehicle,
+            fence_violation: g.fence,
+            clearance_violation: g.keep_out.max(g.movers),
+        }
+    }
+
     fn vehicle_ok(&self) -> bool {
         self.vehicle_violation <= FEASIBILITY_TOL
     }
 
-    /// Ordering: vehicle-feasible first, then clearance-feasible, then lower clearance
-    /// violation, then lower objective.
+    fn fence_ok(&self) -> bool {
+        self.fence_violation <= FEASIBILITY_TOL
+    }
+
+    fn clearance_ok(&self) -> bool {
+        self.clearance_violation <= FEASIBILITY_TOL
+    }
+
+    fn feasible(&self) -> bool {
+        self.vehicle_ok() && self.fence_ok() && self.clearance_ok()
+    }
+
+    /// Ordering: within the vehicle's limits first (a plan outside them cannot be flown, so
+    /// it must never win over one that can, such as straight flight), then inside the
+    /// fence, then clear of threats, then lower clearance violation, then lower objective.
     fn better_than(&self, other: &Candidate) -> bool {
-        let key = |c: &Candidate| {
-            let clear_ok = c.clearance_violation <= FEASIBILITY_TOL;
-            (c.vehicle_ok(), clear_ok)
-        };
+        let key = |c: &Candidate| (c.vehicle_ok(), c.fence_ok(), c.clearance_ok());
         let (a, b) = (key(self), key(other));
         if a != b {
             return a > b;
         }
-        if !a.1 && (self.clearance_violation - other.clearance_violation).abs() > 1e-6 {
+        if !a.0 && (self.vehicle_violation - other.vehicle_violation).abs() > 1e-9 {
+            return self.vehicle_violation < other.vehicle_violation;
+        }
+        if !a.1 && (self.fence_violation - other.fence_violation).abs() > 1e-9 {
+            return self.fence_violation < other.fence_violation;
+        }
+        if !a.2 && (self.clearance_violation - other.clearance_violation).abs() > 1e-6 {
             return self.clearance_violation < other.clearance_violation;
         }
         self.objective < other.objective
@@ -49,8 +79,8 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
     let mut evaluations = 0;
     let mut best: Option<Candidate> = None;
     let consider = |best: &mut Option<Candidate>, x: Vec<f64>, objective: f64| -> bool {
-        let (vehicle_violation, clearance_violation) = problem.violations(&x);
-        let c = Candidate { x, objective, vehicle_violation, clearance_violation };
+        let groups = problem.violation_groups(&x);
+        let c = Candidate::new(x, objective, groups);
         let take = best.as_ref().is_none_or(|b| c.better_than(b));
         if take {
             *best = Some(c);
@@ -62,12 +92,12 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         let out = solver::solve(&problem, start, settings);
         evaluations += out.evaluations;
         consider(&mut best, out.x, out.objective);
-        if best.as_ref().is_some_and(|b| b.vehicle_ok() && b.clearance_violation <= FEASIBILITY_TOL) {
+        if best.as_ref().is_some_and(Candidate::feasible) {
             break;
         }
     }
     let mut used_fallback = false;
-    if best.as_ref().is_none_or(|b| !b.vehicle_ok() || b.clearance_violation > FEASIBILITY_TOL) {
+    if best.as_ref().is_none_or(|b| !b.feasible()) {
         let bounds = problem.bounds();
         let fb: Vec<f64> = fallback.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
         let f = problem.objective(&fb, None);
@@ -77,10 +107,5 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         return HorizonPlan { segments: Vec::new(), evaluations, feasible: false, fallback: true };
     };
     let segments: Vec<TimedBezier> = problem.segments(&best.x).iter().map(|s| s.timed()).collect();
-    HorizonPlan {
-        segments,
-        evaluations,
-        feasible: best.vehicle_ok() && best.clearance_violation <= FEASIBILITY_TOL,
-        fallback: used_fallback,
-    }
+    HorizonPlan { segments, evaluations, feasible: best.feasible(), fallback: used_fallback }
 }

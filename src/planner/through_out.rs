@@ -296,9 +296,10 @@ impl Pilot for ThroughOut<'_> {
         }
         let straight: Vec<Vec2> = (1..=n).map(|k| p0 + (k as f64 * t_nom) * state.velocity_mps).collect();
         let fallback = frame.encode(&straight, &vec![t_nom; n]);
-        if route_start.is_none() {
-            starts.push(fallback.clone());
-        }
+        // straight on is always the last start: it meets the vehicle limits, so a solve from
+        // it stays near them when the other starts end outside (it is only tried when they
+        // fail)
+        starts.push(fallback.clone());
 
         // nearby static threats and the terminal cost
         let reach = n as f64 * dur_bounds.1 * l.speed_max_mps;
