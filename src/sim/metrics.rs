@@ -13,6 +13,11 @@ use crate::trajectory::Trajectory;
 /// Largest distance between the flattened polyline and the curve, m.
 pub const FLATTEN_TOLERANCE_M: f64 = 0.25;
 
+/// Largest spacing of the points where the depth of a crossing is measured, m.
+pub const DEPTH_SPACING_M: f64 = 5.0;
+/// Most depth samples on one chord's piece inside a threat.
+const DEPTH_SAMPLES_MAX: usize = 20_000;
+
 /// One stretch of the path inside one static threat.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Crossing {
@@ -110,10 +115,15 @@ pub fn crossings(field: &ThreatField, polyline: &[(f64, Vec2)]) -> Vec<Crossing>
             for (t0, t1) in iv.iter() {
                 let enter = ta + t0 * (tb - ta);
                 let exit = ta + t1 * (tb - ta);
-                // depth: the deepest of a few points of the piece
+                // depth: the deepest point of the piece, sampled every DEPTH_SPACING_M at
+                // most. Depth is 1-Lipschitz, so this is within half a spacing of the truth;
+                // a fixed handful of points per chord was not, as chords of straight flight
+                // are kilometres long and the deepest point of a polygon lies anywhere.
+                let piece_m = (t1 - t0) * len;
+                let n = ((piece_m / DEPTH_SPACING_M).ceil() as usize).clamp(8, DEPTH_SAMPLES_MAX);
                 let mut depth = 0.0f64;
-                for q in 0..=8 {
-                    let u = t0 + (t1 - t0) * q as f64 / 8.0;
+                for q in 0..=n {
+                    let u = t0 + (t1 - t0) * q as f64 / n as f64;
                     depth = depth.max(shape.depth_m(a.lerp(b, u)));
                 }
                 match &mut open {
