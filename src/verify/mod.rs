@@ -10,6 +10,13 @@
 //!
 //! Limits are checked with a small slack for finite differencing of 1 s samples
 //! ([`SPEED_SLACK_KMH`], [`ACCEL_SLACK_MPS2`], [`TURN_SLACK_RATIO`]).
+//!
+//! Between two samples the checker only knows the straight chord, which may lie up to
+//! `a·Δt²/8` from the flown curve (`a` the largest acceleration the vehicle limits allow,
+//! `Δt` the sample interval): about 1 m at 1 s. A path that grazes a threat's boundary closer
+//! than that may be inside or outside; the exposure claims are therefore checked against a
+//! band, from the length surely inside to the length inside or within that distance of a
+//! boundary, rather than against one number.
 
 mod shapes;
 
@@ -92,6 +99,11 @@ impl Report {
     }
 }
 
+/// Whether `claimed` lies outside the band `[low, high]` by more than the claim tolerance.
+fn claim_outside(claimed: f64, low: f64, high: f64) -> bool {
+    (claimed < low && claim_differs(claimed, low)) || (claimed > high && claim_differs(claimed, high))
+}
+
 fn claim_differs(claimed: f64, measured: f64) -> bool {
     (claimed - measured).abs() > CLAIM_RELATIVE * measured.abs().max(claimed.abs()) + CLAIM_ABSOLUTE_KM
 }
@@ -145,7 +157,10 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
             "the last sample is inside the arrival circle but the result claims no arrival".into(),
         );
     }
-    if let Some(early) = samples[..samples.len() - 1].iter().find(|s| in_goal(s.x_km, s.y_km)) {
+    // an earlier sample counts as arrived only when clearly inside: one that grazes the rim
+    // within the tolerance just before the arrival sample is the approach, not an overshoot
+    let clearly_in_goal = |x: f64, y: f64| (x - g.center_km[0]).hypot(y - g.center_km[1]) <= g.radius_km - 1e-6;
+    if let Some(early) = samples[..samples.len() - 1].iter().find(|s| clearly_in_goal(s.x_km, s.y_km)) {
         fail(Some(early.t_s), "arrival", "the path continues after entering the arrival circle".into());
     }
 
@@ -222,10 +237,15 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
         }
     }
 
-    // exposure and depth on the densified polyline
+    // exposure and depth on the densified polyline, with the band the chords leave open
     let statics: Vec<(usize, Area)> =
         scenario.threats.iter().enumerate().filter_map(|(i, t)| area_of(t).map(|a| (i, a))).collect();
+    let a_bound_mps2 = amin.abs().max(amax).hypot(lat_max);
+    let dt_max_s = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).fold(0.0, f64::max);
+    let band_km = a_bound_mps2 * dt_max_s * dt_max_s / 8.0 / 1000.0;
     let mut exposure = vec![0.0; statics.len()];
+    let mut exposure_sure = vec![0.0; statics.len()];
+    let mut exposure_maybe = vec![0.0; statics.len()];
     let mut depth_max = 0.0f64;
     for w in samples.windows(2) {
         let (a, b) = (&w[0], &w[1]);
@@ -236,9 +256,17 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
             let f = (j as f64 + 0.5) / n as f64;
             let (x, y) = (a.x_km + f * (b.x_km - a.x_km), a.y_km + f * (b.y_km - a.y_km));
             for (k, (_, area)) in statics.iter().enumerate() {
-                if area.contains(x, y) {
+                let inside = area.contains(x, y);
+                let near = area.boundary_distance(x, y) <= band_km;
+                if inside {
                     exposure[k] += piece;
                     depth_max = depth_max.max(area.depth(x, y));
+                    if !near {
+                        exposure_sure[k] += piece;
+                    }
+                }
+                if inside || near {
+                    exposure_maybe[k] += piece;
                 }
             }
         }
@@ -256,18 +284,30 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
     if claim_differs(c.length_km, m.length_km) {
         fail(None, "length", format!("claims {:.3} km, samples give {:.3} km", c.length_km, m.length_km));
     }
-    if claim_differs(c.exposure_km, m.exposure_km) {
+    let total = |v: &[f64]| v.iter().fold(0.0, |a, b| a + b);
+    let (sure, maybe) = (total(&exposure_sure), total(&exposure_maybe));
+    if claim_outside(c.exposure_km, sure, maybe) {
         fail(
             None,
             "exposure",
-            format!("claims {:.3} km inside threats, samples give {:.3} km", c.exposure_km, m.exposure_km),
+            format!(
+                "claims {:.3} km inside threats, samples give {:.3} km ({sure:.3}–{maybe:.3} km with grazing)",
+                c.exposure_km, m.exposure_km
+            ),
         );
     }
-    for (id, e) in &m.exposure_by_threat_km {
+    for (k, (id, _)) in statics.iter().enumerate() {
         let claimed: f64 =
             result.crossings.iter().filter(|x| x.threat == *id).map(|x| x.exposure_km).fold(0.0, |a, b| a + b);
-        if claim_differs(claimed, *e) {
-            fail(None, "crossings", format!("threat {id}: crossings claim {claimed:.3} km, samples give {e:.3} km"));
+        let (e, sure, maybe) = (exposure[k], exposure_sure[k], exposure_maybe[k]);
+        if claim_outside(claimed, sure, maybe) {
+            fail(
+                None,
+                "crossings",
+                format!(
+                    "threat {id}: crossings claim {claimed:.3} km, samples give {e:.3} km ({sure:.3}–{maybe:.3} km with grazing)"
+                ),
+            );
         }
     }
     if claim_differs(c.max_depth, m.max_depth_km) {

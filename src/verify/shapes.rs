@@ -103,6 +103,32 @@ impl Area {
         }
     }
 
+    /// Distance from any point to the boundary, km (inside or outside).
+    pub fn boundary_distance(&self, x: f64, y: f64) -> f64 {
+        match self {
+            Area::Circle { cx, cy, r } => ((x - cx).hypot(y - cy) - r).abs(),
+            Area::Sector { cx, cy, r, axis, half } => {
+                let d = (x - cx).hypot(y - cy);
+                if *half >= std::f64::consts::PI {
+                    return (d - r).abs();
+                }
+                let bearing = (y - cy).atan2(x - cx);
+                let diff =
+                    (bearing - axis + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                // the arc is nearest only to points whose bearing lies within the span
+                let arc = if diff.abs() <= *half { (d - r).abs() } else { f64::INFINITY };
+                let edge = |a: f64| seg_dist(x, y, *cx, *cy, cx + r * a.cos(), cy + r * a.sin());
+                arc.min(edge(axis + half)).min(edge(axis - half))
+            }
+            Area::Polygon(pts) => (0..pts.len())
+                .map(|i| {
+                    let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+                    seg_dist(x, y, a.0, a.1, b.0, b.1)
+                })
+                .fold(f64::INFINITY, f64::min),
+        }
+    }
+
     /// Distance from an inside point to the boundary, km.
     pub fn depth(&self, x: f64, y: f64) -> f64 {
         match self {
