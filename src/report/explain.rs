@@ -5,11 +5,12 @@
 //! circle is covered, or threats wall it off), or it exists and is longer by more than the
 //! exposure the crossing costs at this weight.
 
-use crate::planner::global::{RouteProblem, plan_route};
+use crate::planner::global::{RouteProblem, SearchFailure, plan_route_until};
 use crate::scenario::Scenario;
 use crate::sim::metrics::Metrics;
 use crate::threat::ThreatField;
 use crate::units::m_to_km;
+use std::time::Instant;
 
 /// Ids of the threats covering the whole rim of the arrival circle, if it is covered
 /// (sampled every half degree); `None` when some point of the rim is free.
@@ -75,12 +76,23 @@ pub fn explain(scenario: &Scenario, metrics: &Metrics) -> Option<String> {
             scenario.fence.as_ref(),
         ),
     };
-    let Some(around) = plan_route(&problem) else {
-        let why = match goal_cover(scenario, &field) {
-            Some(ids) => format!("the arrival circle is covered by threats {}", id_list(&ids)),
-            None => "threats wall the arrival circle off".to_string(),
-        };
-        return Some(format!("{lead}: no zero-exposure route to the arrival circle exists ({why})"));
+    // the search for a way around gets the run's planning-time budget again, so that a
+    // scene too large to search in time still gets its report
+    let deadline = crate::planner::deadline(Instant::now(), scenario);
+    let around = match plan_route_until(&problem, deadline) {
+        Ok(around) => around,
+        Err(SearchFailure::Unreachable) => {
+            let why = match goal_cover(scenario, &field) {
+                Some(ids) => format!("the arrival circle is covered by threats {}", id_list(&ids)),
+                None => "threats wall the arrival circle off".to_string(),
+            };
+            return Some(format!("{lead}: no zero-exposure route to the arrival circle exists ({why})"));
+        }
+        Err(SearchFailure::OutOfTime) => {
+            return Some(format!(
+                "{lead}; whether a way around exists was not found out within the planning-time budget"
+            ));
+        }
     };
     let l0 = m_to_km(around.length_m);
     let c = m_to_km(metrics.cost_m);
