@@ -1,6 +1,8 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
+pub mod scenes;
+
 use uavplan::planner::{self, Method, PlanOptions};
 use uavplan::report::{PlanResult, ResultOptions};
 use uavplan::scenario::{self, Format, Scenario};
