@@ -209,7 +209,20 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
         let mut dh = (s.heading_deg - p.heading_deg).to_radians();
         dh = (dh + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
         let omega = dh.abs() / dt;
-        let v_mps = 0.5 * (s.speed_kmh + p.speed_kmh) / 3.6;
+        // The bank limit holds at every instant, ω ≤ g·tan φ / v, so the heading can change
+        // over the interval by at most g·tan φ·∫ dt / v. The speed between two samples is not
+        // known: it may dip below both (a turn at the bottom of a speed dip is the tightest),
+        // but no lower than the speed range and the tangential acceleration limits allow
+        // from either end. The mean of 1/v over that lowest profile makes the check one a
+        // flyable path never fails; the mean speed of the two samples made it fail U-turns
+        // flown at the bottom of the speed range.
+        let (v0, v1) = (p.speed_kmh / 3.6, s.speed_kmh / 3.6);
+        let v_floor = (vmin / 3.6).max(1e-3);
+        let lowest = |tau: f64| v_floor.max(v0 + amin.min(0.0) * tau).max(v1 - amax.max(0.0) * (dt - tau));
+        const STEPS: usize = 64;
+        let inv_v_mean = (0..STEPS).map(|j| 1.0 / lowest(dt * (j as f64 + 0.5) / STEPS as f64)).fold(0.0, |a, b| a + b)
+            / STEPS as f64;
+        let v_mps = 1.0 / inv_v_mean;
         let ratio = omega * v_mps / lat_max;
         turn_ratio = turn_ratio.max(ratio);
         if ratio > 1.0 + TURN_SLACK_RATIO {
