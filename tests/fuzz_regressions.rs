@@ -1,0 +1,49 @@
+//! Every input the fuzzers (`fuzz/`) found a bug with, replayed through the same checks
+//! (`fuzz/harness.rs`) by plain `cargo test`. Inputs live in `tests/fuzz_regressions/parse/`
+//! and `tests/fuzz_regressions/plan/`, named after what they found; `docs/trust.md` says
+//! how to add one.
+
+#[path = "../fuzz/harness.rs"]
+mod harness;
+
+use std::path::PathBuf;
+
+fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions").join(target);
+    let mut out: Vec<(PathBuf, Vec<u8>)> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            let bytes = std::fs::read(&p).expect("read input");
+            (p, bytes)
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// Runs `check` on every input of `target`, naming the input that fails.
+fn replay(target: &str, check: impl Fn(&[u8]) + std::panic::RefUnwindSafe) -> usize {
+    let all = inputs(target);
+    for (path, bytes) in &all {
+        if std::panic::catch_unwind(|| check(bytes)).is_err() {
+            panic!("{} fails again", path.display());
+        }
+    }
+    all.len()
+}
+
+#[test]
+fn parse_inputs_found_by_fuzzing() {
+    replay("parse", harness::check_parse);
+}
+
+#[test]
+fn plan_inputs_found_by_fuzzing() {
+    let n = replay("plan", |bytes| {
+        let scene = harness::scene(bytes).expect("a saved input decodes to a scene");
+        harness::check_plan(&scene);
+    });
+    assert!(n > 0, "the plan regressions are gone");
+}
