@@ -92,6 +92,18 @@ fn binary_garbage() {
 }
 
 #[test]
+fn file_too_large() {
+    // sparse: 65 MiB of nothing, written in no time
+    let dir = tempfile::tempdir().expect("temp dir");
+    let f = std::fs::File::create(dir.path().join("huge.json")).expect("create");
+    f.set_len(uavplan::scenario::MAX_FILE_BYTES + 1).expect("set length");
+    assert_refused(
+        &run(dir.path(), &["scenario", "check", "huge.json"]),
+        &["huge.json is 67108865 bytes, more than the limit of 64 MiB"],
+    );
+}
+
+#[test]
 fn json_array() {
     bad("scenario.json", "[1, 2, 3]", &["JSON error: .:", "a scenario is a JSON object"]);
 }

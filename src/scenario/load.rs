@@ -34,6 +34,11 @@ pub const MAX_RADIUS_KM: f64 = 5_000.0;
 /// to write any direction; a larger value is almost certainly a unit mistake (radians × 1000?).
 pub const MAX_ANGLE_DEG: f64 = 360.0;
 
+/// Largest scenario file read, bytes (64 MiB): far above any scenario within the other
+/// limits, and small enough that a wrong path (a disk image, a log) fails at once instead of
+/// filling the memory.
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
 /// One problem found in a scenario: the field's path and what is wrong with it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FieldProblem {
@@ -61,6 +66,14 @@ pub enum ScenarioError {
         /// Underlying error.
         #[source]
         source: std::io::Error,
+    },
+    /// The file is larger than [`MAX_FILE_BYTES`]: most likely not a scenario.
+    #[error("{path} is {bytes} bytes, more than the limit of {} MiB for a scenario file", MAX_FILE_BYTES >> 20)]
+    TooLarge {
+        /// File that was refused.
+        path: String,
+        /// Its size.
+        bytes: u64,
     },
     /// The file is empty.
     #[error("the file is empty; expected a scenario (see docs/formats.md)")]
@@ -226,7 +239,12 @@ fn with_hint(text: &str, message: String) -> String {
 /// # Errors
 /// [`ScenarioError::Io`] when the file cannot be read, otherwise as [`from_str`].
 pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
-    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })?;
+    let io = |source| ScenarioError::Io { path: path.display().to_string(), source };
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_FILE_BYTES {
+        return Err(ScenarioError::TooLarge { path: path.display().to_string(), bytes: size });
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
     let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Parse {
         format: "text",
         path: ".".into(),

@@ -12,8 +12,9 @@ pub use file::{
     AreaFile, FenceFile, GoalFile, MotionFile, PlannerFile, ScenarioFile, StartFile, ThreatFile, VehicleFile,
 };
 pub use load::{
-    FieldProblem, Format, MAX_ANGLE_DEG, MAX_AREA_SIDE_KM, MAX_COORDINATE_KM, MAX_POLYGON_VERTICES, MAX_RADIUS_KM,
-    MAX_THREAT_SPEED_KMH, MAX_THREATS, MAX_TOTAL_VERTICES, ScenarioError, from_file, from_path, from_str, resolve,
+    FieldProblem, Format, MAX_ANGLE_DEG, MAX_AREA_SIDE_KM, MAX_COORDINATE_KM, MAX_FILE_BYTES, MAX_POLYGON_VERTICES,
+    MAX_RADIUS_KM, MAX_THREAT_SPEED_KMH, MAX_THREATS, MAX_TOTAL_VERTICES, ScenarioError, from_file, from_path,
+    from_str, resolve,
 };
 
 use crate::geometry::{Aabb, Vec2};
