@@ -15,10 +15,11 @@
 #![allow(dead_code, reason = "each includer uses part of the harness")]
 
 use arbitrary::{Arbitrary, Unstructured};
+use serde::{Deserialize, Serialize};
 use uavplan::planner::{self, Method, PlanOptions};
 use uavplan::report::{PlanResult, ResultOptions, explain, summary};
 use uavplan::scenario::{
-    AreaFile, Format, GoalFile, MotionFile, PlannerFile, ScenarioError, ScenarioFile, StartFile, ThreatFile,
+    AreaFile, FenceFile, Format, GoalFile, MotionFile, PlannerFile, ScenarioError, ScenarioFile, StartFile, ThreatFile,
     VehicleFile, from_file, from_str,
 };
 use uavplan::sim::metrics;
@@ -81,6 +82,10 @@ pub struct Scene {
     world_step: u8,
     random_motion: bool,
     seed: u64,
+    /// A rectangular fence, its margins around the area in 255ths of 0.3 sides.
+    fence: Option<(u8, u8, u8, u8)>,
+    /// The scenario's default motion of moving threats: random manoeuvres.
+    manoeuvre_default: bool,
 }
 
 /// `k` of 255 of the way from `lo` to `hi`.
@@ -138,7 +143,11 @@ pub fn scenario_file(s: &Scene) -> ScenarioFile {
         name: "fuzz".into(),
         description: None,
         area: AreaFile { min_km: [0.0, 0.0], max_km: [side, side] },
-        fence: None,
+        fence: s.fence.map(|(w, so, e, n)| FenceFile {
+            min_km: Some([-frac(w, 0.0, 0.3 * side), -frac(so, 0.0, 0.3 * side)]),
+            max_km: Some([side + frac(e, 0.0, 0.3 * side), side + frac(n, 0.0, 0.3 * side)]),
+            vertices_km: None,
+        }),
         start: StartFile {
             position_km: [frac(s.start.0, 0.0, side), frac(s.start.1, 0.0, side)],
             heading_deg: f64::from(s.heading) / 50.0,
@@ -155,7 +164,12 @@ pub fn scenario_file(s: &Scene) -> ScenarioFile {
             sensing_range_km: None,
         },
         threats,
-        threat_motion: None,
+        threat_motion: s.manoeuvre_default.then_some(MotionFile::RandomManoeuvre {
+            speed_max_kmh: 100.0,
+            accel_max_mps2: 1.0,
+            turn_rate_max_radps: 0.2,
+            command_hold_s: 10.0,
+        }),
         planner: PlannerFile {
             exposure_weight: Some(frac(s.weight, 0.0, 100.0)),
             horizon_segments: Some(usize::from(s.segments % 8)),
@@ -180,32 +194,58 @@ pub fn scene(data: &[u8]) -> Option<Scene> {
     Scene::arbitrary_take_rest(Unstructured::new(data)).ok()
 }
 
-/// Planning of `scene`.
+/// One planning case as saved for regressions: the scenario file (not yet validated) and
+/// the run options. Saved as JSON, a case stays the same scene however [`Scene`] changes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanCase {
+    /// Seed of the random threat manoeuvres.
+    pub seed: u64,
+    /// Random manoeuvres (the paper's bounds) instead of constant velocity.
+    pub random_motion: bool,
+    /// The scenario.
+    pub scenario: ScenarioFile,
+}
+
+/// The case of `scene`.
+#[must_use]
+pub fn plan_case(scene: &Scene) -> PlanCase {
+    PlanCase { seed: scene.seed, random_motion: scene.random_motion, scenario: scenario_file(scene) }
+}
+
+/// Planning of `scene`; with `$UAVPLAN_FUZZ_DUMP` set, prints its [`PlanCase`] as JSON first
+/// (ready to be saved in `tests/fuzz_regressions/plan/`).
 pub fn check_plan(scene: &Scene) {
-    let file = scenario_file(scene);
+    let case = plan_case(scene);
     if std::env::var_os("UAVPLAN_FUZZ_DUMP").is_some() {
-        eprintln!("{}", serde_json::to_string_pretty(&file).unwrap_or_default());
+        eprintln!("{}", serde_json::to_string_pretty(&case).unwrap_or_default());
     }
-    let Ok(s) = from_file(file) else {
+    check_plan_case(&case);
+}
+
+/// Planning of `case`: see the module documentation for what is checked.
+pub fn check_plan_case(case: &PlanCase) {
+    let Ok(s) = from_file(case.scenario.clone()) else {
         return;
     };
     let options = PlanOptions {
-        seed: scene.seed,
-        threat_motion: Some(if scene.random_motion {
-            MotionModel::RandomManoeuvre {
+        seed: case.seed,
+        // as the CLI's --threat-motion: the scenario's random model, else the paper's
+        threat_motion: Some(match (case.random_motion, s.threat_motion) {
+            (false, _) => MotionModel::ConstantVelocity,
+            (true, m @ MotionModel::RandomManoeuvre { .. }) => m,
+            (true, MotionModel::ConstantVelocity) => MotionModel::RandomManoeuvre {
                 speed_max_mps: 50.0 / 3.6,
                 accel_max_mps2: 1.0,
                 turn_rate_max_radps: 0.2,
                 command_hold_s: 10.0,
-            }
-        } else {
-            MotionModel::ConstantVelocity
+            },
         }),
     };
     let plan = planner::plan(&s, Method::ThroughOut, &options);
     let m = metrics::evaluate(&s, &plan.record);
     let why = explain::explain(&s, &m);
-    let r = PlanResult::new(&s, &plan, why, "fuzz", &ResultOptions { sample_s: 1.0, seed: scene.seed });
+    let r = PlanResult::new(&s, &plan, why, "fuzz", &ResultOptions { sample_s: 1.0, seed: case.seed });
     let _ = summary::summary(&r);
     assert!(!r.samples.is_empty(), "a result always holds the start");
     let mt = &r.metrics;

@@ -10,10 +10,13 @@ use std::path::PathBuf;
 
 fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions").join(target);
-    let mut out: Vec<(PathBuf, Vec<u8>)> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+    // git keeps no empty directory: a target without saved inputs has none
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return Vec::new();
+    };
+    let mut out: Vec<(PathBuf, Vec<u8>)> = entries
         .map(|e| e.expect("entry").path())
-        .filter(|p| p.is_file())
+        .filter(|p| p.is_file() && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
         .map(|p| {
             let bytes = std::fs::read(&p).expect("read input");
             (p, bytes)
@@ -39,11 +42,17 @@ fn parse_inputs_found_by_fuzzing() {
     replay("parse", harness::check_parse);
 }
 
+/// Plan inputs are saved as JSON cases (`UAVPLAN_FUZZ_DUMP=1` prints one), which stay the
+/// same scene when the harness's byte decoding changes; other files are raw fuzzer inputs.
 #[test]
 fn plan_inputs_found_by_fuzzing() {
     let n = replay("plan", |bytes| {
-        let scene = harness::scene(bytes).expect("a saved input decodes to a scene");
-        harness::check_plan(&scene);
+        if let Ok(case) = serde_json::from_slice::<harness::PlanCase>(bytes) {
+            harness::check_plan_case(&case);
+        } else {
+            let scene = harness::scene(bytes).expect("a raw input decodes to a scene");
+            harness::check_plan(&scene);
+        }
     });
     assert!(n > 0, "the plan regressions are gone");
 }
