@@ -237,7 +237,8 @@ fn with_hint(text: &str, message: String) -> String {
 /// or the content when the extension says neither.
 ///
 /// # Errors
-/// [`ScenarioError::Io`] when the file cannot be read, otherwise as [`from_str`].
+/// [`ScenarioError::Io`] when the file cannot be read, [`ScenarioError::TooLarge`] when it is
+/// over [`MAX_FILE_BYTES`], otherwise as [`from_str`].
 pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
     let io = |source| ScenarioError::Io { path: path.display().to_string(), source };
     let size = std::fs::metadata(path).map_err(io)?.len();

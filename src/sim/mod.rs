@@ -222,6 +222,58 @@ fn plan_position(plan: &[TimedBezier], t_s: f64) -> Option<(Vec2, Vec2)> {
     Some((seg.curve.point(u), seg.velocity(u)))
 }
 
+/// The first time in `(t0_s, t1_s]` at which `plan` is inside the arrival circle, if any.
+///
+/// Looking only at the end of the tick misses a small arrival circle crossed within one
+/// world step (a 10 m circle at 25 m/s and Δt = 1.25 s): the UAV would fly through it and
+/// on, and the result would claim a later arrival. The tick is therefore searched in
+/// sub-steps of at most an eighth of the radius (at `speed_bound_mps`), each local minimum
+/// of the distance near the rim is refined by golden-section search, and the entry time is
+/// found by bisection.
+fn goal_entry(
+    plan: &[TimedBezier],
+    goal: &crate::scenario::Goal,
+    t0_s: f64,
+    t1_s: f64,
+    speed_bound_mps: f64,
+) -> Option<f64> {
+    let dist = |t: f64| plan_position(plan, t).map_or(f64::INFINITY, |(p, _)| goal.signed_distance_m(p));
+    let entry = |mut lo: f64, mut hi: f64| {
+        // dist(lo) > 0 ≥ dist(hi)
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if dist(mid) <= 0.0 { hi = mid } else { lo = mid }
+        }
+        hi
+    };
+    let step_m = goal.radius_m / 8.0;
+    let n = ((speed_bound_mps * (t1_s - t0_s) / step_m).ceil() as usize).clamp(1, 4096);
+    let h = (t1_s - t0_s) / n as f64;
+    let times: Vec<f64> = (0..=n).map(|j| if j == n { t1_s } else { t0_s + j as f64 * h }).collect();
+    let d: Vec<f64> = times.iter().map(|&t| dist(t)).collect();
+    for j in 1..=n {
+        if d[j] <= 0.0 {
+            return Some(entry(times[j - 1], times[j]));
+        }
+        // a dip between samples that may reach inside: refine the minimum
+        let lo = j.saturating_sub(1);
+        let hi = (j + 1).min(n);
+        if d[j] <= d[lo] && d[j] <= d[hi] && d[j] < 2.0 * step_m {
+            let (mut a, mut b) = (times[lo], times[hi]);
+            const PHI: f64 = 0.618_033_988_749_894_9;
+            for _ in 0..60 {
+                let (x1, x2) = (b - PHI * (b - a), a + PHI * (b - a));
+                if dist(x1) <= dist(x2) { b = x2 } else { a = x1 }
+            }
+            let t_min = 0.5 * (a + b);
+            if dist(t_min) <= 0.0 {
+                return Some(entry(times[lo], t_min));
+            }
+        }
+    }
+    None
+}
+
 /// Whether the plan from `t_s` on keeps `margin_m` from every known threat predicted at
 /// constant velocity, over at most `lookahead_s`.
 fn plan_is_clear(plan: &[TimedBezier], t_s: f64, known: &[MovingState], margin_m: f64, lookahead_s: f64) -> bool {
@@ -362,16 +414,8 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
         let Some((p_next, v_next)) = plan_position(&plan, t_next) else {
             break;
         };
-        if goal.contains(p_next) {
-            // bisection for the entry time within the tick
-            let (mut lo, mut hi) = (t, t_next);
-            for _ in 0..40 {
-                let mid = 0.5 * (lo + hi);
-                match plan_position(&plan, mid) {
-                    Some((p, _)) if goal.contains(p) => hi = mid,
-                    _ => lo = mid,
-                }
-            }
+        let speed_bound_mps = scenario.vehicle.speed_max_mps.max(state.speed_mps()).max(v_next.length());
+        if let Some(hi) = goal_entry(&plan, &goal, t, t_next, speed_bound_mps) {
             let start = plan.first().map_or(t, |s| s.t0_s);
             commit(&mut record.trajectory, &plan, start, hi);
             if let Some(end) = record.trajectory.end_state() {
