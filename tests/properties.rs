@@ -170,6 +170,35 @@ fn regression_grazing_crossing_between_samples() {
     assert!(rep.ok(), "{:#?}", rep.violations);
 }
 
+/// Determinism with moving threats too: random manoeuvres are drawn from the seed alone.
+#[test]
+fn planning_with_random_manoeuvres_is_deterministic() {
+    use uavplan::planner::{self, PlanOptions};
+    use uavplan::report::ResultOptions;
+    use uavplan::threat::MotionModel;
+    let motion = MotionModel::RandomManoeuvre {
+        speed_max_mps: 50.0 / 3.6,
+        accel_max_mps2: 1.0,
+        turn_rate_max_radps: 0.2,
+        command_hold_s: 10.0,
+    };
+    for name in ["dynamic-1", "dynamic-2"] {
+        let s = scenario::resolve(name).expect("preset");
+        for seed in [1, 2] {
+            for &method in METHODS {
+                let options = PlanOptions { seed, threat_motion: Some(motion) };
+                let run = || {
+                    let plan = planner::plan(&s, method, &options);
+                    let r =
+                        PlanResult::new(&s, &plan, None, "random_manoeuvre", &ResultOptions { sample_s: 1.0, seed });
+                    serde_json::to_string(&without_times(r)).expect("encode")
+                };
+                assert!(run() == run(), "{name}, {method}, seed {seed}: two runs differ");
+            }
+        }
+    }
+}
+
 #[test]
 fn the_generator_is_seeded() {
     assert_eq!(random_scene_file(7).0, random_scene_file(7).0);
