@@ -249,6 +249,8 @@ fn goal_entry(
     let step_m = goal.radius_m / 8.0;
     let n = ((speed_bound_mps * (t1_s - t0_s) / step_m).ceil() as usize).clamp(1, 4096);
     let h = (t1_s - t0_s) / n as f64;
+    // the most the UAV moves in one sub-step (more than `step_m` when `n` hit its cap)
+    let reach_m = speed_bound_mps * h;
     let times: Vec<f64> = (0..=n).map(|j| if j == n { t1_s } else { t0_s + j as f64 * h }).collect();
     let d: Vec<f64> = times.iter().map(|&t| dist(t)).collect();
     for j in 1..=n {
@@ -258,7 +260,7 @@ fn goal_entry(
         // a dip between samples that may reach inside: refine the minimum
         let lo = j.saturating_sub(1);
         let hi = (j + 1).min(n);
-        if d[j] <= d[lo] && d[j] <= d[hi] && d[j] < 2.0 * step_m {
+        if d[j] <= d[lo] && d[j] <= d[hi] && d[j] < 2.0 * reach_m {
             let (mut a, mut b) = (times[lo], times[hi]);
             const PHI: f64 = 0.618_033_988_749_894_9;
             for _ in 0..60 {
