@@ -20,7 +20,7 @@ mod output;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use output::{Inputs, write_atomic, write_atomic_with};
+use output::{Inputs, Staged, check_distinct, write_atomic, write_atomic_with};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use uavplan::planner::{self, Method, PlanOptions};
@@ -236,7 +236,11 @@ fn apply_overrides(mut s: Scenario, run: &CommonArgs) -> Result<Scenario> {
         p = p.with_exposure_weight(w);
     }
     if let Some(t) = run.max_planning_time_s {
-        anyhow::ensure!(t.is_finite() && t > 0.0, "--max-planning-time-s: must be > 0, got {t}");
+        // the same range as the file's planner.max_planning_time_s
+        anyhow::ensure!(
+            t.is_finite() && (0.001..=3600.0).contains(&t),
+            "--max-planning-time-s: must be in [0.001, 3600], got {t}"
+        );
         p = p.with_max_planning_time_s(t);
     }
     s = s.with_planner(p);
@@ -326,27 +330,48 @@ fn montecarlo_text(
     )
 }
 
+/// Plots are drawn by extension; anything but `.svg` and `.png` is refused before planning.
+fn check_plot_extension(path: &Path) -> Result<()> {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("svg" | "png") => Ok(()),
+        _ => anyhow::bail!("--plot {}: unsupported plot format; use a .svg or .png file", path.display()),
+    }
+}
+
 fn run(cli: Cli) -> Result<ExitCode> {
     let mut inputs = Inputs::default();
     match cli.command {
         Command::Plan { scenario, run, out, plot, html, sample_s, json } => {
             anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let s = apply_overrides(load(&scenario, &mut inputs)?, &run.common)?;
+            // every check that can fail without planning comes first, so that a bad output
+            // argument costs nothing and leaves nothing behind
             for p in out.iter().chain(plot.iter()).chain(html.iter()) {
                 inputs.check(p)?;
             }
+            if let Some(p) = &plot {
+                check_plot_extension(p)?;
+            }
+            check_distinct(
+                &out.iter().chain(plot.iter()).chain(html.iter()).map(PathBuf::as_path).collect::<Vec<_>>(),
+            )?;
             let result = plan_result(&s, run.method, &run.common, sample_s);
             let text = serde_json::to_string_pretty(&result).context("cannot encode the result")?;
-            if let Some(path) = &out {
-                write_atomic(&inputs, path, text.as_bytes())?;
-            }
+            // all outputs are complete in temporary files before any is renamed into place
+            let mut staged = Vec::new();
             if let Some(path) = &plot {
-                write_atomic_with(&inputs, path, |tmp| {
+                staged.push(Staged::with(&inputs, path, |tmp| {
                     report::plot(&s, &result, tmp).with_context(|| format!("cannot draw {}", path.display()))
-                })?;
+                })?);
+            }
+            if let Some(path) = &out {
+                staged.push(Staged::bytes(&inputs, path, text.as_bytes())?);
             }
             if let Some(path) = &html {
-                write_atomic(&inputs, path, report::html::html(&s, &result).as_bytes())?;
+                staged.push(Staged::bytes(&inputs, path, report::html::html(&s, &result).as_bytes())?);
+            }
+            for output in staged {
+                output.commit()?;
             }
             if json {
                 outln!("{text}");
@@ -575,6 +600,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     s.goal.center_m.y / 1e3,
                     s.goal.radius_m / 1e3
                 );
+                let inside: Vec<usize> = (0..field.len())
+                    .filter(|&k| field.shape(k).contains(s.start.position_m))
+                    .map(|k| field.id(k))
+                    .collect();
+                if !inside.is_empty() {
+                    println!(
+                        "  the start lies inside threats {inside:?}: allowed; the planner leaves by the cheapest way"
+                    );
+                }
+                if s.goal.contains(s.start.position_m) {
+                    println!("  the start lies inside the arrival circle: the mission is complete before it starts");
+                }
                 if let Some(ids) = explain::goal_cover(&s, &field) {
                     outln!("  the arrival circle is covered by threats {ids:?}: every way in crosses a threat");
                 }

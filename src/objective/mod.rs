@@ -580,6 +580,7 @@ impl NlpProblem for HorizonProblem {
             // from it than [`FAR_M`] cannot bind; its row reads as if the threat were exactly
             // FAR_M away, a constant lower bound of the clearance, so the row and its zero
             // gradient agree.
+            let goal = s.cost.goal();
             let chain_box = chain.iter().fold(Aabb::EMPTY, |b, sg| b.union(Aabb::from_points([sg.p0, sg.p1, sg.p2])));
             for (shape, shape_box) in s.keep_out.iter().zip(&self.keep_out_boxes) {
                 let gap = box_gap_m(&chain_box, shape_box);
@@ -590,14 +591,25 @@ impl NlpProblem for HorizonProblem {
                 }
                 samples.clear();
                 let mut lo = f64::INFINITY;
-                for (i, seg) in chain.iter().enumerate() {
+                // the mission ends on entering the arrival circle, so does the evasion: the
+                // arrival circle may well overlap the threat
+                'chain: for (i, seg) in chain.iter().enumerate() {
                     let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
                     for jj in 1..=chords {
                         let u = jj as f64 / chords as f64;
-                        let (sd, grad) = shape.signed_distance_with_gradient(curve.point(u));
+                        let q = curve.point(u);
+                        if goal.contains(q) {
+                            break 'chain;
+                        }
+                        let (sd, grad) = shape.signed_distance_with_gradient(q);
                         samples.push((sd, grad, i, u));
                         lo = lo.min(sd);
                     }
+                }
+                if samples.is_empty() {
+                    values[r] = (s.keep_out_clearance_m - FAR_M) / ls;
+                    r += 1;
+                    continue;
                 }
                 let mut sum = 0.0;
                 for smp in &mut samples {

@@ -47,6 +47,10 @@ impl Candidate {
         if a != b {
             return a > b;
         }
+        // neither can be flown: the one closer to flyable
+        if !a.0 && (self.violations.vehicle - other.violations.vehicle).abs() > 1e-9 {
+            return self.violations.vehicle < other.violations.vehicle;
+        }
         if !a.1 && (self.violations.clearance - other.violations.clearance).abs() > 1e-6 {
             return self.violations.clearance < other.violations.clearance;
         }

@@ -111,6 +111,14 @@ impl Plan {
     }
 }
 
+/// When the planning-time budget of `scenario` runs out for a run started at `started`
+/// (`None` when it is too large to represent, i.e. never).
+#[must_use]
+pub fn deadline(started: std::time::Instant, scenario: &Scenario) -> Option<std::time::Instant> {
+    let budget = std::time::Duration::try_from_secs_f64(scenario.planner.max_planning_time_s).ok()?;
+    started.checked_add(budget)
+}
+
 /// Plans `scenario` with `method`.
 #[must_use]
 pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan {
@@ -118,13 +126,12 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
     let started = std::time::Instant::now();
     match method {
         Method::ThroughOut => {
-            let mut pilot = through_out::ThroughOut::new(scenario);
+            let mut pilot = through_out::ThroughOut::with_deadline(scenario, deadline(started, scenario));
             let mut record = sim::run(scenario, &mut pilot, &config, started);
             record.planning_time = started.elapsed();
             Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes() }
         }
         Method::GreedyVo => {
-            let started = std::time::Instant::now();
             let mut pilot = greedy::GreedyVo::new(scenario);
             // one decision a second: bounded by the mission-time limit, not the horizon count
             let config = SimConfig { max_horizons: (config.max_mission_s / greedy::STEP_S) as usize + 1, ..config };

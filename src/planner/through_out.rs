@@ -20,6 +20,7 @@ use crate::sim::{HorizonPlan, Pilot};
 use crate::solver::SolverSettings;
 use crate::threat::{MovingState, ThreatField};
 use crate::vehicle::VehicleState;
+use std::time::Instant;
 
 /// Chords per segment for the exact cost.
 const CHORDS: usize = 16;
@@ -103,6 +104,32 @@ fn turn_start(state: VehicleState, turn_rad: f64, radius_m: f64, t_nom: f64, n: 
     (ends, durs)
 }
 
+/// Whether `chain` starts with `state`'s velocity, joins C1 and keeps the vehicle's limits.
+fn flyable(chain: &[TimedBezier], state: VehicleState, l: &crate::vehicle::VehicleLimits) -> bool {
+    const TOL_MPS: f64 = 1e-6;
+    let Some(first) = chain.first() else { return false };
+    if (first.velocity(0.0) - state.velocity_mps).length() > TOL_MPS || first.curve.p0.distance(state.position_m) > 1e-6
+    {
+        return false;
+    }
+    let joins_ok = chain.windows(2).all(|w| {
+        let (dv, dp) = w[0].join_error(&w[1]);
+        dv <= TOL_MPS && dp <= 1e-6
+    });
+    let slack = 1e-6;
+    joins_ok
+        && chain.iter().all(|sg| {
+            let (m, u) = sg.curve.min_deriv_sq();
+            sg.duration_s > 0.0
+                && m.sqrt() / sg.duration_s >= l.speed_min_mps - slack
+                && sg.speed(0.0).max(sg.speed(1.0)) <= l.speed_max_mps + slack
+                && sg.acceleration().length() <= l.accel_magnitude_max_mps2() + slack
+                && sg.lateral_accel(u).abs() <= l.lateral_accel_max_mps2() + slack
+                && sg.tangential_accel(1.0) <= l.accel_max_mps2 + slack
+                && sg.tangential_accel(0.0) >= l.accel_min_mps2 - slack
+        })
+}
+
 /// Mission cost of flying `chain` until `until_s` (or into the arrival circle), plus the
 /// cost-to-go from where it stops, m.
 fn cost_to_go(cost: &ChordCost, terminal: &Terminal, chain: &[TimedBezier], until_s: f64) -> f64 {
@@ -123,6 +150,8 @@ fn cost_to_go(cost: &ChordCost, terminal: &Terminal, chain: &[TimedBezier], unti
     end.map_or(f64::INFINITY, |p| total + terminal.eval(cost, p, None))
 }
 
+/// Below this angle between the heading and the route ahead, the tracker flies straight on, rad.
+const STRAIGHT_ON_RAD: f64 = 1e-3;
 /// A tracked route must beat the SQP plan by this much, plus [`TRACK_PREFERENCE_RATIO`] of
 /// its cost, to be flown instead, m.
 const TRACK_PREFERENCE_M: f64 = 0.0;
@@ -169,12 +198,21 @@ pub struct ThroughOut<'a> {
     notes: Vec<String>,
     segment_length_m: f64,
     solver: SolverSettings,
+    deadline: Option<Instant>,
 }
 
 impl<'a> ThroughOut<'a> {
     /// Prepares the planner: static threat field and, unless disabled, the global route.
     #[must_use]
     pub fn new(scenario: &'a Scenario) -> Self {
+        Self::with_deadline(scenario, None)
+    }
+
+    /// As [`ThroughOut::new`], with a wall-time deadline for the global route searches (the
+    /// first one and any reroute): a search that does not finish in time leaves the
+    /// horizons without guidance, flying by the straight distance to the arrival circle.
+    #[must_use]
+    pub fn with_deadline(scenario: &'a Scenario, deadline: Option<Instant>) -> Self {
         let field = scenario.static_field();
         let p = &scenario.planner;
         let segment_length_m = p.cruise_speed_mps * p.segment_time_s;
@@ -198,8 +236,12 @@ impl<'a> ThroughOut<'a> {
             notes,
             segment_length_m,
             solver: SolverSettings { max_evaluations: 120, ftol_rel: 1e-7, xtol_abs: 1e-5 },
+            deadline,
         };
-        if p.global_guidance {
+        // from inside the arrival circle there is nothing to plan (and no route to search)
+        if scenario.goal.contains(scenario.start.position_m) {
+            me.notes.push("the start lies inside the arrival circle: the mission is complete before it starts".into());
+        } else if p.global_guidance {
             me.reroute(scenario.start.position_m);
         }
         me
@@ -231,8 +273,8 @@ impl<'a> ThroughOut<'a> {
 
     fn reroute(&mut self, from: Vec2) {
         let problem = self.route_problem(from);
-        match global::plan_route(&problem) {
-            Some(route) => {
+        match global::plan_route_until(&problem, self.deadline) {
+            Ok(route) => {
                 self.guidance = Some(Guidance::new(
                     route,
                     &self.field,
@@ -241,9 +283,18 @@ impl<'a> ThroughOut<'a> {
                 ));
                 self.progress_s = 0.0;
             }
-            None => {
-                if self.notes.iter().all(|n| !n.starts_with("no global route")) {
-                    self.notes.push("no global route reaches the arrival circle inside the fence".into());
+            Err(why) => {
+                let note = match why {
+                    global::SearchFailure::Unreachable if self.scenario.fence.is_some() => {
+                        "no global route reaches the arrival circle inside the fence"
+                    }
+                    global::SearchFailure::Unreachable => "no global route reaches the arrival circle",
+                    global::SearchFailure::OutOfTime => {
+                        "the global route search ran out of planning time; no route guided the horizons"
+                    }
+                };
+                if !self.notes.iter().any(|n| n == note) {
+                    self.notes.push(note.into());
                 }
                 self.guidance = None;
             }
@@ -282,7 +333,7 @@ impl ThroughOut<'_> {
     /// The route ahead flown from `state`: a turn from the present heading onto the route,
     /// then the route's legs with their corners rounded at a flyable radius.
     fn track_route(&self, state: VehicleState, t_s: f64) -> Option<Vec<TimedBezier>> {
-        use super::baseline::smooth::{EndRule, Flight, build, start_turn};
+        use super::baseline::smooth::{EndRule, Flight, StartTurn, build, start_turn};
         let g = self.guidance.as_ref()?;
         let l = &self.scenario.vehicle;
         let p0 = state.position_m;
@@ -294,6 +345,9 @@ impl ThroughOut<'_> {
         let cruise = self.scenario.planner.cruise_speed_mps;
         let radius = 1.15 * l.min_turn_radius_m(speed.max(cruise));
         let s_now = g.route.project(p0, (self.progress_s - self.segment_length_m).max(0.0));
+        // no speed ramp for a small difference: a ramp of a few millimetres makes a sliver
+        // of a segment whose velocity is all rounding
+        let cruise = if (cruise - speed).abs() < 0.5 { speed } else { cruise };
         let flight = Flight {
             start_speed_mps: speed,
             cruise_speed_mps: cruise,
@@ -308,8 +362,19 @@ impl ThroughOut<'_> {
             }
             let target = g.route.point_at(s_target);
             let side = if dir.perp_dot(target - p0) >= 0.0 { 1.0 } else { -1.0 };
-            let Some(turn) = start_turn(p0, dir, radius, side, target) else { continue };
-            let mut legs = vec![turn.exit, target];
+            let to = target - p0;
+            let off_heading = dir.perp_dot(to).atan2(dir.dot(to)).abs();
+            let (turn, first) = if off_heading < STRAIGHT_ON_RAD {
+                // Already heading for the route (flying the previous track): no turn, and the
+                // first leg exactly along the heading, so the join stays exactly C1 instead of
+                // through a sliver of an arc.
+                let straight_on = StartTurn { center: p0, side, swept_rad: 0.0, exit: p0 };
+                (straight_on, p0 + to.length() * dir)
+            } else {
+                let Some(turn) = start_turn(p0, dir, radius, side, target) else { continue };
+                (turn, target)
+            };
+            let mut legs = vec![turn.exit, first];
             let mut acc = 0.0;
             for w in g.route.points.windows(2) {
                 acc += w[0].distance(w[1]);
@@ -328,12 +393,18 @@ impl ThroughOut<'_> {
                 let theta = d_in.perp_dot(d_out).atan2(d_in.dot(d_out)).abs();
                 let inward = (d_out - d_in).normalize_or_zero();
                 let cut = radius * (1.0 / (0.5 * theta).cos().max(0.05) - 1.0);
-                shifted[i] = legs[i] - cut * inward;
+                // only where the legs are long enough for the shift to keep their fillets
+                let room = legs[i].distance(legs[i - 1]).min(legs[i].distance(legs[i + 1]));
+                if room > 10.0 * (cut + radius * (0.5 * theta).tan()) {
+                    shifted[i] = legs[i] - cut * inward;
+                }
             }
             if let Some(chain) = build(p0, &turn, &shifted, flight, EndRule::Extend) {
-                return Some(
-                    chain.into_iter().map(|sg| TimedBezier::new(sg.curve, sg.t0_s + t_s, sg.duration_s)).collect(),
-                );
+                let chain: Vec<TimedBezier> =
+                    chain.into_iter().map(|sg| TimedBezier::new(sg.curve, sg.t0_s + t_s, sg.duration_s)).collect();
+                if flyable(&chain, state, l) {
+                    return Some(chain);
+                }
             }
         }
         None
@@ -494,9 +565,10 @@ impl Pilot for ThroughOut<'_> {
         }
         let straight: Vec<Vec2> = (1..=n).map(|k| p0 + (k as f64 * t_nom) * state.velocity_mps).collect();
         let fallback = frame.encode(&straight, &vec![t_nom; n]);
-        if route_start.is_none() {
-            starts.push(fallback.clone());
-        }
+        // straight on is always the last start: it meets the vehicle limits, so a solve from
+        // it stays near them when the other starts end outside (it is only tried when they
+        // fail)
+        starts.push(fallback.clone());
 
         // nearby static threats and the terminal cost
         let reach = n as f64 * dur_bounds.1 * l.speed_max_mps;

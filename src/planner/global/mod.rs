@@ -12,16 +12,21 @@
 //! 2. [`refine`]: the graph path is shortcut, given a vertex at every boundary crossing, and
 //!    relaxed by a pattern search on the exact cost, so crossing points slide to where the
 //!    weighted length is least (Snell's law at threat boundaries) and arcs around threats
-//!    tighten.
+//!    tighten;
+//! 3. [`clearance`]: the route is moved off the boundaries of the threats it does not cross,
+//!    so that a flyable path following it has room.
 //!
 //! The result, a [`Route`], seeds every horizon and supplies its cost-to-go.
 
+pub mod clearance;
 pub mod graph;
 pub mod refine;
 
 use crate::geometry::{Aabb, Vec2};
 use crate::scenario::{Fence, Goal};
 use crate::threat::ThreatField;
+pub use graph::SearchFailure;
+use std::time::Instant;
 
 /// How far inside the arrival circle routes end, m: a route that ends exactly on the rim
 /// leaves the UAV a rounding error short of arriving, and a receding horizon aiming there
@@ -106,7 +111,7 @@ impl Route {
     #[must_use]
     pub fn new(problem: &RouteProblem<'_>, points: Vec<Vec2>) -> Self {
         let cost_m = problem.polyline_cost(&points);
-        let length_m = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        let length_m = points.windows(2).map(|w| w[0].distance(w[1])).fold(0.0, |a, b| a + b);
         Self { points, cost_m, length_m }
     }
 
@@ -165,7 +170,18 @@ impl Route {
 /// infinite λ when the arrival circle is covered or walled off).
 #[must_use]
 pub fn plan_route(problem: &RouteProblem<'_>) -> Option<Route> {
-    let path = graph::search(problem)?;
-    let refined = refine::refine(problem, path, graph::grid_spacing_m(&problem.region));
-    Some(Route::new(problem, refined))
+    plan_route_until(problem, None).ok()
+}
+
+/// As [`plan_route`], within a wall-time `deadline`: the graph search gives up when it
+/// passes, the refinement stops improving (its route so far is still valid).
+///
+/// # Errors
+/// [`SearchFailure::Unreachable`] when no route reaches the arrival circle,
+/// [`SearchFailure::OutOfTime`] when the graph search did not finish in time.
+pub fn plan_route_until(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Result<Route, SearchFailure> {
+    let path = graph::search_until(problem, deadline)?;
+    let refined = refine::refine_until(problem, path, graph::grid_spacing_m(&problem.region), deadline);
+    let cleared = clearance::keep_clear(problem, refined, clearance::ROUTE_CLEARANCE_M);
+    Ok(Route::new(problem, cleared))
 }
