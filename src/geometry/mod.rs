@@ -12,7 +12,7 @@ mod segment;
 
 pub use aabb::Aabb;
 pub use bezier::{QuadBezier, TimedBezier};
-pub use segment::{closest_point_on_segment, point_segment_distance};
+pub use segment::{closest_point_on_segment, point_segment_distance, segment_segment_distance, segments_intersect};
 
 /// A point or vector in the local plane, metres (or m/s, m/s² where the name says so).
 pub type Vec2 = glam::DVec2;

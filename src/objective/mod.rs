@@ -84,6 +84,10 @@ impl Terminal {
                 let mut best_grad = Vec2::ZERO;
                 let mut best = if *direct { cost.to_goal(p, Some(&mut best_grad)) } else { f64::INFINITY };
                 for (q, r) in points.iter().zip(remaining_m) {
+                    // a chord costs at least its length: this point cannot beat the best
+                    if p.distance(*q) + r >= best {
+                        continue;
+                    }
                     let mut g = Vec2::ZERO;
                     let mut unused = Vec2::ZERO;
                     let c = cost.chord(p, *q, Some((&mut g, &mut unused))) + r;
@@ -204,6 +208,16 @@ fn box_gap_m(a: &Aabb, b: &Aabb) -> f64 {
     dx.hypot(dy)
 }
 
+/// Distance from `p` to box `b`, m (zero inside).
+fn point_box_gap_m(p: Vec2, b: &Aabb) -> f64 {
+    let dx = (b.min.x - p.x).max(p.x - b.max.x).max(0.0);
+    let dy = (b.min.y - p.y).max(p.y - b.max.y).max(0.0);
+    dx.hypot(dy)
+}
+
+/// Soft-minimum samples farther above the smallest than this many temperatures are left
+/// out: their weight is below `e^−30 ≈ 1e−13`.
+const SOFTMIN_CUTOFF: f64 = 30.0;
 /// Most clearance samples per segment and moving threat.
 const MAX_MOVER_SAMPLES: usize = 64;
 /// Smoothing of the slowdown hinge, m.
@@ -230,6 +244,9 @@ pub struct HorizonProblem {
     kinematic_rows: [bool; PER_SEGMENT],
     keep_out_boxes: Vec<Aabb>,
     chain: RefCell<Vec<ChainSegment>>,
+    /// Keep-out samples of one threat (signed distance or weight, gradient, segment, u),
+    /// kept between evaluations so that the inner loop does not allocate.
+    keep_out_samples: RefCell<Vec<(f64, Vec2, usize, f64)>>,
 }
 
 /// Partial derivatives of a scalar with respect to one segment's `a = B'(0)`, `b = B'(1)` and
@@ -254,7 +271,13 @@ impl HorizonProblem {
         let kinematic_rows =
             [true, true, true, l.lateral_accel_max_mps2() < a_mag, l.accel_max_mps2 < a_mag, -l.accel_min_mps2 < a_mag];
         let keep_out_boxes = spec.keep_out.iter().map(Shape::bounding_box).collect();
-        Self { spec, kinematic_rows, keep_out_boxes, chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)) }
+        Self {
+            spec,
+            kinematic_rows,
+            keep_out_boxes,
+            chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)),
+            keep_out_samples: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
+        }
     }
 
     /// The spec.
@@ -575,7 +598,7 @@ impl NlpProblem for HorizonProblem {
             // points of the whole horizon, one row per threat
             let chords = s.settings.chords.clamp(1, 64);
             let ls = s.frame.length_scale_m;
-            let mut samples: Vec<(f64, Vec2, usize, f64)> = Vec::with_capacity(chain.len() * chords);
+            let mut samples = self.keep_out_samples.borrow_mut();
             // The curve lies in the box of its control points: a threat whose box is farther
             // from it than [`FAR_M`] cannot bind; its row reads as if the threat were exactly
             // FAR_M away, a constant lower bound of the clearance, so the row and its zero
@@ -601,6 +624,13 @@ impl NlpProblem for HorizonProblem {
                         if goal.contains(q) {
                             break 'chain;
                         }
+                        // a sample whose signed distance is surely that far above the
+                        // smallest one so far has no weight in the soft minimum (below
+                        // e^−SOFTMIN_CUTOFF)
+                        let bound = point_box_gap_m(q, shape_box).max(shape.signed_distance_lower_bound_m(q));
+                        if bound > lo + SOFTMIN_CUTOFF * SOFTMIN_M {
+                            continue;
+                        }
                         let (sd, grad) = shape.signed_distance_with_gradient(q);
                         samples.push((sd, grad, i, u));
                         lo = lo.min(sd);
@@ -612,7 +642,7 @@ impl NlpProblem for HorizonProblem {
                     continue;
                 }
                 let mut sum = 0.0;
-                for smp in &mut samples {
+                for smp in samples.iter_mut() {
                     let w = (-(smp.0 - lo) / SOFTMIN_M).exp();
                     sum += w;
                     smp.0 = w;
@@ -622,7 +652,7 @@ impl NlpProblem for HorizonProblem {
                 if let Some(j) = jacobian.as_deref_mut() {
                     let row = &mut j[r * n..(r + 1) * n];
                     let mut gq = [[Vec2::ZERO; 3]; chain::MAX_SEGMENTS];
-                    for &(w, grad, i, u) in &samples {
+                    for &(w, grad, i, u) in samples.iter() {
                         let v = 1.0 - u;
                         let g = -(w / sum) * grad / ls;
                         gq[i][0] += v * v * g;

@@ -79,6 +79,23 @@ impl ChordCost {
     /// Exact cost of chord `a`–`b`, m: its length plus λ times its length inside threats.
     /// Adds `∂/∂a` and `∂/∂b` into `grad` when given.
     pub fn chord(&self, a: Vec2, b: Vec2, grad: Option<(&mut Vec2, &mut Vec2)>) -> f64 {
+        self.chord_among(u64::MAX, a, b, grad)
+    }
+
+    /// Shapes whose boxes meet `region`, as a bit mask (bit `k` for shape `k`; shapes past
+    /// the 64th are always included).
+    fn near_mask(&self, region: &Aabb) -> u64 {
+        let mut mask = 0u64;
+        for (k, (_, sb)) in self.shapes.iter().enumerate().take(64) {
+            if sb.intersects(region) {
+                mask |= 1 << k;
+            }
+        }
+        mask
+    }
+
+    /// As [`ChordCost::chord`], over the shapes in `mask` only (see [`ChordCost::near_mask`]).
+    fn chord_among(&self, mask: u64, a: Vec2, b: Vec2, grad: Option<(&mut Vec2, &mut Vec2)>) -> f64 {
         let d = b - a;
         let len = d.length();
         if len <= 1e-9 {
@@ -89,8 +106,8 @@ impl ChordCost {
         let (mut ga, mut gb) = (-unit, unit);
         let bbox = Aabb::from_corners(a, b);
         let mut iv = Intervals::new();
-        for (shape, sb) in &self.shapes {
-            if !sb.intersects(&bbox) {
+        for (k, (shape, sb)) in self.shapes.iter().enumerate() {
+            if (k < 64 && mask & (1 << k) == 0) || !sb.intersects(&bbox) {
                 continue;
             }
             iv.clear();
@@ -146,14 +163,14 @@ impl ChordCost {
     }
 
     /// Cost of chord `a`–`b` cut at its entry into the arrival circle `t`, with gradient.
-    fn cut_chord(&self, a: Vec2, b: Vec2, t: f64, grad: Option<(&mut Vec2, &mut Vec2)>) -> f64 {
+    fn cut_chord(&self, mask: u64, a: Vec2, b: Vec2, t: f64, grad: Option<(&mut Vec2, &mut Vec2)>) -> f64 {
         let d = b - a;
         let e = a + t * d;
         let Some((pa, pb)) = grad else {
-            return self.chord(a, e, None);
+            return self.chord_among(mask, a, e, None);
         };
         let (mut ga, mut ge) = (Vec2::ZERO, Vec2::ZERO);
-        let cost = self.chord(a, e, Some((&mut ga, &mut ge)));
+        let cost = self.chord_among(mask, a, e, Some((&mut ga, &mut ge)));
         let n = (e - self.goal.center_m).normalize_or_zero();
         let (dta, dtb) = crossing_derivative(t, n, d);
         let ged = ge.dot(d);
@@ -176,6 +193,8 @@ impl ChordCost {
             let v = 1.0 - u;
             [v * v, 2.0 * u * v, u * u]
         };
+        // the curve lies in the box of its control points: only shapes meeting it can count
+        let mask = self.near_mask(&Aabb::from_points([curve.p0, curve.p1, curve.p2]));
         let mut a = curve.p0;
         for j in 0..m {
             let (u0, u1) = (j as f64 / m as f64, (j + 1) as f64 / m as f64);
@@ -185,10 +204,10 @@ impl ChordCost {
             let want = grad.is_some();
             let (cost, length) = match entry {
                 Some(t) => {
-                    let c = self.cut_chord(a, b, t, want.then_some((&mut ga, &mut gb)));
+                    let c = self.cut_chord(mask, a, b, t, want.then_some((&mut ga, &mut gb)));
                     (c, t * a.distance(b))
                 }
-                None => (self.chord(a, b, want.then_some((&mut ga, &mut gb))), a.distance(b)),
+                None => (self.chord_among(mask, a, b, want.then_some((&mut ga, &mut gb))), a.distance(b)),
             };
             out.cost_m += cost;
             out.length_m += length;

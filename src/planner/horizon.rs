@@ -9,6 +9,13 @@ use crate::solver::{self, NlpProblem, SolverSettings};
 /// Most extra solves from starts that beat the first solution as they are.
 const EXTRA_SOLVES: usize = 2;
 
+/// Violation of the static keep-out rows (in horizon length scales, a few kilometres) up to
+/// which a plan counts as clear of them: a few centimetres against their clearance of tens
+/// of metres. SQP circling an active keep-out row within rounding seldom gets it below the
+/// solver's exact tolerance, and holding it to that only sends the horizon on to further
+/// starts, each run to its whole budget, for no gain.
+const KEEP_OUT_TOL: f64 = 1e-5;
+
 /// Slack below the clearance the best flyable plan leaves, when no plan meets them all, m.
 const RESTORE_SLACK_M: f64 = 20.0;
 
@@ -30,7 +37,7 @@ impl Candidate {
     }
 
     fn keep_out_ok(&self) -> bool {
-        self.violations.keep_out <= FEASIBILITY_TOL
+        self.violations.keep_out <= KEEP_OUT_TOL
     }
 
     fn feasible(&self) -> bool {
@@ -103,8 +110,7 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
             .filter_map(|(k, x)| {
                 let f = problem.objective(x, None);
                 let v = problem.violations(x);
-                let ok =
-                    v.vehicle <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL && v.keep_out <= FEASIBILITY_TOL;
+                let ok = v.vehicle <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL && v.keep_out <= KEEP_OUT_TOL;
                 (ok && f < bar).then_some((f, k))
             })
             .collect();

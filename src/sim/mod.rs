@@ -245,6 +245,11 @@ fn goal_entry(
     speed_bound_mps: f64,
 ) -> Option<f64> {
     let dist = |t: f64| plan_position(plan, t).map_or(f64::INFINITY, |(p, _)| goal.signed_distance_m(p));
+    // Farther from the circle than the UAV can fly in the tick: no entry, nothing to search
+    // (the usual case, every tick of the mission but the last).
+    if dist(t0_s) > 1.01 * speed_bound_mps * (t1_s - t0_s) + 1.0 {
+        return None;
+    }
     let entry = |mut lo: f64, mut hi: f64| {
         // dist(lo) > 0 ≥ dist(hi)
         for _ in 0..60 {
@@ -284,21 +289,38 @@ fn goal_entry(
 }
 
 /// Whether the plan from `t_s` on keeps `margin_m` from every known threat predicted at
-/// constant velocity, over at most `lookahead_s`.
+/// constant velocity, over at most `lookahead_s`, checked every 2 s.
+///
+/// Grid points where no threat can have come near are skipped: a threat `g` metres beyond
+/// its margin cannot close that gap in less than `g / (v_uav + v_threat)`. The UAV's speed
+/// along a quadratic Bézier is largest at one of its ends (`B'` is linear in `u`), so the
+/// fastest segment end bounds it. The answer is the one the full grid gives.
 fn plan_is_clear(plan: &[TimedBezier], t_s: f64, known: &[MovingState], margin_m: f64, lookahead_s: f64) -> bool {
+    const STEP_S: f64 = 2.0;
+    if known.is_empty() {
+        return true;
+    }
     let end = plan.last().map_or(t_s, TimedBezier::t1_s).min(t_s + lookahead_s);
-    let mut tau = t_s;
-    while tau <= end {
+    let v_uav = plan.iter().map(|s| s.speed(0.0).max(s.speed(1.0))).fold(0.0, f64::max) * 1.01 + 0.1;
+    let mut j = 0u64;
+    loop {
+        let tau = t_s + j as f64 * STEP_S;
+        if tau > end {
+            return true;
+        }
+        let mut skip_s = f64::INFINITY;
         if let Some((p, _)) = plan_position(plan, tau) {
             for k in known {
-                if p.distance(k.predict(tau - t_s)) < k.radius_m + margin_m {
+                let gap = p.distance(k.predict(tau - t_s)) - (k.radius_m + margin_m);
+                if gap < 0.0 {
                     return false;
                 }
+                skip_s = skip_s.min(gap / (v_uav + k.velocity_mps.length()));
             }
         }
-        tau += 2.0;
+        // the grid points before `tau + skip_s` are clear
+        j += if skip_s.is_finite() { (skip_s / STEP_S).floor() as u64 + 1 } else { 1 };
     }
-    true
 }
 
 /// Runs the closed loop for `scenario` with `pilot`.

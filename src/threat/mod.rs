@@ -133,6 +133,50 @@ impl Shape {
         }
     }
 
+    /// A cheap lower bound of the signed distance from `p`, m: exact for circles, the
+    /// distance to the sector's disc or to the polygon's box otherwise (each contains the
+    /// shape, so the shape is no nearer).
+    #[must_use]
+    pub fn signed_distance_lower_bound_m(&self, p: Vec2) -> f64 {
+        match self {
+            Shape::Circle(c) => p.distance(c.center_m()) - c.radius_m(),
+            Shape::Sector(s) => p.distance(s.center_m()) - s.radius_m(),
+            Shape::Polygon(g) => {
+                let b = g.bounding_box();
+                let dx = (b.min.x - p.x).max(p.x - b.max.x);
+                let dy = (b.min.y - p.y).max(p.y - b.max.y);
+                if dx <= 0.0 && dy <= 0.0 { f64::NEG_INFINITY } else { dx.max(0.0).hypot(dy.max(0.0)) }
+            }
+        }
+    }
+
+    /// Distance from segment `a`–`b` to the shape, m, when the two are disjoint; `None`
+    /// when the segment touches or enters the shape.
+    ///
+    /// Exact: disjoint closed sets are nearest between boundary pieces, and each pair of
+    /// pieces (the segment against an edge, or against an arc) has finitely many candidate
+    /// nearest points.
+    #[must_use]
+    pub fn segment_distance_m(&self, a: Vec2, b: Vec2) -> Option<f64> {
+        if self.contains(a) || self.contains(b) {
+            return None;
+        }
+        let mut iv = Intervals::new();
+        self.inside_intervals(a, b, &mut iv);
+        if !iv.is_empty() {
+            return None;
+        }
+        let d = match self {
+            Shape::Circle(c) => crate::geometry::point_segment_distance(c.center_m(), a, b) - c.radius_m(),
+            Shape::Sector(s) => s.segment_distance_m(a, b),
+            Shape::Polygon(g) => g
+                .edges()
+                .map(|(p, q)| crate::geometry::segment_segment_distance(a, b, p, q))
+                .fold(f64::INFINITY, f64::min),
+        };
+        Some(d.max(0.0))
+    }
+
     /// Signed distance to the boundary, m: negative inside, positive outside.
     #[must_use]
     pub fn signed_distance_m(&self, p: Vec2) -> f64 {

@@ -120,6 +120,27 @@ impl Sector {
         best
     }
 
+    /// Distance from segment `a`–`b` to the sector, m, for a segment disjoint from it.
+    ///
+    /// Candidates: both edges (segment against segment, which covers the arc's ends), and
+    /// the arc against the segment's ends and the foot of the perpendicular from the apex,
+    /// where the nearest arc point is the radial one if its bearing is within the span.
+    pub(crate) fn segment_distance_m(&self, a: Vec2, b: Vec2) -> f64 {
+        let c = self.center_m;
+        let to_arc = |p: Vec2| {
+            let d = p - c;
+            if self.in_wedge(d) { (d.length() - self.radius_m).abs() } else { f64::INFINITY }
+        };
+        let (foot, _) = closest_point_on_segment(c, a, b);
+        let mut best = to_arc(a).min(to_arc(b)).min(to_arc(foot));
+        if !self.is_full_disc() {
+            for edge in [self.edge_ccw, self.edge_cw] {
+                best = best.min(crate::geometry::segment_segment_distance(a, b, c, c + self.radius_m * edge));
+            }
+        }
+        best
+    }
+
     /// Outward normal of the boundary piece (arc or edge) nearest to the boundary point `x`.
     pub(crate) fn boundary_normal(&self, x: Vec2) -> Vec2 {
         let d = x - self.center_m;

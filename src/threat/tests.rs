@@ -17,6 +17,25 @@ fn sampled_inside_length(shape: &Shape, a: Vec2, b: Vec2, n: usize) -> f64 {
 }
 
 #[test]
+fn segment_distance_known_answers() {
+    // sector facing east, 90° opening, radius 10 at the origin: edges at ±45°
+    let s = Shape::Sector(Sector::new(v(0.0, 0.0), 10.0, 0.0, FRAC_PI_2));
+    // vertical segment beyond the arc: nearest the arc's middle, 12 − 10
+    assert_relative_eq!(s.segment_distance_m(v(12.0, -1.0), v(12.0, 1.0)).expect("disjoint"), 2.0, epsilon = 1e-12);
+    // behind the apex: nearest the apex
+    assert_relative_eq!(s.segment_distance_m(v(-3.0, -5.0), v(-3.0, 5.0)).expect("disjoint"), 3.0, epsilon = 1e-12);
+    // above the upper edge (the line y = x), parallel to it at distance √2
+    let d = s.segment_distance_m(v(1.0, 3.0), v(4.0, 6.0)).expect("disjoint");
+    assert_relative_eq!(d, 2f64.sqrt(), epsilon = 1e-12);
+    // through it
+    assert_eq!(s.segment_distance_m(v(5.0, -5.0), v(5.0, 5.0)), None);
+    // a square polygon 0..2: a segment 3 to its right
+    let g = Shape::Polygon(Polygon::new(vec![v(0.0, 0.0), v(2.0, 0.0), v(2.0, 2.0), v(0.0, 2.0)]));
+    assert_relative_eq!(g.segment_distance_m(v(5.0, -4.0), v(5.0, 4.0)).expect("disjoint"), 3.0, epsilon = 1e-12);
+    assert_eq!(g.segment_distance_m(v(1.0, 1.0), v(5.0, 1.0)), None);
+}
+
+#[test]
 fn circle_known_answers() {
     let c = Shape::Circle(Circle::new(v(10.0, 0.0), 5.0));
     assert!(c.contains(v(15.0, 0.0)), "rim is inside");
@@ -177,6 +196,27 @@ proptest! {
         // each boundary crossing can be off by one sample
         let tol = 8.0 * a.distance(b) / n as f64 + 1e-9;
         prop_assert!((exact - sampled).abs() <= tol, "exact {} sampled {}", exact, sampled);
+    }
+
+    #[test]
+    fn segment_distance_matches_dense_sampling(
+        s in arb_shape(),
+        ax in -80.0..80.0f64, ay in -80.0..80.0f64,
+        bx in -80.0..80.0f64, by in -80.0..80.0f64,
+    ) {
+        let (a, b) = (v(ax, ay), v(bx, by));
+        let n = 20_000;
+        let sampled = (0..=n).map(|k| s.signed_distance_m(a.lerp(b, k as f64 / n as f64))).fold(f64::INFINITY, f64::min);
+        match s.segment_distance_m(a, b) {
+            // a disjoint segment: the exact distance is the sampled minimum, which can only
+            // be above it by the sample spacing
+            Some(d) => {
+                let step = a.distance(b) / n as f64;
+                prop_assert!(sampled >= d - 1e-9 && sampled <= d + step + 1e-9, "exact {} sampled {}", d, sampled);
+            }
+            // touching or entering: some sample is at most a spacing away from the boundary
+            None => prop_assert!(sampled <= a.distance(b) / n as f64 + 1e-9, "sampled {}", sampled),
+        }
     }
 
     #[test]

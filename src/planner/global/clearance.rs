@@ -111,13 +111,17 @@ pub fn keep_clear(problem: &RouteProblem<'_>, pts: Vec<Vec2>, clearance_m: f64) 
 }
 
 /// Smallest signed distance from segment `a`–`b` to `shape`, capped at `cap_m`: exact for
-/// circles, sampled every [`SAMPLE_M`] for other shapes (so at most a few decimetres high
-/// against a boundary of kilometre-scale curvature, and exact at straight edges' ends).
+/// circles and for segments clear of the shape ([`Shape::segment_distance_m`]); the depth
+/// of a segment that enters a sector or polygon is sampled every [`SAMPLE_M`] (so at most
+/// a few decimetres off against a boundary of kilometre-scale curvature).
 #[must_use]
 pub fn segment_clearance_m(shape: &Shape, a: Vec2, b: Vec2, cap_m: f64) -> f64 {
     if let Shape::Circle(c) = shape {
         let (q, _) = crate::geometry::closest_point_on_segment(c.center_m(), a, b);
         return (q.distance(c.center_m()) - c.radius_m()).min(cap_m);
+    }
+    if let Some(d) = shape.segment_distance_m(a, b) {
+        return d.min(cap_m);
     }
     let n = ((a.distance(b) / SAMPLE_M).ceil() as usize).max(1);
     (0..=n).map(|s| shape.signed_distance_m(a.lerp(b, s as f64 / n as f64))).fold(cap_m, f64::min)

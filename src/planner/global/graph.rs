@@ -205,15 +205,22 @@ pub fn search_until(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Re
     let mut dist = vec![f64::INFINITY; nodes.len()];
     let mut parent = vec![usize::MAX; nodes.len()];
     let mut done = vec![false; nodes.len()];
+    // A*: every edge costs at least its length, so the straight distance to the arrival
+    // nodes' circle is a consistent lower bound of the cost left, and the first arrival node
+    // settled is still the cheapest one
+    let goal = problem.goal;
+    let arrival_r = super::arrival_radius_m(&goal);
+    let lower_bound = |p: Vec2| (p.distance(goal.center_m) - arrival_r).max(0.0);
     let mut heap = BinaryHeap::new();
     dist[0] = 0.0;
-    heap.push(Entry { cost: 0.0, node: 0 });
+    heap.push(Entry { cost: lower_bound(nodes[0].0), node: 0 });
     let r2 = radius * radius;
     let mut settled = 0usize;
-    while let Some(Entry { cost, node }) = heap.pop() {
+    while let Some(Entry { node, .. }) = heap.pop() {
         if done[node] {
             continue;
         }
+        let cost = dist[node];
         settled += 1;
         if settled % 256 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
             return Err(SearchFailure::OutOfTime);
@@ -249,7 +256,7 @@ pub fn search_until(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Re
                     if nd < dist[v] {
                         dist[v] = nd;
                         parent[v] = node;
-                        heap.push(Entry { cost: nd, node: v });
+                        heap.push(Entry { cost: nd + lower_bound(q), node: v });
                     }
                 }
             }
