@@ -1,6 +1,7 @@
 //! Threat-aware path planning for fixed-wing UAVs.
 #![allow(missing_docs)]
 pub mod bench;
+pub mod geo;
 pub mod geometry;
 pub mod montecarlo;
 pub mod objective;

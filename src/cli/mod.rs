@@ -23,7 +23,9 @@ use clap::{Parser, Subcommand, ValueEnum};
 use output::{Inputs, Staged, check_distinct, write_atomic, write_atomic_with};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use uavplan::geo::GeoPoint;
 use uavplan::planner::{self, Method, PlanOptions};
+use uavplan::report::export::{self, ExportFormat, ExportOptions};
 use uavplan::report::{self, CompareFile, Comparison, PlanResult, ResultOptions, compare, explain, summary};
 use uavplan::scenario::{self, Scenario};
 use uavplan::sim::metrics;
@@ -71,6 +73,10 @@ struct CommonArgs {
     /// Override the scenario's planning-time budget, s.
     #[arg(long)]
     max_planning_time_s: Option<f64>,
+    /// Geographic origin of the plane, `LAT,LON` in degrees: where (0, 0) km lies. Overrides
+    /// the scenario's `origin` (a geographic scenario is projected anew there).
+    #[arg(long, value_name = "LAT,LON", value_parser = GeoPoint::parse, allow_hyphen_values = true)]
+    origin: Option<GeoPoint>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -96,6 +102,21 @@ enum Command {
         /// Print the result JSON on stdout instead of the summary.
         #[arg(long)]
         json: bool,
+        /// Export the mission here, by extension: .geojson, .kml, .plan (QGroundControl) or
+        /// .csv; may be repeated.
+        #[arg(long, value_name = "PATH")]
+        export: Vec<PathBuf>,
+        /// Distance between the waypoints of a .plan export, km.
+        #[arg(long, default_value_t = 1.0)]
+        waypoint_spacing_km: f64,
+        /// Flight altitude above home in .plan and .kml exports, m.
+        #[arg(long, default_value_t = 100.0)]
+        altitude_m: f64,
+    },
+    /// Make a scenario from other files.
+    Import {
+        #[command(subcommand)]
+        command: ImportCommand,
     },
     /// Plan missions with every method (through-out, cross-gaps, detour) and compare them.
     Compare {
@@ -184,6 +205,42 @@ enum ScenarioCommand {
     },
 }
 
+#[derive(Debug, Subcommand)]
+enum ImportCommand {
+    /// A geographic scenario from a GeoJSON file of restricted areas: Polygon and
+    /// MultiPolygon features become polygon threats, Point features with `radius_m` circles,
+    /// and with `axis_deg` and `span_deg` too, sectors. Prints the scenario (JSON) on stdout.
+    Geojson {
+        /// GeoJSON file (FeatureCollection, Feature or Geometry).
+        file: PathBuf,
+        /// Start position, `LAT,LON` in degrees.
+        #[arg(long, value_name = "LAT,LON", value_parser = GeoPoint::parse, allow_hyphen_values = true)]
+        start: GeoPoint,
+        /// Centre of the arrival circle, `LAT,LON` in degrees.
+        #[arg(long, value_name = "LAT,LON", value_parser = GeoPoint::parse, allow_hyphen_values = true)]
+        goal: GeoPoint,
+        /// Radius of the arrival circle, km.
+        #[arg(long, default_value_t = 5.0)]
+        goal_radius_km: f64,
+        /// Start heading, degrees from east, counter-clockwise (the scenario's convention);
+        /// default: towards the goal.
+        #[arg(long, allow_hyphen_values = true)]
+        heading_deg: Option<f64>,
+        /// Start airspeed, km/h.
+        #[arg(long, default_value_t = 125.0)]
+        speed_kmh: f64,
+        /// Airspeed range of the vehicle, `MIN,MAX` km/h.
+        #[arg(long, value_name = "MIN,MAX", default_value = "100,150")]
+        speed_range_kmh: String,
+        /// Scenario name (default: the file's stem).
+        #[arg(long)]
+        name: Option<String>,
+        /// Write the scenario here instead of stdout (.json).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum FormatArg {
     Toml,
@@ -230,6 +287,10 @@ fn motion_model(arg: ThreatMotionArg, s: &Scenario) -> (Option<MotionModel>, &'s
 }
 
 fn apply_overrides(mut s: Scenario, run: &CommonArgs) -> Result<Scenario> {
+    if let Some(origin) = run.origin {
+        // first: a geographic scenario is read anew in the new plane
+        s = s.with_origin(origin).with_context(|| format!("cannot place the scenario at --origin {origin}"))?;
+    }
     let mut p = s.planner;
     if let Some(w) = run.exposure_weight {
         anyhow::ensure!(w.is_finite() && w >= 0.0, "--exposure-weight: must be a finite number ≥ 0, got {w}");
@@ -330,6 +391,29 @@ fn montecarlo_text(
     )
 }
 
+/// `MIN,MAX`.
+fn parse_range(text: &str) -> Result<[f64; 2]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [a, b] = parts.as_slice() else { anyhow::bail!("expected MIN,MAX, got `{text}`") };
+    let num = |s: &str| s.parse::<f64>().with_context(|| format!("`{s}` is not a number"));
+    Ok([num(a)?, num(b)?])
+}
+
+/// Export options are checked before planning, like every other argument.
+fn check_export_options(o: &ExportOptions) -> Result<()> {
+    anyhow::ensure!(
+        o.waypoint_spacing_km.is_finite() && (0.01..=1000.0).contains(&o.waypoint_spacing_km),
+        "--waypoint-spacing-km: must be in [0.01, 1000], got {}",
+        o.waypoint_spacing_km
+    );
+    anyhow::ensure!(
+        o.altitude_m.is_finite() && (-500.0..=20_000.0).contains(&o.altitude_m),
+        "--altitude-m: must be in [-500, 20000], got {}",
+        o.altitude_m
+    );
+    Ok(())
+}
+
 /// Plots are drawn by extension; anything but `.svg` and `.png` is refused before planning.
 fn check_plot_extension(path: &Path) -> Result<()> {
     match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
@@ -341,19 +425,48 @@ fn check_plot_extension(path: &Path) -> Result<()> {
 fn run(cli: Cli) -> Result<ExitCode> {
     let mut inputs = Inputs::default();
     match cli.command {
-        Command::Plan { scenario, run, out, plot, html, sample_s, json } => {
+        Command::Plan {
+            scenario,
+            run,
+            out,
+            plot,
+            html,
+            sample_s,
+            json,
+            export: exports,
+            waypoint_spacing_km,
+            altitude_m,
+        } => {
             anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let s = apply_overrides(load(&scenario, &mut inputs)?, &run.common)?;
             // every check that can fail without planning comes first, so that a bad output
             // argument costs nothing and leaves nothing behind
-            for p in out.iter().chain(plot.iter()).chain(html.iter()) {
+            for p in out.iter().chain(plot.iter()).chain(html.iter()).chain(exports.iter()) {
                 inputs.check(p)?;
             }
             if let Some(p) = &plot {
                 check_plot_extension(p)?;
             }
+            let export_options = ExportOptions { waypoint_spacing_km, altitude_m };
+            let formats = exports
+                .iter()
+                .map(|p| {
+                    ExportFormat::from_path(p).ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "--export {}: unknown format; use a .geojson, .kml, .plan or .csv file",
+                            p.display()
+                        )
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            check_export_options(&export_options)?;
             check_distinct(
-                &out.iter().chain(plot.iter()).chain(html.iter()).map(PathBuf::as_path).collect::<Vec<_>>(),
+                &out.iter()
+                    .chain(plot.iter())
+                    .chain(html.iter())
+                    .chain(exports.iter())
+                    .map(PathBuf::as_path)
+                    .collect::<Vec<_>>(),
             )?;
             let result = plan_result(&s, run.method, &run.common, sample_s);
             let text = serde_json::to_string_pretty(&result).context("cannot encode the result")?;
@@ -370,6 +483,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
             if let Some(path) = &html {
                 staged.push(Staged::bytes(&inputs, path, report::html::html(&s, &result).as_bytes())?);
             }
+            let mut export_notes = Vec::new();
+            for (path, format) in exports.iter().zip(&formats) {
+                let e = export::export(&s, &result, *format, &export_options)
+                    .with_context(|| format!("cannot export {}", path.display()))?;
+                staged.push(Staged::bytes(&inputs, path, e.text.as_bytes())?);
+                for n in e.notes {
+                    if !export_notes.contains(&n) {
+                        export_notes.push(n);
+                    }
+                }
+            }
             for output in staged {
                 output.commit()?;
             }
@@ -385,6 +509,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
                 if let Some(p) = &html {
                     outln!("  view:          {}", p.display());
+                }
+                for (p, f) in exports.iter().zip(&formats) {
+                    outln!("  export:        {} ({})", p.display(), f.name());
+                }
+                for n in &export_notes {
+                    outln!("  export note:   {n}");
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -427,7 +557,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let text = std::fs::read_to_string(&result).with_context(|| format!("cannot read {}", result.display()))?;
             let r: PlanResult = serde_json::from_str(&text)
                 .with_context(|| format!("{} is not a result file in the documented format", result.display()))?;
-            let rep = uavplan::verify::verify(s.file(), &r);
+            // a geographic scenario planned with --origin is checked in the plane it was planned in
+            let s = match &r.origin {
+                Some(o) if o.source == "option" => s
+                    .with_origin(GeoPoint::new(o.lat_deg, o.lon_deg))
+                    .context("cannot place the scenario at the result's origin")?,
+                _ => s,
+            };
+            let mut rep = uavplan::verify::verify(s.file(), &r);
+            rep.violations.extend(uavplan::verify::verify_geo(s.frame(), &r));
             let m = &rep.measured;
             outln!(
                 "{}: {} samples; arrived {}; length {:.2} km; exposure {:.3} km; max depth {:.3} km; speed {:.1}–{:.1} km/h; accel {:.2}..{:.2} m/s²; turn ≤ {:.0}% of the bank limit",
@@ -564,6 +702,57 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Import { command } => match command {
+            ImportCommand::Geojson {
+                file,
+                start,
+                goal,
+                goal_radius_km,
+                heading_deg,
+                speed_kmh,
+                speed_range_kmh,
+                name,
+                out,
+            } => {
+                inputs.add(&file);
+                if let Some(p) = &out {
+                    inputs.check(p)?;
+                }
+                let speed_range_kmh = parse_range(&speed_range_kmh).context("--speed-range-kmh")?;
+                let size = std::fs::metadata(&file).with_context(|| format!("cannot read {}", file.display()))?.len();
+                anyhow::ensure!(
+                    size <= scenario::MAX_FILE_BYTES,
+                    "{} is {size} bytes, more than the limit of {} MiB",
+                    file.display(),
+                    scenario::MAX_FILE_BYTES >> 20
+                );
+                let text = std::fs::read_to_string(&file).with_context(|| format!("cannot read {}", file.display()))?;
+                let stem = file.file_stem().map_or_else(|| "imported".into(), |s| s.to_string_lossy().into_owned());
+                let settings = scenario::ImportSettings {
+                    name: name.unwrap_or(stem),
+                    description: Some(format!(
+                        "imported from {}",
+                        file.file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned())
+                    )),
+                    start,
+                    goal,
+                    goal_radius_km,
+                    heading_deg,
+                    speed_kmh,
+                    speed_range_kmh,
+                };
+                let doc = scenario::geojson_scenario(&text, &settings)
+                    .with_context(|| format!("cannot import {}", file.display()))?;
+                match &out {
+                    Some(p) => {
+                        write_atomic(&inputs, p, format!("{doc}\n").as_bytes())?;
+                        eprintln!("scenario: {}", p.display());
+                    }
+                    None => outln!("{doc}"),
+                }
+                Ok(ExitCode::SUCCESS)
+            }
+        },
         Command::Scenarios => {
             for p in scenario::PRESETS {
                 let s = p.load().with_context(|| format!("preset {} is broken", p.name))?;
@@ -578,9 +767,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     return Ok(ExitCode::SUCCESS);
                 }
                 let s = load(&name, &mut inputs)?;
-                match format {
-                    FormatArg::Toml => out!("{}", toml::to_string_pretty(s.file()).context("cannot encode TOML")?),
-                    FormatArg::Json => {
+                // a geographic scenario is shown as written, not as its projection
+                match (format, s.source_document()) {
+                    (FormatArg::Toml, Some(doc)) => {
+                        out!("{}", toml::to_string_pretty(doc).context("cannot encode TOML")?)
+                    }
+                    (FormatArg::Json, Some(doc)) => {
+                        outln!("{}", serde_json::to_string_pretty(doc).context("cannot encode JSON")?)
+                    }
+                    (FormatArg::Toml, None) => {
+                        out!("{}", toml::to_string_pretty(s.file()).context("cannot encode TOML")?)
+                    }
+                    (FormatArg::Json, None) => {
                         outln!("{}", serde_json::to_string_pretty(s.file()).context("cannot encode JSON")?)
                     }
                 }

@@ -3,6 +3,7 @@
 
 pub mod compare;
 pub mod explain;
+pub mod export;
 pub mod html;
 pub mod plot;
 pub mod result;
@@ -10,4 +11,4 @@ pub mod summary;
 
 pub use compare::{CompareFile, Comparison};
 pub use plot::{PlotError, plot, plot_compare};
-pub use result::{PlanResult, ResultOptions};
+pub use result::{OriginOut, PlanResult, ResultOptions};

@@ -98,6 +98,25 @@ pub struct SampleOut {
     pub speed_kmh: f64,
     /// Heading, degrees from east, counter-clockwise, in (−180, 180].
     pub heading_deg: f64,
+    /// Latitude of the sample, degrees (WGS84, from the plane's origin; see `origin`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lat_deg: Option<f64>,
+    /// Longitude of the sample, degrees.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lon_deg: Option<f64>,
+}
+
+/// The geographic origin of the result's plane: where its (0, 0) km lies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OriginOut {
+    /// Latitude, degrees.
+    pub lat_deg: f64,
+    /// Longitude, degrees.
+    pub lon_deg: f64,
+    /// Where it came from: `scenario` (its `origin`), `start` (its geographic start),
+    /// `option` (`--origin`) or `default` (0° N 0° E: the scenario is not anchored anywhere).
+    pub source: String,
 }
 
 /// One stretch inside a static threat.
@@ -204,6 +223,9 @@ pub struct PlanResult {
     /// Remarks (e.g. a start inside a threat).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// Geographic origin of the plane; `samples` carry `lat_deg` and `lon_deg` from it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<OriginOut>,
 }
 
 /// Options of the result that are not part of the plan.
@@ -257,12 +279,18 @@ impl PlanResult {
     ) -> Self {
         let m = metrics::evaluate(scenario, &plan.record);
         let traj = &plan.record.trajectory;
-        let sample = |t_s: f64, position_m: Vec2, velocity_mps: Vec2| SampleOut {
-            t_s,
-            x_km: m_to_km(position_m.x),
-            y_km: m_to_km(position_m.y),
-            speed_kmh: mps_to_kmh(velocity_mps.length()),
-            heading_deg: rad_to_deg(velocity_mps.y.atan2(velocity_mps.x)),
+        let frame = scenario.frame();
+        let sample = |t_s: f64, position_m: Vec2, velocity_mps: Vec2| {
+            let geo = frame.to_geo(position_m);
+            SampleOut {
+                t_s,
+                x_km: m_to_km(position_m.x),
+                y_km: m_to_km(position_m.y),
+                speed_kmh: mps_to_kmh(velocity_mps.length()),
+                heading_deg: rad_to_deg(velocity_mps.y.atan2(velocity_mps.x)),
+                lat_deg: Some(geo.lat_deg),
+                lon_deg: Some(geo.lon_deg),
+            }
         };
         let mut samples: Vec<SampleOut> =
             traj.sample(options.sample_s).into_iter().map(|p| sample(p.t_s, p.position_m, p.velocity_mps)).collect();
@@ -327,6 +355,11 @@ impl PlanResult {
                 .collect(),
             route_km: plan.route.as_ref().map(|r| r.points.iter().map(|p| km(*p)).collect()).unwrap_or_default(),
             notes: plan.notes.clone(),
+            origin: Some(OriginOut {
+                lat_deg: frame.origin().lat_deg,
+                lon_deg: frame.origin().lon_deg,
+                source: frame.source().name().to_string(),
+            }),
         }
     }
 

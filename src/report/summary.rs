@@ -40,6 +40,10 @@ pub fn summary(r: &PlanResult) -> String {
     if let Some(e) = &r.explanation {
         let _ = writeln!(s, "  why:           {e}");
     }
+    if let Some(o) = r.origin.as_ref().filter(|o| o.source != "default") {
+        let origin = crate::geo::GeoPoint::new(o.lat_deg, o.lon_deg);
+        let _ = writeln!(s, "  origin:        (0, 0) km at {origin} (from the {})", o.source);
+    }
     for n in &r.notes {
         let _ = writeln!(s, "  note:          {n}");
     }

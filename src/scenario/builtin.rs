@@ -37,6 +37,7 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "mixed-1", source: include_str!("../../scenarios/mixed-1.toml"), paper_time_s: None },
     Preset { name: "crescent-gap", source: include_str!("../../scenarios/crescent-gap.toml"), paper_time_s: None },
     Preset { name: "ring-gap", source: include_str!("../../scenarios/ring-gap.toml"), paper_time_s: None },
+    Preset { name: "highlands", source: include_str!("../../scenarios/highlands.toml"), paper_time_s: None },
 ];
 
 /// The preset called `name`.

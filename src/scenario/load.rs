@@ -5,7 +5,8 @@
 //! instead of stopping at the first.
 
 use super::file::{FenceFile, MotionFile, PlannerFile, ScenarioFile, ThreatFile};
-use super::{Fence, Goal, PlannerSettings, Scenario, ThreatSpec, builtin};
+use super::{Fence, Goal, PlannerSettings, Scenario, ThreatSpec, builtin, geo};
+use crate::geo::{GeoPoint, LocalFrame};
 use crate::geometry::{Aabb, Vec2};
 use crate::threat::{Circle, MotionModel, MovingCircle, Polygon, Sector, Shape};
 use crate::units::{deg_to_rad, km_to_m, kmh_to_mps};
@@ -147,11 +148,48 @@ pub fn from_str(text: &str, format: Format) -> Result<Scenario, ScenarioError> {
     if text.trim().is_empty() {
         return Err(ScenarioError::Empty);
     }
+    if geo::may_be_geographic(text) {
+        // a document that does not parse as a value fails again below, with line and column
+        let value = match format {
+            Format::Json => serde_json::from_str::<serde_json::Value>(text).ok(),
+            Format::Toml => toml::from_str::<serde_json::Value>(text).ok(),
+        };
+        if let Some(value) = value.filter(geo::is_geographic) {
+            return from_geographic(value, format, None);
+        }
+    }
     let file = match format {
         Format::Json => parse_json(text)?,
         Format::Toml => parse_toml(text)?,
     };
     from_file(file)
+}
+
+/// Validates a document that names an origin or gives positions in lat/lon: projects it into
+/// its plane (at `origin_override` when given), then reads it as a km-frame file.
+///
+/// Type errors in such a document name the field but not the line: the document has been
+/// read as a value first.
+pub(crate) fn from_geographic(
+    doc: serde_json::Value,
+    format: Format,
+    origin_override: Option<GeoPoint>,
+) -> Result<Scenario, ScenarioError> {
+    let (local, frame) = geo::to_local(&doc, origin_override).map_err(ScenarioError::Invalid)?;
+    let file: ScenarioFile = serde_path_to_error::deserialize(local).map_err(|e| ScenarioError::Parse {
+        format: match format {
+            Format::Json => "JSON",
+            Format::Toml => "TOML",
+        },
+        path: e.path().to_string(),
+        message: e.into_inner().to_string(),
+        line: None,
+        column: None,
+    })?;
+    let mut s = from_file(file)?;
+    s.frame = frame;
+    s.source = Some(doc);
+    Ok(s)
 }
 
 fn parse_json(text: &str) -> Result<ScenarioFile, ScenarioError> {
@@ -543,6 +581,8 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         threat_motion,
         planner,
         file,
+        frame: LocalFrame::default_origin(),
+        source: None,
     })
 }
 

@@ -5,18 +5,22 @@
 
 mod builtin;
 mod file;
+mod geo;
+mod import;
 mod load;
 
 pub use builtin::{PRESETS, Preset, preset, preset_names};
 pub use file::{
     AreaFile, FenceFile, GoalFile, MotionFile, PlannerFile, ScenarioFile, StartFile, ThreatFile, VehicleFile,
 };
+pub use import::{AREA_MARGIN_FRACTION, AREA_MARGIN_MIN_KM, ImportError, ImportSettings, geojson_scenario};
 pub use load::{
     FieldProblem, Format, MAX_ANGLE_DEG, MAX_AREA_SIDE_KM, MAX_COORDINATE_KM, MAX_FILE_BYTES, MAX_POLYGON_VERTICES,
     MAX_RADIUS_KM, MAX_THREAT_SPEED_KMH, MAX_THREATS, MAX_TOTAL_VERTICES, ScenarioError, from_file, from_path,
     from_str, resolve,
 };
 
+use crate::geo::{GeoPoint, LocalFrame, OriginSource};
 use crate::geometry::{Aabb, Vec2};
 use crate::threat::{MotionModel, MovingCircle, Shape, ThreatField};
 use crate::vehicle::{VehicleLimits, VehicleState};
@@ -222,13 +226,53 @@ pub struct Scenario {
     /// Planner settings.
     pub planner: PlannerSettings,
     file: ScenarioFile,
+    /// The local plane and its geographic origin.
+    pub(crate) frame: LocalFrame,
+    /// The document as written, when it was geographic (its `file` is then the projection).
+    pub(crate) source: Option<serde_json::Value>,
 }
 
 impl Scenario {
-    /// The file this scenario was read from (writing it back reproduces the input).
+    /// The file this scenario was read from, in the km frame (writing it back reproduces
+    /// the input). For a geographic scenario this is its projection into the local plane,
+    /// which is what the planner and `uavplan verify` work in; [`Scenario::source_document`]
+    /// is what was written.
     #[must_use]
     pub fn file(&self) -> &ScenarioFile {
         &self.file
+    }
+
+    /// The document as written, for a scenario that names an origin or gives positions in
+    /// lat/lon (`None` for a plain km-frame file, which [`Scenario::file`] reproduces).
+    #[must_use]
+    pub fn source_document(&self) -> Option<&serde_json::Value> {
+        self.source.as_ref()
+    }
+
+    /// The local east-north plane: its geographic origin and where that came from.
+    #[must_use]
+    pub fn frame(&self) -> &LocalFrame {
+        &self.frame
+    }
+
+    /// Whether the scenario is anchored to a real place (an origin given in the file, a
+    /// geographic start, or `--origin`), rather than placed at [`crate::geo::DEFAULT_ORIGIN`].
+    #[must_use]
+    pub fn is_geographic(&self) -> bool {
+        !self.frame.is_default()
+    }
+
+    /// The same scenario in the plane centred on `origin` (for `--origin`): a geographic
+    /// document is projected anew there; a km-frame one keeps its coordinates and has its
+    /// (0, 0) placed at `origin`.
+    ///
+    /// # Errors
+    /// As loading: a position too far from the new origin is refused.
+    pub fn with_origin(self, origin: GeoPoint) -> Result<Scenario, ScenarioError> {
+        match &self.source {
+            Some(doc) => load::from_geographic(doc.clone(), Format::Json, Some(origin)),
+            None => Ok(Scenario { frame: LocalFrame::new(origin, OriginSource::Option), ..self }),
+        }
     }
 
     /// The static threats, indexed for fast queries.

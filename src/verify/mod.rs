@@ -108,6 +108,48 @@ fn claim_differs(claimed: f64, measured: f64) -> bool {
     (claimed - measured).abs() > CLAIM_RELATIVE * measured.abs().max(claimed.abs()) + CLAIM_ABSOLUTE_KM
 }
 
+/// Largest distance between a sample's `lat_deg`/`lon_deg` and the geographic position of its
+/// `x_km`/`y_km` in the scenario's plane, m.
+pub const GEO_SLACK_M: f64 = 1.0;
+
+/// Checks the geographic fields of `result` against the scenario's plane `frame`: the origin
+/// it names, and every sample's `lat_deg`/`lon_deg` against its planar position. Results
+/// without these fields (older files, other tools) pass.
+#[must_use]
+pub fn verify_geo(frame: &crate::geo::LocalFrame, result: &PlanResult) -> Vec<Violation> {
+    let mut v = Vec::new();
+    if let Some(o) = &result.origin {
+        let origin = crate::geo::GeoPoint::new(o.lat_deg, o.lon_deg);
+        let off_m = frame.geodesic_distance_m(origin, frame.origin());
+        if off_m > GEO_SLACK_M {
+            v.push(Violation {
+                t_s: None,
+                rule: "origin",
+                message: format!("the result's origin {origin} is {off_m:.0} m from the scenario's {}", frame.origin()),
+            });
+            return v;
+        }
+    }
+    let mut worst: Option<(f64, f64)> = None;
+    for s in &result.samples {
+        if let (Some(lat), Some(lon)) = (s.lat_deg, s.lon_deg) {
+            let at = frame.km_to_geo([s.x_km, s.y_km]);
+            let d = frame.geodesic_distance_m(at, crate::geo::GeoPoint::new(lat, lon));
+            if !d.is_finite() || d > GEO_SLACK_M && worst.is_none_or(|(_, w)| d > w) {
+                worst = Some((s.t_s, d));
+            }
+        }
+    }
+    if let Some((t, d)) = worst {
+        v.push(Violation {
+            t_s: Some(t),
+            rule: "lat_lon",
+            message: format!("lat_deg/lon_deg lie {d:.1} m from the sample's x_km/y_km in the scenario's plane"),
+        });
+    }
+    v
+}
+
 /// Checks `result` against `scenario`.
 #[must_use]
 pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {

@@ -1,0 +1,82 @@
+//! GeoJSON (RFC 7946): one FeatureCollection with the flown path, the start, the arrival
+//! circle, the fence and the threats, positions `[lon, lat]`, rings closed and
+//! counter-clockwise (the right-hand rule).
+
+use super::{Export, ExportError, Mission, encode};
+use crate::geo::GeoPoint;
+use geojson::{Feature, FeatureCollection, Geometry, GeometryValue, JsonObject, JsonValue};
+
+fn position(p: GeoPoint) -> Vec<f64> {
+    vec![p.lon_deg, p.lat_deg]
+}
+
+fn closed(ring: &[GeoPoint]) -> Vec<Vec<f64>> {
+    ring.iter().chain(ring.first()).map(|p| position(*p)).collect()
+}
+
+fn feature(geometry: GeometryValue, properties: JsonObject) -> Feature {
+    Feature {
+        bbox: None,
+        geometry: Some(Geometry::new(geometry)),
+        id: None,
+        properties: Some(properties),
+        foreign_members: None,
+    }
+}
+
+fn props(pairs: &[(&str, JsonValue)]) -> JsonObject {
+    pairs.iter().map(|(k, v)| ((*k).to_string(), v.clone())).collect()
+}
+
+pub(super) fn write(m: &Mission<'_>) -> Result<Export, ExportError> {
+    let r = m.result;
+    let mut features = vec![feature(
+        GeometryValue::new_line_string(m.path.iter().map(|p| position(p.geo))),
+        props(&[
+            ("role", "path".into()),
+            ("scenario", r.scenario.clone().into()),
+            ("method", r.method.clone().into()),
+            ("reached_goal", r.reached_goal.into()),
+            ("length_km", r.metrics.length_km.into()),
+            ("exposure_km", r.metrics.exposure_km.into()),
+            ("flight_time_s", r.metrics.flight_time_s.into()),
+        ]),
+    )];
+    features.push(feature(GeometryValue::new_point(position(m.start())), props(&[("role", "start".into())])));
+    features.push(feature(
+        GeometryValue::new_polygon([closed(&m.goal_ring)]),
+        props(&[
+            ("role", "goal".into()),
+            ("center_lat_deg", m.goal().lat_deg.into()),
+            ("center_lon_deg", m.goal().lon_deg.into()),
+            ("radius_m", m.scenario.goal.radius_m.into()),
+        ]),
+    ));
+    if let Some(f) = &m.fence {
+        features.push(feature(GeometryValue::new_polygon([closed(f)]), props(&[("role", "fence".into())])));
+    }
+    for t in &m.threats {
+        let mut p = props(&[("role", "threat".into()), ("id", t.id.into()), ("kind", t.kind.into())]);
+        if let Some(name) = &t.name {
+            p.insert("name".into(), name.clone().into());
+        }
+        if let Some(radius) = t.radius_m {
+            p.insert("radius_m".into(), radius.into());
+        }
+        if let Some((center, _)) = t.circle {
+            p.insert("center_lat_deg".into(), center.lat_deg.into());
+            p.insert("center_lon_deg".into(), center.lon_deg.into());
+        }
+        if let Some((axis, span)) = t.sector {
+            p.insert("axis_deg".into(), axis.into());
+            p.insert("span_deg".into(), span.into());
+        }
+        if t.moving {
+            p.insert("moving".into(), true.into());
+        }
+        features.push(feature(GeometryValue::new_polygon([closed(&t.ring)]), p));
+    }
+    let collection = FeatureCollection { bbox: None, features, foreign_members: None };
+    let text = serde_json::to_string_pretty(&collection).map_err(|e| encode("GeoJSON")(&e))?;
+    Ok(Export { text, notes: m.notes() })
+}
