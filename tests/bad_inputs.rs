@@ -583,3 +583,98 @@ fn result_file_that_is_not_a_result() {
     std::fs::write(dir.path().join("r.json"), [0xff, 0xfe, 0x00]).expect("write");
     assert_refused(&run(dir.path(), &["verify", "static-1", "r.json"]), &["cannot read r.json"]);
 }
+
+// --- geographic positions ----------------------------------------------------------------
+
+/// The geographic preset `highlands` (threats 0 circle, 1 polygon, 2 sector, 3 polygon) with
+/// one change, as JSON text.
+fn geo_json_with(change: impl FnOnce(&mut Value)) -> String {
+    let s = uavplan::scenario::preset("highlands").expect("preset").load().expect("valid preset");
+    let mut v = s.source_document().expect("a geographic preset").clone();
+    change(&mut v);
+    serde_json::to_string_pretty(&v).expect("encode")
+}
+
+fn bad_geo(change: impl FnOnce(&mut Value), expected: &[&str]) {
+    bad("scenario.json", geo_json_with(change), expected);
+}
+
+#[test]
+fn geographic_latitude_out_of_range() {
+    bad_geo(
+        |v| v["threats"][1]["vertices"][1]["lat_deg"] = json!(95),
+        &["threats[1].vertices[1].lat_deg: must be in [-90, 90], got 95"],
+    );
+}
+
+#[test]
+fn geographic_longitude_out_of_range_in_the_origin() {
+    bad_geo(|v| v["origin"]["lon_deg"] = json!(200), &["origin.lon_deg: must be in [-180, 180], got 200"]);
+}
+
+#[test]
+fn geographic_position_not_an_object() {
+    bad_geo(|v| v["goal"]["center"] = json!([56.4, -3.4]), &["goal.center: expected a position"]);
+}
+
+#[test]
+fn geographic_position_with_an_unknown_key() {
+    bad_geo(|v| v["start"]["position"]["alt_m"] = json!(100), &["start.position: unknown field `alt_m`"]);
+}
+
+#[test]
+fn geographic_and_km_position_together() {
+    bad_geo(
+        |v| v["goal"]["center_km"] = json!([60, -130]),
+        &["goal.center: give either `center` (lat/lon) or `center_km`, not both"],
+    );
+}
+
+#[test]
+fn geographic_position_too_far_from_the_origin() {
+    bad_geo(
+        |v| v["threats"][0]["center"] = json!({"lat_deg": 40.0, "lon_deg": -4.0}),
+        &["threats[0].center: lies", "km from the origin", "within 1000 km"],
+    );
+}
+
+#[test]
+fn geographic_threats_need_an_origin_when_the_start_is_in_km() {
+    bad_json(
+        |v| {
+            v["threats"]
+                .as_array_mut()
+                .expect("array")
+                .push(json!({"kind": "circle", "center": {"lat_deg": 1, "lon_deg": 1}, "radius_km": 3}))
+        },
+        &["origin: required: the start is in km and other positions are in lat/lon"],
+    );
+}
+
+#[test]
+fn geographic_area_corners_inverted() {
+    bad_geo(
+        |v| {
+            v["area"] = json!({"min": {"lat_deg": 57.7, "lon_deg": -4.6}, "max": {"lat_deg": 56.2, "lon_deg": -3.0}});
+        },
+        &["area.max: must lie north-east of area.min"],
+    );
+}
+
+#[test]
+fn geographic_latitude_of_the_wrong_type() {
+    bad_geo(
+        |v| v["start"]["position"]["lat_deg"] = json!("57.6"),
+        &["start.position.lat_deg: expected a number of degrees"],
+    );
+}
+
+#[test]
+fn bad_origin_option_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = run(dir.path(), &["plan", "static-1", "--origin", "91,0"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("lat_deg: must be in [-90, 90], got 91"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

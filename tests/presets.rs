@@ -45,10 +45,17 @@ fn static_2_reaches_the_arrival_circle_within_limits() {
 fn every_preset_round_trips_through_its_file() {
     for p in scenario::PRESETS {
         let s = p.load().expect("preset");
-        let json = serde_json::to_string(s.file()).expect("encode");
+        // a geographic preset is written back as it was written, not as its projection
+        let json = match s.source_document() {
+            Some(doc) => serde_json::to_string(doc).expect("encode"),
+            None => serde_json::to_string(s.file()).expect("encode"),
+        };
         let back = scenario::from_str(&json, scenario::Format::Json).expect("decode");
         assert_eq!(back, s, "{}", p.name);
-        let toml = toml::to_string(s.file()).expect("encode");
+        let toml = match s.source_document() {
+            Some(doc) => toml::to_string(doc).expect("encode"),
+            None => toml::to_string(s.file()).expect("encode"),
+        };
         let back = scenario::from_str(&toml, scenario::Format::Toml).expect("decode");
         assert_eq!(back, s, "{}", p.name);
     }

@@ -42,7 +42,12 @@ pub fn summary(r: &PlanResult) -> String {
     }
     if let Some(o) = r.origin.as_ref().filter(|o| o.source != "default") {
         let origin = crate::geo::GeoPoint::new(o.lat_deg, o.lon_deg);
-        let _ = writeln!(s, "  origin:        (0, 0) km at {origin} (from the {})", o.source);
+        let from = match o.source.as_str() {
+            "option" => "given with --origin",
+            "start" => "the scenario's start",
+            _ => "the scenario's origin",
+        };
+        let _ = writeln!(s, "  origin:        (0, 0) km at {origin} ({from})");
     }
     for n in &r.notes {
         let _ = writeln!(s, "  note:          {n}");

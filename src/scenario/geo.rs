@@ -41,6 +41,10 @@ pub(crate) fn is_geographic(doc: &Value) -> bool {
     let has = |o: Option<&Map<String, Value>>, keys: &[(&str, &str)]| {
         o.is_some_and(|o| keys.iter().any(|(geo, _)| o.contains_key(*geo)))
     };
+    // a result file has an `origin` too; it is refused as what it is by the usual path
+    if doc.get("format_version").is_some() {
+        return false;
+    }
     doc.get("origin").is_some()
         || has(object(doc, "start"), START_KEYS)
         || has(object(doc, "goal"), GOAL_KEYS)

@@ -8,8 +8,8 @@
 //! (`role` `path`, `start`, `goal` or `fence`) are skipped. Anything else (a line, a hole in
 //! a polygon, a point without a radius, a bad number) is an error naming the feature.
 //!
-//! The scenario's origin is the start position; its area is the bounding box of the start,
-//! the arrival circle and the threats in the plane, grown by a margin.
+//! The scenario's origin is the start position; its area is the latitude-longitude box around
+//! the start, the arrival circle and the threats, grown by a margin.
 
 use super::load::{Format, ScenarioError, from_geographic};
 use crate::geo::{GeoPoint, LocalFrame, OriginSource};
@@ -67,10 +67,12 @@ pub enum ImportError {
     Empty,
 }
 
+/// The area as a latitude-longitude box, so that it fits the content in any plane (the
+/// scenario may be projected anew at another origin with `--origin`).
 #[derive(Serialize)]
 struct AreaOut {
-    min_km: [f64; 2],
-    max_km: [f64; 2],
+    min: GeoPoint,
+    max: GeoPoint,
 }
 
 #[derive(Serialize)]
@@ -327,9 +329,24 @@ fn area(frame: &LocalFrame, settings: &ImportSettings, threats: &[ThreatOut]) ->
         }
     }
     let margin = (AREA_MARGIN_FRACTION * (hi[0] - lo[0]).max(hi[1] - lo[1])).max(AREA_MARGIN_MIN_KM);
-    let round = |x: f64| (x * 1000.0).round() / 1000.0;
+    let (lo, hi) = ([lo[0] - margin, lo[1] - margin], [hi[0] + margin, hi[1] + margin]);
+    // the planar box's outline in lat/lon, and the lat/lon box around it, rounded outwards
+    let mut south_west = GeoPoint::new(90.0, 180.0);
+    let mut north_east = GeoPoint::new(-90.0, -180.0);
+    let n = 32;
+    for k in 0..=n {
+        let f = f64::from(k) / f64::from(n);
+        let (x, y) = (lo[0] + f * (hi[0] - lo[0]), lo[1] + f * (hi[1] - lo[1]));
+        for p in [[x, lo[1]], [x, hi[1]], [lo[0], y], [hi[0], y]] {
+            let g = frame.km_to_geo(p);
+            south_west = GeoPoint::new(south_west.lat_deg.min(g.lat_deg), south_west.lon_deg.min(g.lon_deg));
+            north_east = GeoPoint::new(north_east.lat_deg.max(g.lat_deg), north_east.lon_deg.max(g.lon_deg));
+        }
+    }
+    let down = |x: f64| (x * 1e3).floor() / 1e3;
+    let up = |x: f64| (x * 1e3).ceil() / 1e3;
     AreaOut {
-        min_km: [round(lo[0] - margin), round(lo[1] - margin)],
-        max_km: [round(hi[0] + margin), round(hi[1] + margin)],
+        min: GeoPoint::new(down(south_west.lat_deg).max(-90.0), down(south_west.lon_deg).max(-180.0)),
+        max: GeoPoint::new(up(north_east.lat_deg).min(90.0), up(north_east.lon_deg).min(180.0)),
     }
 }
