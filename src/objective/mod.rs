@@ -247,6 +247,8 @@ pub struct HorizonProblem {
     /// Keep-out samples of one threat (signed distance or weight, gradient, segment, u),
     /// kept between evaluations so that the inner loop does not allocate.
     keep_out_samples: RefCell<Vec<(f64, Vec2, usize, f64)>>,
+    /// Keep-out sample points of the chain (point, segment, u, bound), shared by the threats.
+    keep_out_points: RefCell<Vec<(Vec2, usize, f64, f64)>>,
 }
 
 /// Partial derivatives of a scalar with respect to one segment's `a = B'(0)`, `b = B'(1)` and
@@ -277,6 +279,7 @@ impl HorizonProblem {
             keep_out_boxes,
             chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)),
             keep_out_samples: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
+            keep_out_points: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
         }
     }
 
@@ -605,6 +608,21 @@ impl NlpProblem for HorizonProblem {
             // gradient agree.
             let goal = s.cost.goal();
             let chain_box = chain.iter().fold(Aabb::EMPTY, |b, sg| b.union(Aabb::from_points([sg.p0, sg.p1, sg.p2])));
+            // the sample points, shared by every threat; the mission ends on entering the
+            // arrival circle, so does the evasion (the arrival circle may well overlap a threat)
+            let mut points = self.keep_out_points.borrow_mut();
+            points.clear();
+            'chain: for (i, seg) in chain.iter().enumerate() {
+                let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
+                for jj in 1..=chords {
+                    let u = jj as f64 / chords as f64;
+                    let q = curve.point(u);
+                    if goal.contains(q) {
+                        break 'chain;
+                    }
+                    points.push((q, i, u, 0.0));
+                }
+            }
             for (shape, shape_box) in s.keep_out.iter().zip(&self.keep_out_boxes) {
                 let gap = box_gap_m(&chain_box, shape_box);
                 if gap > FAR_M {
@@ -613,28 +631,25 @@ impl NlpProblem for HorizonProblem {
                     continue;
                 }
                 samples.clear();
-                let mut lo = f64::INFINITY;
-                // the mission ends on entering the arrival circle, so does the evasion: the
-                // arrival circle may well overlap the threat
-                'chain: for (i, seg) in chain.iter().enumerate() {
-                    let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
-                    for jj in 1..=chords {
-                        let u = jj as f64 / chords as f64;
-                        let q = curve.point(u);
-                        if goal.contains(q) {
-                            break 'chain;
-                        }
-                        // a sample whose signed distance is surely that far above the
-                        // smallest one so far has no weight in the soft minimum (below
-                        // e^−SOFTMIN_CUTOFF)
-                        let bound = point_box_gap_m(q, shape_box).max(shape.signed_distance_lower_bound_m(q));
-                        if bound > lo + SOFTMIN_CUTOFF * SOFTMIN_M {
-                            continue;
-                        }
-                        let (sd, grad) = shape.signed_distance_with_gradient(q);
-                        samples.push((sd, grad, i, u));
-                        lo = lo.min(sd);
+                // Cheap lower bounds of every sample's signed distance; the exact distance of
+                // the sample with the least bound starts the soft minimum, and a sample whose
+                // bound is that far above the smallest distance found has no weight in it
+                // (below e^−SOFTMIN_CUTOFF) and is left out.
+                let mut first = None;
+                for (k, pt) in points.iter_mut().enumerate() {
+                    pt.3 = point_box_gap_m(pt.0, shape_box).max(shape.signed_distance_lower_bound_m(pt.0));
+                    if first.is_none_or(|(_, b)| pt.3 < b) {
+                        first = Some((k, pt.3));
                     }
+                }
+                let mut lo = first.map_or(f64::INFINITY, |(k, _)| shape.signed_distance_m(points[k].0));
+                for &(q, i, u, bound) in points.iter() {
+                    if bound > lo + SOFTMIN_CUTOFF * SOFTMIN_M {
+                        continue;
+                    }
+                    let (sd, grad) = shape.signed_distance_with_gradient(q);
+                    samples.push((sd, grad, i, u));
+                    lo = lo.min(sd);
                 }
                 if samples.is_empty() {
                     values[r] = (s.keep_out_clearance_m - FAR_M) / ls;
