@@ -207,3 +207,143 @@ pub fn time_scaling(s: &Scenario) -> ScalingPoint {
         reached_goal: plan.reached_goal(),
     }
 }
+
+/// Throughput of a Monte Carlo batch on every core.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MonteCarloTiming {
+    /// Scenario name.
+    pub scenario: String,
+    /// Variants run.
+    pub runs: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Wall time of the batch, s.
+    pub wall_s: f64,
+    /// Variants per second.
+    pub runs_per_s: f64,
+    /// Variants that entered a moving threat.
+    pub collisions: usize,
+    /// Share of variants that arrived.
+    pub arrival_rate: f64,
+}
+
+/// Runs `runs` seeded variants of `scenario` (threats manoeuvring at random within the
+/// paper's bounds, as `montecarlo` does by default) on every core, and times the batch.
+#[must_use]
+pub fn montecarlo(scenario: &Scenario, runs: usize) -> MonteCarloTiming {
+    let motion = match scenario.threat_motion {
+        m @ crate::threat::MotionModel::RandomManoeuvre { .. } => m,
+        crate::threat::MotionModel::ConstantVelocity => crate::threat::MotionModel::PAPER_RANDOM,
+    };
+    let cfg = crate::montecarlo::McConfig { runs, seed: 1, method: Method::ThroughOut, threat_motion: motion };
+    let rep = crate::montecarlo::run(scenario, &cfg, &|| {});
+    MonteCarloTiming {
+        scenario: scenario.name.clone(),
+        runs,
+        threads: rayon::current_num_threads(),
+        wall_s: rep.wall_time_s,
+        runs_per_s: runs as f64 / rep.wall_time_s.max(1e-9),
+        collisions: rep.runs.iter().filter(|r| r.collisions > 0).count(),
+        arrival_rate: rep.runs.iter().filter(|r| r.reached_goal).count() as f64 / runs.max(1) as f64,
+    }
+}
+
+/// One performance target and what was measured against it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Target {
+    /// What is measured.
+    pub name: String,
+    /// The limit.
+    pub limit: f64,
+    /// The measurement (same unit).
+    pub measured: f64,
+    /// Unit of both.
+    pub unit: &'static str,
+    /// Whether the measurement is within the limit.
+    pub met: bool,
+}
+
+/// The targets of the performance work, checked against preset timings (and a Monte Carlo
+/// batch when given): median horizon solve ≤ 1 ms on every preset, whole static-1/static-2
+/// plan ≤ 20 ms, dynamic-1/dynamic-2 closed loop ≤ 100 ms, peak memory ≤ 50 MB, and 1000
+/// Monte Carlo runs of dynamic-1 ≤ 60 s (the batch's time scaled to 1000 runs).
+#[must_use]
+pub fn targets(rows: &[SceneTiming], mc: Option<&MonteCarloTiming>) -> Vec<Target> {
+    let mut out = Vec::new();
+    let mut push = |name: String, limit: f64, measured: f64, unit: &'static str| {
+        out.push(Target { name, limit, measured, unit, met: measured <= limit });
+    };
+    let worst_horizon = rows.iter().map(|r| r.horizon_median_ms).fold(0.0, f64::max);
+    push("median horizon solve, slowest preset".into(), 1.0, worst_horizon, "ms");
+    for r in rows {
+        match r.scenario.as_str() {
+            "static-1" | "static-2" => push(format!("whole {} plan", r.scenario), 20.0, r.median_ms, "ms"),
+            "dynamic-1" | "dynamic-2" => push(format!("{} closed loop", r.scenario), 100.0, r.median_ms, "ms"),
+            _ => {}
+        }
+    }
+    if let Some(peak) = rows.iter().filter_map(|r| r.peak_mb).reduce(f64::max) {
+        push("peak memory, any preset".into(), 50.0, peak, "MB");
+    }
+    if let Some(m) = mc {
+        push(format!("{} Monte Carlo, 1000 runs", m.scenario), 60.0, 1000.0 / m.runs_per_s, "s");
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(name: &str, median_ms: f64, horizon_ms: f64, peak_mb: f64) -> SceneTiming {
+        SceneTiming {
+            scenario: name.into(),
+            paper_s: None,
+            median_ms,
+            speedup: None,
+            horizons: 10,
+            horizon_median_ms: horizon_ms,
+            horizon_max_ms: horizon_ms,
+            evaluations_per_horizon: 20.0,
+            peak_mb: Some(peak_mb),
+            reached_goal: true,
+            collisions: 0,
+        }
+    }
+
+    #[test]
+    fn targets_flag_what_is_over_its_limit() {
+        let rows =
+            [row("static-1", 25.0, 0.4, 6.0), row("static-2", 15.0, 0.3, 7.0), row("dynamic-1", 120.0, 1.5, 60.0)];
+        let mc = MonteCarloTiming {
+            scenario: "dynamic-1".into(),
+            runs: 100,
+            threads: 2,
+            wall_s: 2.0,
+            runs_per_s: 50.0,
+            collisions: 0,
+            arrival_rate: 1.0,
+        };
+        let t = targets(&rows, Some(&mc));
+        let get = |name: &str| t.iter().find(|x| x.name == name).expect(name);
+        assert!(!get("whole static-1 plan").met);
+        assert!(get("whole static-2 plan").met);
+        assert!(!get("dynamic-1 closed loop").met);
+        // the slowest preset's median horizon and the largest peak are the ones judged
+        let h = get("median horizon solve, slowest preset");
+        assert!(!h.met && (h.measured - 1.5).abs() < 1e-12);
+        assert!(!get("peak memory, any preset").met);
+        // 1000 runs at 50 runs/s take 20 s
+        let m = get("dynamic-1 Monte Carlo, 1000 runs");
+        assert!(m.met && (m.measured - 20.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_scaling_scene_has_the_threats_asked_for_and_plans() {
+        let s = scaling_scene(30, 150.0, 2_500.0, 3).expect("valid scene");
+        let pt = time_scaling(&s);
+        assert_eq!(pt.threats, 30);
+        assert!(pt.reached_goal);
+        assert!((pt.mission_km - 150.0).abs() < 1e-9);
+    }
+}

@@ -175,6 +175,10 @@ enum Command {
         /// Also sweep the number of threats and the mission length.
         #[arg(long)]
         scaling: bool,
+        /// Monte Carlo variants of dynamic-1 to time on every core (0: none); the target
+        /// is checked on their time scaled to 1000 runs.
+        #[arg(long, default_value_t = 200)]
+        montecarlo: usize,
         /// Write the figures here (JSON).
         #[arg(long)]
         json: Option<PathBuf>,
@@ -274,12 +278,7 @@ fn motion_model(arg: ThreatMotionArg, s: &Scenario) -> (Option<MotionModel>, &'s
         ThreatMotionArg::Random => {
             let m = match s.threat_motion {
                 m @ MotionModel::RandomManoeuvre { .. } => m,
-                MotionModel::ConstantVelocity => MotionModel::RandomManoeuvre {
-                    speed_max_mps: 50.0 / 3.6,
-                    accel_max_mps2: 1.0,
-                    turn_rate_max_radps: 0.2,
-                    command_hold_s: 10.0,
-                },
+                MotionModel::ConstantVelocity => MotionModel::PAPER_RANDOM,
             };
             (Some(m), "random_manoeuvre")
         }
@@ -633,7 +632,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Bench { runs, scaling, json } => {
+        Command::Bench { runs, scaling, montecarlo, json } => {
             anyhow::ensure!(runs > 0, "--runs: must be > 0");
             if let Some(p) = &json {
                 inputs.check(p)?;
@@ -696,8 +695,38 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     sweeps.push(pt);
                 }
             }
+            let mc = if montecarlo > 0 {
+                let s = scenario::resolve("dynamic-1").context("a preset failed to load")?;
+                let m = uavplan::bench::montecarlo(&s, montecarlo);
+                outln!(
+                    "\nmontecarlo {}: {} runs on {} threads in {:.1} s: {:.1} runs/s, {} with a collision, arrival rate {:.3}",
+                    m.scenario,
+                    m.runs,
+                    m.threads,
+                    m.wall_s,
+                    m.runs_per_s,
+                    m.collisions,
+                    m.arrival_rate
+                );
+                Some(m)
+            } else {
+                None
+            };
+            let targets = uavplan::bench::targets(&rows, mc.as_ref());
+            outln!("\ntargets");
+            for t in &targets {
+                outln!(
+                    "  {:<40} {:>9.2} {:<2} (limit {} {}) {}",
+                    t.name,
+                    t.measured,
+                    t.unit,
+                    t.limit,
+                    t.unit,
+                    if t.met { "met" } else { "MISSED" }
+                );
+            }
             if let Some(p) = &json {
-                let doc = serde_json::json!({"presets": rows, "scaling": sweeps, "runs": runs});
+                let doc = serde_json::json!({"presets": rows, "scaling": sweeps, "runs": runs, "montecarlo": mc, "targets": targets});
                 write_atomic(&inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
             }
             Ok(ExitCode::SUCCESS)

@@ -32,6 +32,17 @@ pub enum MotionModel {
     },
 }
 
+impl MotionModel {
+    /// Random manoeuvres within the paper's bounds: speed 0–50 km/h, acceleration ±1 m/s²,
+    /// turn rate ±0.2 rad/s, each command held 10 s.
+    pub const PAPER_RANDOM: MotionModel = MotionModel::RandomManoeuvre {
+        speed_max_mps: 50.0 / 3.6,
+        accel_max_mps2: 1.0,
+        turn_rate_max_radps: 0.2,
+        command_hold_s: 10.0,
+    };
+}
+
 /// A moving disc-shaped threat.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MovingCircle {
