@@ -495,3 +495,64 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
     record.tracks = track_records;
     record
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::QuadBezier;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The clearance check on every 2 s step, without skipping.
+    fn clear_on_every_step(plan: &[TimedBezier], t_s: f64, known: &[MovingState], margin_m: f64) -> bool {
+        let end = plan.last().map_or(t_s, TimedBezier::t1_s).min(t_s + 600.0);
+        let mut j = 0u64;
+        loop {
+            let tau = t_s + j as f64 * 2.0;
+            if tau > end {
+                return true;
+            }
+            if let Some((p, _)) = plan_position(plan, tau) {
+                if known.iter().any(|k| p.distance(k.predict(tau - t_s)) < k.radius_m + margin_m) {
+                    return false;
+                }
+            }
+            j += 1;
+        }
+    }
+
+    #[test]
+    fn the_bounded_clearance_check_agrees_with_every_step() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (mut clear, mut blocked) = (0, 0);
+        for _ in 0..400 {
+            // three chained segments of about 150 s at 30–42 m/s
+            let mut plan = Vec::new();
+            let (mut p, mut t) = (Vec2::ZERO, 0.0);
+            let mut heading: f64 = rng.random_range(-0.5..0.5);
+            for _ in 0..3 {
+                let d: f64 = rng.random_range(120.0..180.0);
+                let v: f64 = rng.random_range(30.0..42.0);
+                let mid = p + 0.5 * d * v * Vec2::new(heading.cos(), heading.sin());
+                heading += rng.random_range(-0.6..0.6);
+                let end = mid + 0.5 * d * v * Vec2::new(heading.cos(), heading.sin());
+                plan.push(TimedBezier::new(QuadBezier::new(p, mid, end), t, d));
+                (p, t) = (end, t + d);
+            }
+            let known: Vec<MovingState> = (0..3)
+                .map(|id| MovingState {
+                    id,
+                    position_m: Vec2::new(rng.random_range(-5e3..25e3), rng.random_range(-12e3..12e3)),
+                    velocity_mps: Vec2::new(rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0)),
+                    radius_m: rng.random_range(1e3..5e3),
+                })
+                .collect();
+            let t_s = rng.random_range(0.0..100.0);
+            let expected = clear_on_every_step(&plan, t_s, &known, 200.0);
+            assert_eq!(plan_is_clear(&plan, t_s, &known, 200.0, 600.0), expected);
+            if expected { clear += 1 } else { blocked += 1 }
+        }
+        // both answers occur, so the agreement says something
+        assert!(clear > 40 && blocked > 40, "clear {clear}, blocked {blocked}");
+    }
+}
