@@ -60,6 +60,20 @@ impl Aabb {
         self.min.x <= other.max.x && other.min.x <= self.max.x && self.min.y <= other.max.y && other.min.y <= self.max.y
     }
 
+    /// Distance from `p` to the box, m (zero inside).
+    #[must_use]
+    pub fn distance_m(&self, p: Vec2) -> f64 {
+        self.gap_m(&Aabb { min: p, max: p })
+    }
+
+    /// Distance between the two boxes, m (zero when they meet).
+    #[must_use]
+    pub fn gap_m(&self, other: &Aabb) -> f64 {
+        let dx = (other.min.x - self.max.x).max(self.min.x - other.max.x).max(0.0);
+        let dy = (other.min.y - self.max.y).max(self.min.y - other.max.y).max(0.0);
+        dx.hypot(dy)
+    }
+
     /// Whether `p` lies in the closed box.
     #[must_use]
     pub fn contains(&self, p: Vec2) -> bool {

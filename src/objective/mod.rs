@@ -201,20 +201,6 @@ const PER_SEGMENT: usize = 6;
 /// Beyond this gap between boxes a static threat to evade cannot bind, m.
 const FAR_M: f64 = 2_000.0;
 
-/// Distance between two boxes (0 when they overlap), m.
-fn box_gap_m(a: &Aabb, b: &Aabb) -> f64 {
-    let dx = (b.min.x - a.max.x).max(a.min.x - b.max.x).max(0.0);
-    let dy = (b.min.y - a.max.y).max(a.min.y - b.max.y).max(0.0);
-    dx.hypot(dy)
-}
-
-/// Distance from `p` to box `b`, m (zero inside).
-fn point_box_gap_m(p: Vec2, b: &Aabb) -> f64 {
-    let dx = (b.min.x - p.x).max(p.x - b.max.x).max(0.0);
-    let dy = (b.min.y - p.y).max(p.y - b.max.y).max(0.0);
-    dx.hypot(dy)
-}
-
 /// Soft-minimum samples farther above the smallest than this many temperatures are left
 /// out: their weight is below `e^−30 ≈ 1e−13`.
 const SOFTMIN_CUTOFF: f64 = 30.0;
@@ -624,7 +610,7 @@ impl NlpProblem for HorizonProblem {
                 }
             }
             for (shape, shape_box) in s.keep_out.iter().zip(&self.keep_out_boxes) {
-                let gap = box_gap_m(&chain_box, shape_box);
+                let gap = chain_box.gap_m(shape_box);
                 if gap > FAR_M {
                     values[r] = (s.keep_out_clearance_m - FAR_M) / ls;
                     r += 1;
@@ -637,7 +623,13 @@ impl NlpProblem for HorizonProblem {
                 // (below e^−SOFTMIN_CUTOFF) and is left out.
                 let mut first = None;
                 for (k, pt) in points.iter_mut().enumerate() {
-                    pt.3 = point_box_gap_m(pt.0, shape_box).max(shape.signed_distance_lower_bound_m(pt.0));
+                    pt.3 = shape.signed_distance_lower_bound_m(pt.0);
+                    // outside the threat's box the signed distance is at least the distance
+                    // to the box (inside it the threat may be entered: no bound from the box)
+                    let to_box = shape_box.distance_m(pt.0);
+                    if to_box > 0.0 {
+                        pt.3 = pt.3.max(to_box);
+                    }
                     if first.is_none_or(|(_, b)| pt.3 < b) {
                         first = Some((k, pt.3));
                     }

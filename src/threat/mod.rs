@@ -143,9 +143,7 @@ impl Shape {
             Shape::Sector(s) => p.distance(s.center_m()) - s.radius_m(),
             Shape::Polygon(g) => {
                 let b = g.bounding_box();
-                let dx = (b.min.x - p.x).max(p.x - b.max.x);
-                let dy = (b.min.y - p.y).max(p.y - b.max.y);
-                if dx <= 0.0 && dy <= 0.0 { f64::NEG_INFINITY } else { dx.max(0.0).hypot(dy.max(0.0)) }
+                if b.contains(p) { f64::NEG_INFINITY } else { b.distance_m(p) }
             }
         }
     }

@@ -199,6 +199,17 @@ proptest! {
     }
 
     #[test]
+    fn the_lower_bound_is_below_the_signed_distance(s in arb_shape(), x in -80.0..80.0f64, y in -80.0..80.0f64) {
+        let p = v(x, y);
+        prop_assert!(s.signed_distance_lower_bound_m(p) <= s.signed_distance_m(p) + 1e-9);
+        // and so is the distance to the shape's box, outside the box
+        let b = s.bounding_box();
+        if !b.contains(p) {
+            prop_assert!(b.distance_m(p) <= s.signed_distance_m(p) + 1e-9);
+        }
+    }
+
+    #[test]
     fn segment_distance_matches_dense_sampling(
         s in arb_shape(),
         ax in -80.0..80.0f64, ay in -80.0..80.0f64,
