@@ -231,11 +231,8 @@ pub struct MonteCarloTiming {
 /// paper's bounds, as `montecarlo` does by default) on every core, and times the batch.
 #[must_use]
 pub fn montecarlo(scenario: &Scenario, runs: usize) -> MonteCarloTiming {
-    let motion = match scenario.threat_motion {
-        m @ crate::threat::MotionModel::RandomManoeuvre { .. } => m,
-        crate::threat::MotionModel::ConstantVelocity => crate::threat::MotionModel::PAPER_RANDOM,
-    };
-    let cfg = crate::montecarlo::McConfig { runs, seed: 1, method: Method::ThroughOut, threat_motion: motion };
+    let threat_motion = crate::montecarlo::random_motion(scenario);
+    let cfg = crate::montecarlo::McConfig { runs, seed: 1, method: Method::ThroughOut, threat_motion };
     let rep = crate::montecarlo::run(scenario, &cfg, &|| {});
     MonteCarloTiming {
         scenario: scenario.name.clone(),

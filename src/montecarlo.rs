@@ -58,6 +58,16 @@ pub struct McReport {
     pub wall_time_s: f64,
 }
 
+/// The random manoeuvres of a batch: the scenario's own model when it is random, else the
+/// paper's bounds ([`MotionModel::PAPER_RANDOM`]).
+#[must_use]
+pub fn random_motion(s: &Scenario) -> MotionModel {
+    match s.threat_motion {
+        m @ MotionModel::RandomManoeuvre { .. } => m,
+        MotionModel::ConstantVelocity => MotionModel::PAPER_RANDOM,
+    }
+}
+
 /// The scenario without its moving threats.
 #[must_use]
 pub fn without_moving_threats(s: &Scenario) -> Scenario {

@@ -275,13 +275,7 @@ fn load(name: &str, inputs: &mut Inputs) -> Result<Scenario> {
 fn motion_model(arg: ThreatMotionArg, s: &Scenario) -> (Option<MotionModel>, &'static str) {
     match arg {
         ThreatMotionArg::Constant => (Some(MotionModel::ConstantVelocity), "constant_velocity"),
-        ThreatMotionArg::Random => {
-            let m = match s.threat_motion {
-                m @ MotionModel::RandomManoeuvre { .. } => m,
-                MotionModel::ConstantVelocity => MotionModel::PAPER_RANDOM,
-            };
-            (Some(m), "random_manoeuvre")
-        }
+        ThreatMotionArg::Random => (Some(uavplan::montecarlo::random_motion(s)), "random_manoeuvre"),
     }
 }
 
@@ -748,14 +742,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     inputs.check(p)?;
                 }
                 let speed_range_kmh = parse_range(&speed_range_kmh).context("--speed-range-kmh")?;
-                let size = std::fs::metadata(&file).with_context(|| format!("cannot read {}", file.display()))?.len();
-                anyhow::ensure!(
-                    size <= scenario::MAX_FILE_BYTES,
-                    "{} is {size} bytes, more than the limit of {} MiB",
-                    file.display(),
-                    scenario::MAX_FILE_BYTES >> 20
-                );
-                let text = std::fs::read_to_string(&file).with_context(|| format!("cannot read {}", file.display()))?;
+                let text = scenario::read_text(&file).with_context(|| format!("cannot read {}", file.display()))?;
                 let stem = file.file_stem().map_or_else(|| "imported".into(), |s| s.to_string_lossy().into_owned());
                 let settings = scenario::ImportSettings {
                     name: name.unwrap_or(stem),

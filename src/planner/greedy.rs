@@ -35,19 +35,8 @@ impl<'a> GreedyVo<'a> {
     #[must_use]
     pub fn new(scenario: &'a Scenario) -> Self {
         let field = scenario.static_field();
-        let problem = RouteProblem {
-            field: &field,
-            exposure_weight: scenario.planner.exposure_weight,
-            goal: scenario.goal,
-            fence: scenario.fence.as_ref(),
-            start_m: scenario.start.position_m,
-            region: RouteProblem::default_region(
-                scenario.area,
-                scenario.start.position_m,
-                scenario.goal,
-                scenario.fence.as_ref(),
-            ),
-        };
+        let problem =
+            RouteProblem::for_scenario(scenario, &field, scenario.planner.exposure_weight, scenario.start.position_m);
         let route = plan_route(&problem);
         Self { scenario, route, progress_s: 0.0 }
     }

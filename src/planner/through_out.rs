@@ -260,15 +260,7 @@ impl<'a> ThroughOut<'a> {
     }
 
     fn route_problem(&self, from: Vec2) -> RouteProblem<'_> {
-        let s = self.scenario;
-        RouteProblem {
-            field: &self.field,
-            exposure_weight: s.planner.exposure_weight,
-            goal: s.goal,
-            fence: s.fence.as_ref(),
-            start_m: from,
-            region: RouteProblem::default_region(s.area, from, s.goal, s.fence.as_ref()),
-        }
+        RouteProblem::for_scenario(self.scenario, &self.field, self.scenario.planner.exposure_weight, from)
     }
 
     fn reroute(&mut self, from: Vec2) {

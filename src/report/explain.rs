@@ -63,19 +63,7 @@ pub fn explain(scenario: &Scenario, metrics: &Metrics) -> Option<String> {
     if !start_inside.is_empty() {
         return Some(format!("{lead}: it starts inside threat {} and must leave it", id_list(&start_inside)));
     }
-    let problem = RouteProblem {
-        field: &field,
-        exposure_weight: f64::INFINITY,
-        goal: scenario.goal,
-        fence: scenario.fence.as_ref(),
-        start_m: scenario.start.position_m,
-        region: RouteProblem::default_region(
-            scenario.area,
-            scenario.start.position_m,
-            scenario.goal,
-            scenario.fence.as_ref(),
-        ),
-    };
+    let problem = RouteProblem::for_scenario(scenario, &field, f64::INFINITY, scenario.start.position_m);
     // the search for a way around gets the run's planning-time budget again, so that a
     // scene too large to search in time still gets its report
     let deadline = crate::planner::deadline(Instant::now(), scenario);

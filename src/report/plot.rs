@@ -110,6 +110,34 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
 /// The chart every panel draws on: km on both axes.
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
+/// A km chart on `area` over `x` × `y` with its caption, grid and axis labels, and the scene
+/// drawn on it. The margins and label sizes are the ones `compare_panel` allows for when it
+/// makes the axes equal.
+fn scene_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    scenario: &Scenario,
+    caption: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Result<Chart<'a, DB>, PlotError> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(44)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc("east (km)")
+        .y_desc("north (km)")
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(draw_err)?;
+    draw_scene(&mut chart, scenario)?;
+    Ok(chart)
+}
+
 /// The scene under the paths: mission area, fence, static threats true to shape with their
 /// ids, and the arrival circle.
 fn draw_scene<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scenario: &Scenario) -> Result<(), PlotError> {
@@ -185,22 +213,7 @@ fn panel<DB: DrawingBackend>(
     legend: bool,
 ) -> Result<(), PlotError> {
     let ((x0, x1), (y0, y1)) = extent(scenario, &[result]);
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(44)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(draw_err)?;
-    chart
-        .configure_mesh()
-        .x_desc("east (km)")
-        .y_desc("north (km)")
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(draw_err)?;
-
-    draw_scene(&mut chart, scenario)?;
+    let mut chart = scene_chart(area, scenario, caption, (x0, x1), (y0, y1))?;
 
     // global route
     if !result.route_km.is_empty() {
@@ -374,21 +387,8 @@ fn compare_panel<DB: DrawingBackend>(
         let grow = 0.5 * (span_y * plot_w / plot_h - span_x);
         (x0, x1) = (x0 - grow, x1 + grow);
     }
-    let mut chart = ChartBuilder::on(area)
-        .caption(format!("{}: the methods compared", scenario.name), ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(44)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(draw_err)?;
-    chart
-        .configure_mesh()
-        .x_desc("east (km)")
-        .y_desc("north (km)")
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(draw_err)?;
-    draw_scene(&mut chart, scenario)?;
+    let caption = format!("{}: the methods compared", scenario.name);
+    let mut chart = scene_chart(area, scenario, &caption, (x0, x1), (y0, y1))?;
     // moving threats: their tracks (the same in every run), where they start
     if let Some(r) = results.first() {
         let mover = RGBColor(214, 39, 40);

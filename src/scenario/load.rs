@@ -69,7 +69,7 @@ pub enum ScenarioError {
         source: std::io::Error,
     },
     /// The file is larger than [`MAX_FILE_BYTES`]: most likely not a scenario.
-    #[error("{path} is {bytes} bytes, more than the limit of {} MiB for a scenario file", MAX_FILE_BYTES >> 20)]
+    #[error("{path} is {bytes} bytes, more than the limit of {} MiB for an input file", MAX_FILE_BYTES >> 20)]
     TooLarge {
         /// File that was refused.
         path: String,
@@ -271,6 +271,28 @@ fn with_hint(text: &str, message: String) -> String {
     }
 }
 
+/// Reads an input file as text: refused when over [`MAX_FILE_BYTES`] (most likely not what
+/// the user meant to give) or not UTF-8.
+///
+/// # Errors
+/// [`ScenarioError::Io`], [`ScenarioError::TooLarge`], or [`ScenarioError::Parse`] for bytes
+/// that are not UTF-8.
+pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    let io = |source| ScenarioError::Io { path: path.display().to_string(), source };
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_FILE_BYTES {
+        return Err(ScenarioError::TooLarge { path: path.display().to_string(), bytes: size });
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
+    String::from_utf8(bytes).map_err(|e| ScenarioError::Parse {
+        format: "text",
+        path: ".".into(),
+        message: format!("the file is not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
+        line: None,
+        column: None,
+    })
+}
+
 /// Reads and validates a scenario file; the format follows the extension (`.json`, `.toml`),
 /// or the content when the extension says neither.
 ///
@@ -278,19 +300,7 @@ fn with_hint(text: &str, message: String) -> String {
 /// [`ScenarioError::Io`] when the file cannot be read, [`ScenarioError::TooLarge`] when it is
 /// over [`MAX_FILE_BYTES`], otherwise as [`from_str`].
 pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
-    let io = |source| ScenarioError::Io { path: path.display().to_string(), source };
-    let size = std::fs::metadata(path).map_err(io)?.len();
-    if size > MAX_FILE_BYTES {
-        return Err(ScenarioError::TooLarge { path: path.display().to_string(), bytes: size });
-    }
-    let bytes = std::fs::read(path).map_err(io)?;
-    let text = String::from_utf8(bytes).map_err(|e| ScenarioError::Parse {
-        format: "text",
-        path: ".".into(),
-        message: format!("the file is not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
-        line: None,
-        column: None,
-    })?;
+    let text = read_text(path)?;
     let format = match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase) {
         Some(e) if e == "json" => Format::Json,
         Some(e) if e == "toml" => Format::Toml,

@@ -17,7 +17,7 @@ pub use import::{AREA_MARGIN_FRACTION, AREA_MARGIN_MIN_KM, ImportError, ImportSe
 pub use load::{
     FieldProblem, Format, MAX_ANGLE_DEG, MAX_AREA_SIDE_KM, MAX_COORDINATE_KM, MAX_FILE_BYTES, MAX_POLYGON_VERTICES,
     MAX_RADIUS_KM, MAX_THREAT_SPEED_KMH, MAX_THREATS, MAX_TOTAL_VERTICES, ScenarioError, from_file, from_path,
-    from_str, resolve,
+    from_str, read_text, resolve,
 };
 
 use crate::geo::{GeoPoint, LocalFrame, OriginSource};

@@ -57,6 +57,16 @@ fn seg_dist(px: f64, py: f64, ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
     (px - ax - t * dx).hypot(py - ay - t * dy)
 }
 
+/// Distance from `(x, y)` to the closed ring `pts`, km.
+fn ring_distance(pts: &[(f64, f64)], x: f64, y: f64) -> f64 {
+    (0..pts.len())
+        .map(|i| {
+            let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+            seg_dist(x, y, a.0, a.1, b.0, b.1)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn winding(pts: &[(f64, f64)], x: f64, y: f64) -> i32 {
     let n = pts.len();
     let mut w = 0;
@@ -93,13 +103,7 @@ impl Area {
                     (bearing - axis + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
                 diff.abs() <= *half + 1e-12
             }
-            Area::Polygon(pts) => {
-                winding(pts, x, y) != 0
-                    || (0..pts.len()).any(|i| {
-                        let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
-                        seg_dist(x, y, a.0, a.1, b.0, b.1) <= 1e-12
-                    })
-            }
+            Area::Polygon(pts) => winding(pts, x, y) != 0 || ring_distance(pts, x, y) <= 1e-12,
         }
     }
 
@@ -120,12 +124,7 @@ impl Area {
                 let edge = |a: f64| seg_dist(x, y, *cx, *cy, cx + r * a.cos(), cy + r * a.sin());
                 arc.min(edge(axis + half)).min(edge(axis - half))
             }
-            Area::Polygon(pts) => (0..pts.len())
-                .map(|i| {
-                    let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
-                    seg_dist(x, y, a.0, a.1, b.0, b.1)
-                })
-                .fold(f64::INFINITY, f64::min),
+            Area::Polygon(pts) => ring_distance(pts, x, y),
         }
     }
 
@@ -141,12 +140,7 @@ impl Area {
                 let edge = |a: f64| seg_dist(x, y, *cx, *cy, cx + r * a.cos(), cy + r * a.sin());
                 arc.min(edge(axis + half)).min(edge(axis - half))
             }
-            Area::Polygon(pts) => (0..pts.len())
-                .map(|i| {
-                    let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
-                    seg_dist(x, y, a.0, a.1, b.0, b.1)
-                })
-                .fold(f64::INFINITY, f64::min),
+            Area::Polygon(pts) => ring_distance(pts, x, y),
         }
     }
 }

@@ -23,7 +23,7 @@ pub mod graph;
 pub mod refine;
 
 use crate::geometry::{Aabb, Vec2};
-use crate::scenario::{Fence, Goal};
+use crate::scenario::{Fence, Goal, Scenario};
 use crate::threat::ThreatField;
 pub use graph::SearchFailure;
 use std::time::Instant;
@@ -56,7 +56,22 @@ pub struct RouteProblem<'a> {
     pub region: Aabb,
 }
 
-impl RouteProblem<'_> {
+impl<'a> RouteProblem<'a> {
+    /// The problem of `scenario` from `start_m` over `field` (its static threats) with
+    /// exposure weight λ, searched over the default region.
+    #[must_use]
+    pub fn for_scenario(scenario: &'a Scenario, field: &'a ThreatField, exposure_weight: f64, start_m: Vec2) -> Self {
+        let fence = scenario.fence.as_ref();
+        RouteProblem {
+            field,
+            exposure_weight,
+            goal: scenario.goal,
+            fence,
+            start_m,
+            region: Self::default_region(scenario.area, start_m, scenario.goal, fence),
+        }
+    }
+
     /// Exact cost of the straight segment `a`–`b`, m: length plus λ times the length inside
     /// threats; infinite when it leaves the fence or, with infinite λ, enters a threat.
     #[must_use]
