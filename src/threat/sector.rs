@@ -82,6 +82,27 @@ impl Sector {
         if self.half_span_rad <= FRAC_PI_2 { left_of_cw && right_of_ccw } else { left_of_cw || right_of_ccw }
     }
 
+    /// Whether segment `a`–`b` certainly misses the wedge (the sector's two edge half-planes),
+    /// a quick test that spares the disc and edge intersections of most chords near a
+    /// sector. Both ends must be clearly outside: a margin above the slack of
+    /// [`Sector::in_wedge`] keeps the answer the same as the full test's.
+    pub(super) fn misses_wedge(&self, a: Vec2, b: Vec2) -> bool {
+        if self.is_full_disc() {
+            return false;
+        }
+        let (da, db) = (a - self.center_m, b - self.center_m);
+        let margin = -1e-9 * da.length().max(db.length());
+        let out_cw = |d: Vec2| self.edge_cw.perp_dot(d) < margin;
+        let out_ccw = |d: Vec2| d.perp_dot(self.edge_ccw) < margin;
+        if self.half_span_rad <= FRAC_PI_2 {
+            // a convex wedge: both ends beyond the same edge line
+            (out_cw(da) && out_cw(db)) || (out_ccw(da) && out_ccw(db))
+        } else {
+            // a reflex wedge: its complement is convex, and holds both ends
+            out_cw(da) && out_ccw(da) && out_cw(db) && out_ccw(db)
+        }
+    }
+
     /// Whether `p` lies in the closed sector.
     #[must_use]
     pub fn contains(&self, p: Vec2) -> bool {
@@ -162,6 +183,9 @@ impl Sector {
 
     /// Parameters `t ∈ [0, 1]` where segment `a + t(b−a)` is inside the sector.
     pub(crate) fn inside_intervals(&self, a: Vec2, b: Vec2, out: &mut Intervals) {
+        if self.misses_wedge(a, b) {
+            return;
+        }
         let mut disc = Intervals::new();
         super::Circle::new(self.center_m, self.radius_m).inside_intervals(a, b, &mut disc);
         let Some((lo, hi)) = disc.first() else {

@@ -199,6 +199,27 @@ proptest! {
     }
 
     #[test]
+    fn a_segment_the_quick_test_rejects_misses_the_sector(
+        x in -50.0..50.0f64, y in -50.0..50.0f64, r in 1.0..30.0f64, axis in -PI..PI, span in 0.1..6.2f64,
+        ax in -80.0..80.0f64, ay in -80.0..80.0f64,
+        bx in -80.0..80.0f64, by in -80.0..80.0f64,
+    ) {
+        let s = Sector::new(v(x, y), r, axis, span);
+        let (a, b) = (v(ax, ay), v(bx, by));
+        if s.misses_wedge(a, b) {
+            let n = 2_000;
+            // no point of the segment lies in the wedge, let alone in the sector
+            for k in 0..=n {
+                let p = a.lerp(b, k as f64 / n as f64);
+                let d = p - v(x, y);
+                let bearing = d.y.atan2(d.x);
+                let off = (bearing - axis + PI).rem_euclid(2.0 * PI) - PI;
+                prop_assert!(off.abs() > 0.5 * span - 1e-9, "point {:?} at {} from the axis", p, off);
+            }
+        }
+    }
+
+    #[test]
     fn the_lower_bound_is_below_the_signed_distance(s in arb_shape(), x in -80.0..80.0f64, y in -80.0..80.0f64) {
         let p = v(x, y);
         prop_assert!(s.signed_distance_lower_bound_m(p) <= s.signed_distance_m(p) + 1e-9);
