@@ -192,8 +192,11 @@ impl Shape {
             let n = if len > 0.0 { d / len } else { Vec2::X };
             return (len - c.radius_m(), n);
         }
-        let f = self.nearest_feature(p);
-        let sd = if self.contains(p) { -f.distance_m } else { f.distance_m };
+        let (f, inside) = match self {
+            Shape::Sector(s) => s.nearest_feature_and_inside(p),
+            _ => (self.nearest_feature(p), self.contains(p)),
+        };
+        let sd = if inside { -f.distance_m } else { f.distance_m };
         (sd, f.normal)
     }
 

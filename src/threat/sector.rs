@@ -112,19 +112,26 @@ impl Sector {
 
     /// Nearest boundary feature (arc, either edge, or a corner) with its outward normal.
     pub(crate) fn nearest_feature(&self, p: Vec2) -> Feature {
+        self.nearest_feature_and_inside(p).0
+    }
+
+    /// [`Sector::nearest_feature`] and whether `p` is inside, from one pass (the signed
+    /// distance needs both, and the keep-out rows ask for it at every sample).
+    pub(crate) fn nearest_feature_and_inside(&self, p: Vec2) -> (Feature, bool) {
         let d = p - self.center_m;
         let len = d.length();
         let radial = if len > 0.0 { d / len } else { self.axis };
+        let wedge = self.in_wedge(d);
+        let inside = d.length_squared() <= self.radius_m * self.radius_m && wedge;
         // Arc: the radial projection if the bearing is inside the span, else the nearer end.
-        let mut best = if self.in_wedge(d) {
+        let mut best = if wedge {
             Feature { distance_m: (len - self.radius_m).abs(), normal: radial }
         } else {
             Feature { distance_m: f64::INFINITY, normal: radial }
         };
         if self.is_full_disc() {
-            return best;
+            return (best, inside);
         }
-        let inside = self.contains(p);
         for (edge, outward) in [
             (self.edge_ccw, Vec2::new(-self.edge_ccw.y, self.edge_ccw.x)),
             (self.edge_cw, Vec2::new(self.edge_cw.y, -self.edge_cw.x)),
@@ -138,7 +145,7 @@ impl Sector {
                 best = Feature { distance_m: dist, normal };
             }
         }
-        best
+        (best, inside)
     }
 
     /// Distance from segment `a`–`b` to the sector, m, for a segment disjoint from it.
