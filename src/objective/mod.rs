@@ -438,6 +438,8 @@ impl NlpProblem for HorizonProblem {
             let a_mag = l.accel_magnitude_max_mps2();
             let a_lat = l.lateral_accel_max_mps2();
             let mut t_start = s.frame.t0_s;
+            // whether the chain has entered the arrival circle at an earlier mover sample
+            let mut arrived = false;
             for (i, seg) in chain.iter().enumerate() {
                 let k = kinematics(seg);
                 let t = seg.duration_s;
@@ -528,14 +530,29 @@ impl NlpProblem for HorizonProblem {
                     }
                 }
                 // moving threats: a soft minimum over sample times of the clearance left
-                // (u = 0 is the previous segment's end, or the present state)
+                // (u = 0 is the previous segment's end, or the present state); the mission
+                // ends on entering the arrival circle, and so does the clearance: samples from
+                // the first one inside it on are left out
                 let ms = s.settings.mover_samples.clamp(1, MAX_MOVER_SAMPLES);
                 let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
                 let ls = s.frame.length_scale_m;
+                let live = if arrived || s.movers.is_empty() {
+                    0
+                } else {
+                    let goal = s.cost.goal();
+                    (0..ms).find(|jj| goal.contains(curve.point((jj + 1) as f64 / ms as f64))).unwrap_or(ms)
+                };
+                arrived |= live < ms;
                 for mv in &s.movers {
+                    if live == 0 {
+                        // nothing left to clear: a constant row, as for a threat far away
+                        values[r] = -FAR_M / ls;
+                        r += 1;
+                        continue;
+                    }
                     let mut gs = [(0.0f64, Vec2::ZERO, 0.0f64, 0.0f64); MAX_MOVER_SAMPLES];
                     let mut lo = f64::INFINITY;
-                    for (jj, slot) in gs.iter_mut().enumerate().take(ms) {
+                    for (jj, slot) in gs.iter_mut().enumerate().take(live) {
                         let u = (jj + 1) as f64 / ms as f64;
                         let tau = t_start + u * t;
                         let c = mv.position_m + (tau - mv.t_ref_s) * mv.velocity_mps;
@@ -550,7 +567,7 @@ impl NlpProblem for HorizonProblem {
                     }
                     // weights of the soft minimum, computed once
                     let mut sum = 0.0;
-                    for x in &mut gs[..ms] {
+                    for x in &mut gs[..live] {
                         let w = (-(x.0 - lo) / SOFTMIN_M).exp();
                         sum += w;
                         x.0 = w;
@@ -562,7 +579,7 @@ impl NlpProblem for HorizonProblem {
                         // gather per control point and per time first, chain once
                         let mut gq = [Vec2::ZERO; 3];
                         let (mut g_all, mut g_own) = (0.0, 0.0);
-                        for &(w, dhat, u, g_tau) in &gs[..ms] {
+                        for &(w, dhat, u, g_tau) in &gs[..live] {
                             let w = w / sum;
                             let gp = -w * dhat / ls;
                             let v = 1.0 - u;
@@ -699,12 +716,17 @@ impl HorizonProblem {
                 .movers
                 .iter()
                 .map(|mv| {
+                    let goal = self.spec.cost.goal();
                     let mut t_start = self.spec.frame.t0_s;
                     let mut least = f64::INFINITY;
-                    for seg in chain {
+                    // as the constraint rows: up to the first sample inside the arrival circle
+                    'chain: for seg in chain {
                         let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
                         for jj in 1..=ms {
                             let u = jj as f64 / ms as f64;
+                            if goal.contains(curve.point(u)) {
+                                break 'chain;
+                            }
                             let tau = t_start + u * seg.duration_s;
                             let c = mv.position_m + (tau - mv.t_ref_s) * mv.velocity_mps;
                             least = least.min(curve.point(u).distance(c) - mv.required_m(tau).0);

@@ -150,3 +150,51 @@ fn constraints_measure_the_true_kinematics() {
     assert_relative_eq!(c[4], (-3.0 + (vmax - vmin) / 4.0) / 5.0, epsilon = 1e-12);
     assert!(c[4] > 0.0);
 }
+
+#[test]
+fn moving_threats_count_only_until_the_arrival_circle() {
+    // A parked threat on the chain's end: a collision course, unless the mission has ended
+    // by then in an arrival circle the chain enters in its second segment.
+    let mut s = spec(false);
+    s.keep_out.clear();
+    s.min_total_s = None;
+    let x = x0();
+    let chain = HorizonProblem::new(s.clone()).segments(&x);
+    let end = chain[2].p2;
+    let clearance_m = 500.0;
+    s.movers = vec![PredictedMover {
+        position_m: end,
+        velocity_mps: Vec2::ZERO,
+        clearance_m,
+        growth_mps: 0.0,
+        growth_cap_m: 0.0,
+        t_ref_s: s.frame.t0_s,
+    }];
+    let mid = chain[1];
+    let radius_m = 0.3 * mid.p0.distance(mid.p2);
+    let inside = Goal { center_m: mid.p2, radius_m };
+    assert!(inside.center_m.distance(end) > radius_m, "the threat waits beyond the arrival circle");
+    // the chain up to its entry into the circle stays clear of the threat (dense check)
+    let mut before_entry = f64::INFINITY;
+    'chain: for sg in &chain {
+        let curve = QuadBezier::new(sg.p0, sg.p1, sg.p2);
+        for k in 0..=1000 {
+            let q = curve.point(k as f64 / 1000.0);
+            if inside.contains(q) {
+                break 'chain;
+            }
+            before_entry = before_entry.min(q.distance(end));
+        }
+    }
+    assert!(before_entry > clearance_m + 100.0, "setup: {before_entry} m before the entry");
+
+    // with the arrival circle far away, the threat must be cleared
+    let far = HorizonProblem::new(s.clone());
+    assert!(far.violations(&x).clearance > 0.0);
+    assert!(far.clearance_left_m(&x)[0] < 0.0);
+    // entering the circle first: nothing to clear
+    s.cost = ChordCost::new(Vec::new(), 10.0, inside);
+    let arrive = HorizonProblem::new(s);
+    assert!(arrive.violations(&x).clearance <= 0.0);
+    assert!(arrive.clearance_left_m(&x)[0] > 0.0);
+}

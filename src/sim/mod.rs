@@ -22,7 +22,7 @@ pub mod metrics;
 use crate::geometry::{TimedBezier, Vec2};
 use crate::planner::PlanOptions;
 use crate::planner::velocity_obstacle::risk;
-use crate::scenario::Scenario;
+use crate::scenario::{Goal, Scenario};
 use crate::threat::{MotionModel, MovingState, ThreatTracks};
 use crate::trajectory::Trajectory;
 use crate::vehicle::VehicleState;
@@ -289,13 +289,22 @@ fn goal_entry(
 }
 
 /// Whether the plan from `t_s` on keeps `margin_m` from every known threat predicted at
-/// constant velocity, over at most `lookahead_s`, checked every 2 s.
+/// constant velocity, over at most `lookahead_s` and until it enters the arrival circle
+/// `goal` (where the mission ends), checked every 2 s.
 ///
 /// Grid points where no threat can have come near are skipped: a threat `g` metres beyond
-/// its margin cannot close that gap in less than `g / (v_uav + v_threat)`. The UAV's speed
+/// its margin cannot close that gap in less than `g / (v_uav + v_threat)`, nor can the UAV
+/// reach the arrival circle from `d` metres away in less than `d / v_uav`. The UAV's speed
 /// along a quadratic Bézier is largest at one of its ends (`B'` is linear in `u`), so the
 /// fastest segment end bounds it. The answer is the one the full grid gives.
-fn plan_is_clear(plan: &[TimedBezier], t_s: f64, known: &[MovingState], margin_m: f64, lookahead_s: f64) -> bool {
+fn plan_is_clear(
+    plan: &[TimedBezier],
+    t_s: f64,
+    known: &[MovingState],
+    margin_m: f64,
+    lookahead_s: f64,
+    goal: &Goal,
+) -> bool {
     const STEP_S: f64 = 2.0;
     if known.is_empty() {
         return true;
@@ -310,6 +319,10 @@ fn plan_is_clear(plan: &[TimedBezier], t_s: f64, known: &[MovingState], margin_m
         }
         let mut skip_s = f64::INFINITY;
         if let Some((p, _)) = plan_position(plan, tau) {
+            if goal.contains(p) {
+                return true;
+            }
+            skip_s = (p.distance(goal.center_m) - goal.radius_m) / v_uav;
             for k in known {
                 let gap = p.distance(k.predict(tau - t_s)) - (k.radius_m + margin_m);
                 if gap < 0.0 {
@@ -387,7 +400,7 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
             if newly_known {
                 trigger = Some(Trigger::NewThreat);
             } else if k % check_every == 0 && k > last_replan_tick {
-                if !plan_is_clear(&plan, t, &known, config.safety_margin_m, 600.0) {
+                if !plan_is_clear(&plan, t, &known, config.safety_margin_m, 600.0, &goal) {
                     trigger = Some(Trigger::Clearance);
                 } else if k - last_replan_tick >= risk_every
                     && known.iter().any(|s| {
@@ -504,7 +517,7 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     /// The clearance check on every 2 s step, without skipping.
-    fn clear_on_every_step(plan: &[TimedBezier], t_s: f64, known: &[MovingState], margin_m: f64) -> bool {
+    fn clear_on_every_step(plan: &[TimedBezier], t_s: f64, known: &[MovingState], margin_m: f64, goal: &Goal) -> bool {
         let end = plan.last().map_or(t_s, TimedBezier::t1_s).min(t_s + 600.0);
         let mut j = 0u64;
         loop {
@@ -513,6 +526,9 @@ mod tests {
                 return true;
             }
             if let Some((p, _)) = plan_position(plan, tau) {
+                if goal.contains(p) {
+                    return true;
+                }
                 if known.iter().any(|k| p.distance(k.predict(tau - t_s)) < k.radius_m + margin_m) {
                     return false;
                 }
@@ -524,7 +540,7 @@ mod tests {
     #[test]
     fn the_bounded_clearance_check_agrees_with_every_step() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let (mut clear, mut blocked) = (0, 0);
+        let (mut clear, mut blocked, mut cut) = (0, 0, 0);
         for _ in 0..400 {
             // three chained segments of about 150 s at 30–42 m/s
             let mut plan = Vec::new();
@@ -548,11 +564,29 @@ mod tests {
                 })
                 .collect();
             let t_s = rng.random_range(0.0..100.0);
-            let expected = clear_on_every_step(&plan, t_s, &known, 200.0);
-            assert_eq!(plan_is_clear(&plan, t_s, &known, 200.0, 600.0), expected);
-            if expected { clear += 1 } else { blocked += 1 }
+            // an arrival circle somewhere along or beside the plan, often reached within it
+            let goal = Goal {
+                center_m: Vec2::new(rng.random_range(5e3..25e3), rng.random_range(-6e3..6e3)),
+                radius_m: rng.random_range(1e3..5e3),
+            };
+            let expected = clear_on_every_step(&plan, t_s, &known, 200.0, &goal);
+            assert_eq!(plan_is_clear(&plan, t_s, &known, 200.0, 600.0, &goal), expected);
+            // with no arrival in reach, the check runs to the plan's end
+            let away = Goal { center_m: Vec2::new(1e7, 1e7), radius_m: 1e3 };
+            let to_end = clear_on_every_step(&plan, t_s, &known, 200.0, &away);
+            assert_eq!(plan_is_clear(&plan, t_s, &known, 200.0, 600.0, &away), to_end);
+            if expected {
+                clear += 1
+            } else {
+                blocked += 1
+            }
+            if expected && !to_end {
+                cut += 1;
+            }
         }
-        // both answers occur, so the agreement says something
+        // both answers occur, and the arrival circle changes some, so the agreement says
+        // something
         assert!(clear > 40 && blocked > 40, "clear {clear}, blocked {blocked}");
+        assert!(cut > 5, "the arrival circle ends the check early in {cut} cases");
     }
 }
