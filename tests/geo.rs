@@ -11,7 +11,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 use uavplan::planner::Method;
 use uavplan::report::PlanResult;
-use uavplan::report::export::{ExportFormat, ExportOptions, export};
+use uavplan::report::export::{ExportFormat, ExportOptions, Firmware, export};
 use uavplan::scenario::{self, Format, Scenario};
 
 const BIN: &str = env!("CARGO_BIN_EXE_uavplan");
@@ -282,6 +282,13 @@ fn check_plan(text: &str, s: &Scenario, r: &PlanResult, o: &ExportOptions) {
         assert!(m[k].is_number(), "mission.{k}");
     }
     assert_eq!(m["plannedHomePosition"].as_array().map(Vec::len), Some(3));
+    // MAV_AUTOPILOT codes, from the MAVLink common message set
+    let autopilot = match o.firmware {
+        Firmware::Px4 => 12,
+        Firmware::Ardupilot => 3,
+    };
+    assert_eq!(m["firmwareType"].as_u64(), Some(autopilot));
+    assert_eq!(m["plannedHomePosition"][2].as_f64(), Some(o.home_altitude_m));
     let items = m["items"].as_array().expect("items");
     assert!(items.len() >= 2);
     let mut previous: Option<(f64, f64)> = None;
@@ -361,7 +368,12 @@ fn check_csv(text: &str, r: &PlanResult) {
 
 /// Exports `r` to every format and reads each back.
 fn check_exports(s: &Scenario, r: &PlanResult, source: Option<&geojson::FeatureCollection>) {
-    let o = ExportOptions { waypoint_spacing_km: 2.0, altitude_m: 120.0 };
+    let o = ExportOptions {
+        waypoint_spacing_km: 2.0,
+        altitude_m: 120.0,
+        home_altitude_m: 45.0,
+        firmware: Firmware::Ardupilot,
+    };
     let text = |f| export(s, r, f, &o).expect("export").text;
     check_geojson(&text(ExportFormat::GeoJson), s, r, source);
     check_kml(&text(ExportFormat::Kml), s, r, o.altitude_m);
@@ -529,10 +541,45 @@ fn cli_refuses_an_unknown_export_format_and_an_export_over_the_input_before_plan
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("refusing to write output over the input"), "{}", stderr(&out));
     assert_eq!(std::fs::read(d.join("s.csv")).expect("read"), toml.stdout);
-    let out = run(d, &["plan", "static-1", "--export", "a.plan", "--waypoint-spacing-km", "0"]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(stderr(&out).contains("--waypoint-spacing-km"), "{}", stderr(&out));
+    for (flag, value, message) in [
+        ("--waypoint-spacing-km", "0", "--waypoint-spacing-km: must be in [0.01, 1000], got 0"),
+        ("--altitude-m", "1e9", "--altitude-m: must be in [-500, 20000], got 1000000000"),
+        ("--home-altitude-m", "NaN", "--home-altitude-m: must be in [-500, 9000], got NaN"),
+        ("--home-altitude-m", "9001", "--home-altitude-m: must be in [-500, 9000], got 9001"),
+    ] {
+        let out = run(d, &["plan", "static-1", "--export", "a.plan", flag, value]);
+        assert_eq!(out.status.code(), Some(1), "{flag} {value}");
+        assert!(stderr(&out).contains(message), "{}", stderr(&out));
+        assert!(!d.join("a.plan").exists());
+    }
+    let out = run(d, &["plan", "static-1", "--export", "a.plan", "--firmware", "betaflight"]);
+    assert_eq!(out.status.code(), Some(2), "clap's usage error");
+    assert!(stderr(&out).contains("--firmware") && stderr(&out).contains("ardupilot"), "{}", stderr(&out));
     assert!(!d.join("a.plan").exists());
+}
+
+#[test]
+fn cli_writes_the_plan_for_the_chosen_autopilot_and_home_altitude() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    let read = |name: &str| -> Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join(name)).expect("read")).expect("JSON")
+    };
+    let out = run(d, &["plan", "highlands", "--method", "detour", "--export", "px4.plan"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let px4 = read("px4.plan");
+    assert_eq!(px4["mission"]["firmwareType"], 12, "MAV_AUTOPILOT_PX4 by default");
+    assert_eq!(px4["mission"]["plannedHomePosition"][2].as_f64(), Some(0.0));
+    let args = ["plan", "highlands", "--method", "detour", "--export", "ap.plan"];
+    let out = run(d, &[&args[..], &["--firmware", "ardupilot", "--home-altitude-m", "312.5"]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let ap = read("ap.plan");
+    assert_eq!(ap["mission"]["firmwareType"], 3, "MAV_AUTOPILOT_ARDUPILOTMEGA");
+    assert_eq!(ap["mission"]["vehicleType"], 1, "still a fixed wing");
+    assert_eq!(ap["mission"]["plannedHomePosition"][2].as_f64(), Some(312.5));
+    // the home is the start either way, and the waypoints stay relative to it
+    assert_eq!(ap["mission"]["plannedHomePosition"][0], px4["mission"]["plannedHomePosition"][0]);
+    assert_eq!(ap["mission"]["items"], px4["mission"]["items"]);
 }
 
 #[test]

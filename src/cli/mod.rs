@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use uavplan::geo::GeoPoint;
 use uavplan::planner::{self, Method, PlanOptions};
-use uavplan::report::export::{self, ExportFormat, ExportOptions};
+use uavplan::report::export::{self, ExportFormat, ExportOptions, Firmware};
 use uavplan::report::{self, CompareFile, Comparison, PlanResult, ResultOptions, compare, explain, summary};
 use uavplan::scenario::{self, Scenario};
 use uavplan::sim::metrics;
@@ -112,6 +112,13 @@ enum Command {
         /// Flight altitude above home in .plan and .kml exports, m.
         #[arg(long, default_value_t = 100.0)]
         altitude_m: f64,
+        /// Altitude of the home position (the start) above mean sea level in .plan
+        /// exports, m.
+        #[arg(long, default_value_t = 0.0)]
+        home_altitude_m: f64,
+        /// Autopilot a .plan export is for (its `firmwareType`).
+        #[arg(long, value_enum, default_value = "px4")]
+        firmware: FirmwareArg,
     },
     /// Make a scenario from other files.
     Import {
@@ -243,6 +250,24 @@ enum ImportCommand {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// Autopilot of a `.plan` export.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FirmwareArg {
+    /// PX4.
+    Px4,
+    /// ArduPilot (ArduPlane).
+    Ardupilot,
+}
+
+impl From<FirmwareArg> for Firmware {
+    fn from(f: FirmwareArg) -> Self {
+        match f {
+            FirmwareArg::Px4 => Firmware::Px4,
+            FirmwareArg::Ardupilot => Firmware::Ardupilot,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -394,17 +419,7 @@ fn parse_range(text: &str) -> Result<[f64; 2]> {
 
 /// Export options are checked before planning, like every other argument.
 fn check_export_options(o: &ExportOptions) -> Result<()> {
-    anyhow::ensure!(
-        o.waypoint_spacing_km.is_finite() && (0.01..=1000.0).contains(&o.waypoint_spacing_km),
-        "--waypoint-spacing-km: must be in [0.01, 1000], got {}",
-        o.waypoint_spacing_km
-    );
-    anyhow::ensure!(
-        o.altitude_m.is_finite() && (-500.0..=20_000.0).contains(&o.altitude_m),
-        "--altitude-m: must be in [-500, 20000], got {}",
-        o.altitude_m
-    );
-    Ok(())
+    Ok(o.check()?)
 }
 
 /// Plots are drawn by extension; anything but `.svg` and `.png` is refused before planning.
@@ -429,6 +444,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             export: exports,
             waypoint_spacing_km,
             altitude_m,
+            home_altitude_m,
+            firmware,
         } => {
             anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let s = apply_overrides(load(&scenario, &mut inputs)?, &run.common)?;
@@ -440,7 +457,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             if let Some(p) = &plot {
                 check_plot_extension(p)?;
             }
-            let export_options = ExportOptions { waypoint_spacing_km, altitude_m };
+            let export_options =
+                ExportOptions { waypoint_spacing_km, altitude_m, home_altitude_m, firmware: firmware.into() };
             let formats = exports
                 .iter()
                 .map(|p| {

@@ -62,6 +62,27 @@ impl ExportFormat {
     }
 }
 
+/// Autopilot a `.plan` export is written for (QGroundControl's `firmwareType`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Firmware {
+    /// PX4 (MAV_AUTOPILOT_PX4, 12).
+    #[default]
+    Px4,
+    /// ArduPilot, ArduPlane for a fixed wing (MAV_AUTOPILOT_ARDUPILOTMEGA, 3).
+    Ardupilot,
+}
+
+impl Firmware {
+    /// The MAV_AUTOPILOT code QGroundControl stores as `firmwareType`.
+    #[must_use]
+    pub fn mav_autopilot(self) -> u32 {
+        match self {
+            Firmware::Px4 => 12,
+            Firmware::Ardupilot => 3,
+        }
+    }
+}
+
 /// Settings of the exported mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExportOptions {
@@ -69,11 +90,38 @@ pub struct ExportOptions {
     pub waypoint_spacing_km: f64,
     /// Flight altitude above the home position (`.plan`, KML), m.
     pub altitude_m: f64,
+    /// Altitude of the home position (the start) above mean sea level (`.plan`), m.
+    pub home_altitude_m: f64,
+    /// Autopilot of a `.plan` export.
+    pub firmware: Firmware,
+}
+
+impl ExportOptions {
+    /// Checks every setting's range (the error names the command-line option).
+    ///
+    /// # Errors
+    /// [`ExportError::Option`] for a setting out of range.
+    pub fn check(&self) -> Result<(), ExportError> {
+        let within = |v: f64, lo: f64, hi: f64| v.is_finite() && (lo..=hi).contains(&v);
+        let out_of = |name: &str, lo: f64, hi: f64, v: f64| {
+            Err(ExportError::Option(format!("--{name}: must be in [{lo}, {hi}], got {v}")))
+        };
+        if !within(self.waypoint_spacing_km, 0.01, 1000.0) {
+            return out_of("waypoint-spacing-km", 0.01, 1000.0, self.waypoint_spacing_km);
+        }
+        if !within(self.altitude_m, -500.0, 20_000.0) {
+            return out_of("altitude-m", -500.0, 20_000.0, self.altitude_m);
+        }
+        if !within(self.home_altitude_m, -500.0, 9_000.0) {
+            return out_of("home-altitude-m", -500.0, 9_000.0, self.home_altitude_m);
+        }
+        Ok(())
+    }
 }
 
 impl Default for ExportOptions {
     fn default() -> Self {
-        Self { waypoint_spacing_km: 1.0, altitude_m: 100.0 }
+        Self { waypoint_spacing_km: 1.0, altitude_m: 100.0, home_altitude_m: 0.0, firmware: Firmware::Px4 }
     }
 }
 
@@ -116,15 +164,7 @@ pub fn export(
     format: ExportFormat,
     options: &ExportOptions,
 ) -> Result<Export, ExportError> {
-    if !(options.waypoint_spacing_km.is_finite() && (0.01..=1000.0).contains(&options.waypoint_spacing_km)) {
-        return Err(ExportError::Option(format!(
-            "--waypoint-spacing-km: must be in [0.01, 1000], got {}",
-            options.waypoint_spacing_km
-        )));
-    }
-    if !(options.altitude_m.is_finite() && (-500.0..=20_000.0).contains(&options.altitude_m)) {
-        return Err(ExportError::Option(format!("--altitude-m: must be in [-500, 20000], got {}", options.altitude_m)));
-    }
+    options.check()?;
     if result.samples.is_empty() {
         return Err(ExportError::NoSamples);
     }

@@ -16,8 +16,6 @@ use serde_json::{Value, json};
 const NAV_WAYPOINT: u32 = 16;
 /// MAV_FRAME_GLOBAL_RELATIVE_ALT: altitude above the home position.
 const FRAME_GLOBAL_RELATIVE_ALT: u32 = 3;
-/// MAV_AUTOPILOT_PX4.
-const FIRMWARE_PX4: u32 = 12;
 /// MAV_TYPE_FIXED_WING.
 const VEHICLE_FIXED_WING: u32 = 1;
 
@@ -74,10 +72,10 @@ pub(super) fn write(m: &Mission<'_>, options: &ExportOptions) -> Result<Export, 
         "groundStation": "QGroundControl",
         "mission": {
             "cruiseSpeed": m.scenario.planner.cruise_speed_mps,
-            "firmwareType": FIRMWARE_PX4,
+            "firmwareType": options.firmware.mav_autopilot(),
             "hoverSpeed": 5,
             "items": items,
-            "plannedHomePosition": [home.lat_deg, home.lon_deg, 0],
+            "plannedHomePosition": [home.lat_deg, home.lon_deg, options.home_altitude_m],
             "vehicleType": VEHICLE_FIXED_WING,
             "version": 2
         },
