@@ -536,13 +536,16 @@ impl NlpProblem for HorizonProblem {
                 let ms = s.settings.mover_samples.clamp(1, MAX_MOVER_SAMPLES);
                 let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
                 let ls = s.frame.length_scale_m;
-                let live = if arrived || s.movers.is_empty() {
+                let live = if s.movers.is_empty() {
+                    ms
+                } else if arrived {
                     0
                 } else {
                     let goal = s.cost.goal();
-                    (0..ms).find(|jj| goal.contains(curve.point((jj + 1) as f64 / ms as f64))).unwrap_or(ms)
+                    let first_in = (0..ms).find(|jj| goal.contains(curve.point((jj + 1) as f64 / ms as f64)));
+                    arrived = first_in.is_some();
+                    first_in.unwrap_or(ms)
                 };
-                arrived |= live < ms;
                 for mv in &s.movers {
                     if live == 0 {
                         // nothing left to clear: a constant row, as for a threat far away
