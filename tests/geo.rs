@@ -658,3 +658,21 @@ fn scenario_show_prints_a_geographic_scenario_as_written() {
     let back = scenario::from_str(&String::from_utf8_lossy(&out.stdout), Format::Json).expect("valid");
     assert_eq!(back.file(), preset("highlands").file());
 }
+
+#[test]
+fn plots_of_a_geographic_scene_carry_a_latitude_longitude_grid_and_km_scenes_none() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    let out = run(d, &["plan", "highlands", "--method", "detour", "--plot", "geo.svg"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = std::fs::read_to_string(d.join("geo.svg")).expect("read");
+    // the preset spans 56.40–57.60° N and 3.44–4.43° W: half-degree lines
+    for label in ["56.5°N", "57.0°N", "57.5°N", "3.5°W", "4.0°W"] {
+        assert!(svg.contains(label), "{label} missing");
+    }
+    assert!(!svg.contains("56.0°N") && !svg.contains("58.0°N"), "lines outside the view");
+    let out = run(d, &["plan", "static-1", "--method", "detour", "--plot", "km.svg"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = std::fs::read_to_string(d.join("km.svg")).expect("read");
+    assert!(!svg.contains("°N") && !svg.contains("°E"), "a km scene at the default origin has no graticule");
+}

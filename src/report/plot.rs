@@ -134,8 +134,103 @@ fn scene_chart<'a, DB: DrawingBackend>(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(draw_err)?;
+    if scenario.is_geographic() {
+        draw_graticule(&mut chart, scenario.frame(), x, y)?;
+    }
     draw_scene(&mut chart, scenario)?;
     Ok(chart)
+}
+
+/// Spacing of graticule lines, degrees: the first of 1-2-5 steps (and quarters of a degree)
+/// that gives at most six lines over `span_deg`.
+fn graticule_step_deg(span_deg: f64) -> f64 {
+    const STEPS: [f64; 16] =
+        [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 30.0];
+    STEPS.into_iter().find(|s| span_deg / s <= 6.0).unwrap_or(30.0)
+}
+
+/// A degree value for a graticule label, as few decimals as the step needs, with its
+/// hemisphere letter (`pos` north or east, `neg` south or west).
+fn degree_label(v: f64, step: f64, pos: char, neg: char) -> String {
+    // the fewest decimals that write the step exactly (0.25 needs two, 0.5 one)
+    let decimals = (0..=4).find(|&d| (step * 10f64.powi(d)).fract().abs() < 1e-9).unwrap_or(4) as usize;
+    let hemisphere = if v < 0.0 { neg } else { pos };
+    format!("{:.*}°{hemisphere}", decimals, v.abs())
+}
+
+/// Lines of constant latitude and longitude over the chart of a geographic scene, labelled
+/// at the chart's left and bottom edges: the km axes are the local plane's, and the
+/// graticule shows where that plane lies on the Earth (its lines are curves in the plane).
+fn draw_graticule<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    frame: &crate::geo::LocalFrame,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Result<(), PlotError> {
+    use crate::geo::GeoPoint;
+    // the geographic box of the view, from points around its border
+    let n = 16;
+    let border: Vec<GeoPoint> = (0..=n)
+        .flat_map(|k| {
+            let f = k as f64 / n as f64;
+            let (xa, ya) = (x.0 + f * (x.1 - x.0), y.0 + f * (y.1 - y.0));
+            [[xa, y.0], [xa, y.1], [x.0, ya], [x.1, ya]]
+        })
+        .map(|p| frame.km_to_geo(p))
+        .collect();
+    let (lat_lo, lat_hi) =
+        border.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| (a.0.min(p.lat_deg), a.1.max(p.lat_deg)));
+    let (lon_lo, lon_hi) =
+        border.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| (a.0.min(p.lon_deg), a.1.max(p.lon_deg)));
+    // a view across the antimeridian or a pole is left without a graticule
+    if !(lat_hi > lat_lo && lon_hi > lon_lo) || lon_hi - lon_lo > 180.0 {
+        return Ok(());
+    }
+    let style = RGBColor(70, 110, 170).mix(0.45);
+    let label = ("sans-serif", 11).into_font().color(&RGBColor(50, 80, 140));
+    let inside = |p: (f64, f64)| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1;
+    let samples = 64;
+    let mut line = |points: Vec<(f64, f64)>, text: String, at_left: bool| -> Result<(), PlotError> {
+        let visible: Vec<(f64, f64)> = points.iter().copied().filter(|p| inside(*p)).collect();
+        if visible.len() < 2 {
+            return Ok(());
+        }
+        chart.draw_series(LineSeries::new(visible.iter().copied(), style.stroke_width(1))).map_err(draw_err)?;
+        // label where the line meets the left (latitudes) or bottom (longitudes) edge
+        let anchor = if at_left {
+            visible.iter().copied().min_by(|a, b| a.0.total_cmp(&b.0))
+        } else {
+            visible.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1))
+        };
+        if let Some(a) = anchor {
+            let dx = 0.01 * (x.1 - x.0);
+            let dy = 0.01 * (y.1 - y.0);
+            chart
+                .draw_series(std::iter::once(Text::new(text, (a.0 + dx, a.1 + dy), label.clone())))
+                .map_err(draw_err)?;
+        }
+        Ok(())
+    };
+    let step = graticule_step_deg((lat_hi - lat_lo).max(lon_hi - lon_lo));
+    let mut lat = (lat_lo / step).ceil() * step;
+    while lat <= lat_hi {
+        let pts = (0..=samples)
+            .map(|k| frame.to_local_km(GeoPoint::new(lat, lon_lo + (lon_hi - lon_lo) * k as f64 / samples as f64)))
+            .map(|p| (p[0], p[1]))
+            .collect();
+        line(pts, degree_label(lat, step, 'N', 'S'), true)?;
+        lat += step;
+    }
+    let mut lon = (lon_lo / step).ceil() * step;
+    while lon <= lon_hi {
+        let pts = (0..=samples)
+            .map(|k| frame.to_local_km(GeoPoint::new(lat_lo + (lat_hi - lat_lo) * k as f64 / samples as f64, lon)))
+            .map(|p| (p[0], p[1]))
+            .collect();
+        line(pts, degree_label(lon, step, 'E', 'W'), false)?;
+        lon += step;
+    }
+    Ok(())
 }
 
 /// The scene under the paths: mission area, fence, static threats true to shape with their
@@ -492,5 +587,27 @@ pub fn plot_compare(scenes: &[(&Scenario, &[PlanResult])], path: &Path) -> Resul
         Some("svg") => draw_compare(SVGBackend::new(path, size).into_drawing_area(), scenes, cols),
         Some("png") => draw_compare(BitMapBackend::new(path, size).into_drawing_area(), scenes, cols),
         _ => Err(PlotError::Format(path.display().to_string())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn graticule_steps_give_a_few_lines_and_labels_write_them_exactly() {
+        assert_eq!(graticule_step_deg(1.2), 0.2);
+        assert_eq!(graticule_step_deg(1.4), 0.25);
+        assert_eq!(graticule_step_deg(3.0), 0.5);
+        assert_eq!(graticule_step_deg(0.04), 0.01);
+        assert_eq!(graticule_step_deg(100.0), 30.0);
+        for span in [0.003, 0.05, 0.7, 2.0, 40.0] {
+            let step = graticule_step_deg(span);
+            assert!(span / step <= 6.0 && span / step > 1.0, "span {span}: step {step}");
+        }
+        assert_eq!(degree_label(57.5, 0.5, 'N', 'S'), "57.5°N");
+        assert_eq!(degree_label(-4.25, 0.25, 'E', 'W'), "4.25°W");
+        assert_eq!(degree_label(12.0, 1.0, 'E', 'W'), "12°E");
+        assert_eq!(degree_label(-33.86, 0.02, 'N', 'S'), "33.86°S");
     }
 }
