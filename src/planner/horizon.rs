@@ -16,15 +16,16 @@ const EXTRA_SOLVES: usize = 2;
 /// starts, each run to its whole budget, for no gain.
 const KEEP_OUT_TOL: f64 = 1e-5;
 
-/// Slack below the clearance the best flyable plan leaves, when no plan meets them all, m.
-const RESTORE_SLACK_M: f64 = 20.0;
-
 /// Result of one candidate start.
 #[derive(Debug, Clone)]
 struct Candidate {
     x: Vec<f64>,
     objective: f64,
     violations: Violations,
+    /// Largest shortfall of the moving threats' clearances without the allowance for their
+    /// turns (which grows with the prediction time), in the rows' units: how near the plan
+    /// comes to a threat as predicted.
+    near: f64,
 }
 
 impl Candidate {
@@ -46,8 +47,10 @@ impl Candidate {
 
     /// Ordering: within the vehicle limits first; then clear of moving threats (a collision is
     /// worse than entering a static threat, which only costs exposure); then clear of the
-    /// static threats to evade; among plans that miss a clearance, the smaller shortfall;
-    /// then the lower objective.
+    /// static threats to evade; among plans that miss a clearance, the one that comes less near
+    /// a threat as predicted, then the smaller shortfall with the allowance for turns (which
+    /// weighs the far end of the horizon most, so a plan flying through a threat now can have
+    /// less of it than one turning away); then the lower objective.
     fn better_than(&self, other: &Candidate) -> bool {
         let key = |c: &Candidate| (c.vehicle_ok(), c.clearance_ok(), c.keep_out_ok());
         let (a, b) = (key(self), key(other));
@@ -57,6 +60,9 @@ impl Candidate {
         // neither can be flown: the one closer to flyable
         if !a.0 && (self.violations.vehicle - other.violations.vehicle).abs() > 1e-9 {
             return self.violations.vehicle < other.violations.vehicle;
+        }
+        if !a.1 && (self.near.max(0.0) - other.near.max(0.0)).abs() > 1e-6 {
+            return self.near < other.near;
         }
         if !a.1 && (self.violations.clearance - other.violations.clearance).abs() > 1e-6 {
             return self.violations.clearance < other.violations.clearance;
@@ -75,11 +81,23 @@ impl Candidate {
 /// velocity); it is used as it is when no solve meets them.
 #[must_use]
 pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, settings: &SolverSettings) -> HorizonPlan {
+    // the same program without the allowance for turns, to tell how near a plan comes
+    let mut as_predicted = spec.clone();
+    for mv in &mut as_predicted.movers {
+        mv.growth_mps = 0.0;
+    }
+    let as_predicted = HorizonProblem::new(as_predicted);
     let problem = HorizonProblem::new(spec);
     let mut evaluations = 0;
     let mut best: Option<Candidate> = None;
+    let candidate = |x: Vec<f64>, objective: f64| Candidate {
+        violations: problem.violations(&x),
+        near: if problem.spec().movers.is_empty() { f64::NEG_INFINITY } else { as_predicted.violations(&x).clearance },
+        x,
+        objective,
+    };
     let consider = |best: &mut Option<Candidate>, x: Vec<f64>, objective: f64| -> bool {
-        let c = Candidate { violations: problem.violations(&x), x, objective };
+        let c = candidate(x, objective);
         let take = best.as_ref().is_none_or(|b| c.better_than(b));
         if take {
             *best = Some(c);
@@ -121,6 +139,22 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
             consider(&mut best, out.x, out.objective);
         }
     }
+    // No solve meets the clearances with the allowance for the threats' turns: with that
+    // allowance, growing over the horizon, out of reach, the least shortfall can be a plan
+    // that runs past a threat rather than away from it. Meet the clearances from the threats
+    // as predicted, then, solving from the starts in order until one does.
+    let clear_as_predicted =
+        |b: &Option<Candidate>| b.as_ref().is_some_and(|c| c.vehicle_ok() && c.near <= FEASIBILITY_TOL);
+    if !problem.spec().movers.is_empty() && !best.as_ref().is_some_and(Candidate::clearance_ok) {
+        for start in starts {
+            if clear_as_predicted(&best) {
+                break;
+            }
+            let out = solver::solve(&as_predicted, start, settings);
+            evaluations += out.evaluations;
+            consider(&mut best, out.x, out.objective);
+        }
+    }
     // When no solve meets every constraint (a threat manoeuvred onto the UAV), the starts
     // themselves compete too: SQP from a flyable start can end at a point that breaks the
     // vehicle limits in trading them against clearances that cannot all be met.
@@ -140,16 +174,37 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
     }
     // Clearances that no start can meet (a threat manoeuvred onto the UAV, or into a narrow
     // gap it is flying through): keep at least the clearance the best flyable plan leaves,
-    // less a slack, let static threats cost exposure instead of being evaded, and optimise
-    // within that, so the plan is a way out chosen by the objective rather than whatever an
-    // infeasible solve stopped at.
+    // let static threats cost exposure instead of being evaded, and optimise within that, so
+    // the plan is a way out chosen by the objective rather than whatever an infeasible solve
+    // stopped at. The allowance for a threat's turns, which grows with the prediction time,
+    // goes first: lowering a growing requirement by its worst shortfall would lower its early
+    // part too, down to what lets the next seconds' flight close in on the threat, and a
+    // replan every second would then close in step by step. What is kept is the best plan's
+    // closest approach itself, with no slack below it beyond the rows' own soft minimum, for
+    // the same reason.
     if let Some(b) = best.as_ref().filter(|b| b.vehicle_ok() && !b.clearance_ok()) {
-        let left = problem.clearance_left_m(&b.x);
         let mut relaxed = problem.spec().clone();
         relaxed.keep_out.clear();
-        for (mv, l) in relaxed.movers.iter_mut().zip(left) {
-            if l < 0.0 {
-                mv.clearance_m = (mv.clearance_m + l - RESTORE_SLACK_M).max(0.0);
+        let short: Vec<bool> = problem.clearance_left_m(&b.x).iter().map(|l| *l < 0.0).collect();
+        for (mv, short) in relaxed.movers.iter_mut().zip(&short) {
+            if *short {
+                mv.growth_mps = 0.0;
+            }
+        }
+        let left = HorizonProblem::new(relaxed.clone()).clearance_left_m(&b.x);
+        for (mv, l) in relaxed.movers.iter_mut().zip(&left) {
+            if *l < 0.0 {
+                mv.clearance_m = (mv.clearance_m + l).max(0.0);
+            }
+        }
+        // the rows take a soft minimum over the samples, a little below the closest approach:
+        // lower the kept clearances by that much, so that the best plan meets them as it is
+        let soft_m = HorizonProblem::new(relaxed.clone()).violations(&b.x).clearance * relaxed.frame.length_scale_m;
+        if soft_m > 0.0 {
+            for (mv, l) in relaxed.movers.iter_mut().zip(&left) {
+                if *l < 0.0 {
+                    mv.clearance_m = (mv.clearance_m - soft_m).max(0.0);
+                }
             }
         }
         let restored = HorizonProblem::new(relaxed);
@@ -157,7 +212,7 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         evaluations += out.evaluations;
         let v = restored.violations(&out.x);
         if v.vehicle <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL {
-            best = Some(Candidate { violations: problem.violations(&out.x), x: out.x, objective: out.objective });
+            best = Some(candidate(out.x, out.objective));
         }
     }
     let Some(best) = best else {
@@ -171,4 +226,89 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
     };
     let segments: Vec<TimedBezier> = problem.segments(&best.x).iter().map(|s| s.timed()).collect();
     HorizonPlan { segments, evaluations, feasible: best.feasible(), fallback: used_fallback, replan_after_s: None }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::objective::chain::ChainFrame;
+    use crate::objective::terms::ChordCost;
+    use crate::objective::{HorizonSettings, PredictedMover, Terminal};
+    use crate::scenario::Goal;
+    use crate::units::kmh_to_mps;
+    use crate::vehicle::VehicleLimits;
+    use glam::DVec2 as Vec2;
+
+    #[test]
+    fn a_threat_out_of_reach_with_its_turn_allowance_is_still_kept_clear_as_predicted() {
+        // The UAV flies east at 125 km/h towards a 5 km threat 7 km ahead coming west at
+        // 14 m/s; the goal lies beyond it. The allowance for the threat's turns grows at
+        // 100 m/s, faster than the UAV can open the gap, so no plan meets the clearances with
+        // it. Turning back keeps the clearance from the threat as predicted; running on into
+        // it would not.
+        let frame = ChainFrame {
+            p0_m: Vec2::ZERO,
+            v0_mps: Vec2::new(34.7, 0.0),
+            t0_s: 0.0,
+            segments: 3,
+            length_scale_m: 5_200.0,
+            time_scale_s: 150.0,
+        };
+        let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 5_000.0 };
+        let threat = PredictedMover {
+            position_m: Vec2::new(7_000.0, 0.0),
+            velocity_mps: Vec2::new(-14.0, 0.0),
+            clearance_m: 5_500.0,
+            growth_mps: 100.0,
+            growth_cap_m: 50_000.0,
+            t_ref_s: 0.0,
+        };
+        let spec = HorizonSpec {
+            frame,
+            limits: VehicleLimits {
+                speed_min_mps: kmh_to_mps(100.0),
+                speed_max_mps: kmh_to_mps(150.0),
+                accel_min_mps2: -5.0,
+                accel_max_mps2: 5.0,
+                max_bank_rad: 30f64.to_radians(),
+            },
+            cost: ChordCost::new(Vec::new(), 10.0, goal),
+            terminal: Terminal::GoalDistance { center_m: goal.center_m, radius_m: goal.radius_m },
+            movers: vec![threat],
+            fence: None,
+            keep_out: Vec::new(),
+            keep_out_clearance_m: 30.0,
+            avoidance: None,
+            min_total_s: None,
+            settings: HorizonSettings {
+                chords: 16,
+                mover_samples: 32,
+                cruise_speed_mps: 34.7,
+                speed_preference_m: 200.0,
+                slowdown_weight: 1.0,
+                duration_preference_m: 50.0,
+                duration_bounds_s: (7.5, 300.0),
+            },
+        };
+        let straight = frame.encode(
+            &[Vec2::new(5_200.0, 0.0), Vec2::new(10_400.0, 0.0), Vec2::new(15_600.0, 0.0)],
+            &[150.0, 150.0, 150.0],
+        );
+        let back = frame.encode(
+            &[Vec2::new(0.0, -700.0), Vec2::new(-5_000.0, -700.0), Vec2::new(-10_000.0, -700.0)],
+            &[40.0, 150.0, 150.0],
+        );
+        let plan = solve(spec, &[straight.clone(), back], straight, &SolverSettings::default());
+        assert!(!plan.feasible, "setup: the turn allowance is out of reach");
+        // independently: the closest approach to the threat's predicted centre, densely
+        let end = plan.segments.last().map_or(0.0, |s| s.t1_s());
+        let closest = (0..=4_000)
+            .map(|k| end * k as f64 / 4_000.0)
+            .map(|t| {
+                let p = plan.segments.iter().find(|s| t <= s.t1_s() + 1e-9).map(|s| s.position_at(t));
+                p.map_or(f64::INFINITY, |p| p.distance(threat.position_m + t * threat.velocity_mps))
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(closest >= threat.clearance_m - 50.0, "closest approach {closest:.0} m");
+    }
 }
