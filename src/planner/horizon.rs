@@ -82,17 +82,19 @@ impl Candidate {
 #[must_use]
 pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, settings: &SolverSettings) -> HorizonPlan {
     // the same program without the allowance for turns, to tell how near a plan comes
-    let mut as_predicted = spec.clone();
-    for mv in &mut as_predicted.movers {
-        mv.growth_mps = 0.0;
-    }
-    let as_predicted = HorizonProblem::new(as_predicted);
+    let as_predicted = (!spec.movers.is_empty()).then(|| {
+        let mut s = spec.clone();
+        for mv in &mut s.movers {
+            mv.growth_mps = 0.0;
+        }
+        HorizonProblem::new(s)
+    });
     let problem = HorizonProblem::new(spec);
     let mut evaluations = 0;
     let mut best: Option<Candidate> = None;
     let candidate = |x: Vec<f64>, objective: f64| Candidate {
         violations: problem.violations(&x),
-        near: if problem.spec().movers.is_empty() { f64::NEG_INFINITY } else { as_predicted.violations(&x).clearance },
+        near: as_predicted.as_ref().map_or(f64::NEG_INFINITY, |p| p.violations(&x).clearance),
         x,
         objective,
     };
@@ -145,12 +147,12 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
     // as predicted, then, solving from the starts in order until one does.
     let clear_as_predicted =
         |b: &Option<Candidate>| b.as_ref().is_some_and(|c| c.vehicle_ok() && c.near <= FEASIBILITY_TOL);
-    if !problem.spec().movers.is_empty() && !best.as_ref().is_some_and(Candidate::clearance_ok) {
+    if let Some(ap) = as_predicted.as_ref().filter(|_| !best.as_ref().is_some_and(Candidate::clearance_ok)) {
         for start in starts {
             if clear_as_predicted(&best) {
                 break;
             }
-            let out = solver::solve(&as_predicted, start, settings);
+            let out = solver::solve(ap, start, settings);
             evaluations += out.evaluations;
             consider(&mut best, out.x, out.objective);
         }
