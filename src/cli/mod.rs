@@ -417,11 +417,6 @@ fn parse_range(text: &str) -> Result<[f64; 2]> {
     Ok([num(a)?, num(b)?])
 }
 
-/// Export options are checked before planning, like every other argument.
-fn check_export_options(o: &ExportOptions) -> Result<()> {
-    Ok(o.check()?)
-}
-
 /// Plots are drawn by extension; anything but `.svg` and `.png` is refused before planning.
 fn check_plot_extension(path: &Path) -> Result<()> {
     match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
@@ -470,7 +465,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
-            check_export_options(&export_options)?;
+            // checked before planning, like every other argument
+            export_options.check()?;
             check_distinct(
                 &out.iter()
                     .chain(plot.iter())

@@ -212,23 +212,20 @@ fn draw_graticule<DB: DrawingBackend>(
         Ok(())
     };
     let step = graticule_step_deg((lat_hi - lat_lo).max(lon_hi - lon_lo));
-    let mut lat = (lat_lo / step).ceil() * step;
-    while lat <= lat_hi {
-        let pts = (0..=samples)
-            .map(|k| frame.to_local_km(GeoPoint::new(lat, lon_lo + (lon_hi - lon_lo) * k as f64 / samples as f64)))
-            .map(|p| (p[0], p[1]))
-            .collect();
+    // multiples of the step within [lo, hi], each computed afresh (no drift from summing)
+    let ticks =
+        |lo: f64, hi: f64| ((lo / step).ceil() as i64..=(hi / step).floor() as i64).map(move |k| k as f64 * step);
+    // a graticule line in the plane, from `at(f)` for f from 0 to 1
+    let curve = |at: &dyn Fn(f64) -> GeoPoint| -> Vec<(f64, f64)> {
+        (0..=samples).map(|k| frame.to_local_km(at(k as f64 / samples as f64))).map(|p| (p[0], p[1])).collect()
+    };
+    for lat in ticks(lat_lo, lat_hi) {
+        let pts = curve(&|f| GeoPoint::new(lat, lon_lo + (lon_hi - lon_lo) * f));
         line(pts, degree_label(lat, step, 'N', 'S'), true)?;
-        lat += step;
     }
-    let mut lon = (lon_lo / step).ceil() * step;
-    while lon <= lon_hi {
-        let pts = (0..=samples)
-            .map(|k| frame.to_local_km(GeoPoint::new(lat_lo + (lat_hi - lat_lo) * k as f64 / samples as f64, lon)))
-            .map(|p| (p[0], p[1]))
-            .collect();
+    for lon in ticks(lon_lo, lon_hi) {
+        let pts = curve(&|f| GeoPoint::new(lat_lo + (lat_hi - lat_lo) * f, lon));
         line(pts, degree_label(lon, step, 'E', 'W'), false)?;
-        lon += step;
     }
     Ok(())
 }
