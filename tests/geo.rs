@@ -291,9 +291,15 @@ fn check_plan(text: &str, s: &Scenario, r: &PlanResult, o: &ExportOptions) {
     assert_eq!(m["plannedHomePosition"][2].as_f64(), Some(o.home_altitude_m));
     let items = m["items"].as_array().expect("items");
     assert!(items.len() >= 2);
-    let mut previous: Option<(f64, f64)> = None;
+    let mut previous: Option<(f64, f64, usize)> = None;
     let step_km =
         r.samples.windows(2).map(|w| (w[1].x_km - w[0].x_km).hypot(w[1].y_km - w[0].y_km)).fold(0.0, f64::max);
+    // distance flown to each sample, km
+    let mut flown_km = vec![0.0];
+    for w in r.samples.windows(2) {
+        flown_km.push(flown_km[flown_km.len() - 1] + (w[1].x_km - w[0].x_km).hypot(w[1].y_km - w[0].y_km));
+    }
+    let samples = latlon(r);
     for (k, it) in items.iter().enumerate() {
         assert_eq!(it["type"], "SimpleItem");
         assert_eq!(it["command"], 16, "MAV_CMD_NAV_WAYPOINT");
@@ -308,15 +314,24 @@ fn check_plan(text: &str, s: &Scenario, r: &PlanResult, o: &ExportOptions) {
         assert!(p[3].is_null());
         assert_eq!(p[6].as_f64(), Some(o.altitude_m));
         let here = (p[4].as_f64().expect("lat"), p[5].as_f64().expect("lon"));
+        // the sample the waypoint sits on, searching on from the previous waypoint's
+        let from = previous.map_or(0, |p| p.2);
+        let at = (from..samples.len())
+            .min_by(|a, b| geodesic_m(samples[*a], here).total_cmp(&geodesic_m(samples[*b], here)))
+            .expect("samples");
+        assert!(geodesic_m(samples[at], here) <= 1000.0 * step_km, "waypoint {k} is off the path");
         if let Some(prev) = previous {
-            // waypoints along the path, about the spacing apart (the last may be closer)
-            let d_km = geodesic_m(prev, here) / 1000.0;
-            assert!(d_km <= o.waypoint_spacing_km + 2.0 * step_km, "waypoint {k}: {d_km} km");
+            // waypoints along the path, the spacing apart in distance flown (the last may be
+            // closer), and no farther apart in a straight line than along the path
+            let d_km = geodesic_m((prev.0, prev.1), here) / 1000.0;
+            let along_km = flown_km[at] - flown_km[prev.2];
+            assert!(d_km <= along_km + 2.0 * step_km, "waypoint {k}: {d_km} km apart, {along_km} km flown");
+            assert!(along_km <= o.waypoint_spacing_km + 2.0 * step_km, "waypoint {k}: {along_km} km flown");
             if k + 1 < items.len() {
-                assert!(d_km >= 0.9 * o.waypoint_spacing_km - 1e-6, "waypoint {k}: {d_km} km");
+                assert!(along_km >= o.waypoint_spacing_km - 2.0 * step_km, "waypoint {k}: {along_km} km flown");
             }
         }
-        previous = Some(here);
+        previous = Some((here.0, here.1, at));
     }
     let first = items[0]["params"].as_array().expect("params");
     let start = latlon(r)[0];
