@@ -28,10 +28,6 @@
 //! `d → r`. Evading by constraint rather than by cost matters for the solver: the exact
 //! exposure of a path grazing a threat grows like the square root of the penetration, a wall
 //! that SQP handles poorly, while a distance constraint is smooth and linearises well.
-//!
-//! The same holds for the cost-to-go's chord: [`Terminal::Sighted`] aims it at one route
-//! point and keeps it clear of the threats to evade by the same rows, where
-//! [`Terminal::Route`] charges it exposure.
 
 pub mod chain;
 pub mod terms;
@@ -66,18 +62,6 @@ pub enum Terminal {
         /// Whether flying straight into the arrival circle is a candidate (only when the
         /// window reaches the end of the route, so that every threat on the way is known).
         direct: bool,
-    },
-    /// One route point `q` in sight of the horizon's end: `cost(p → q) + R` with the threats
-    /// to evade left out of the chord's cost, and the chord kept clear of them by the
-    /// keep-out rows instead. A smooth stand-in for [`Terminal::Route`] while the end stays
-    /// in sight of `q` (see [`crate::planner::horizon`]).
-    Sighted {
-        /// The route point, m.
-        point_m: Vec2,
-        /// Remaining mission cost from it, m.
-        remaining_m: f64,
-        /// Shapes of the cost left out of the chord's cost (bit `k` for shape `k`).
-        skip: u64,
     },
 }
 
@@ -116,10 +100,6 @@ impl Terminal {
                     *g += best_grad;
                 }
                 best
-            }
-            Terminal::Sighted { point_m, remaining_m, skip } => {
-                let mut unused = Vec2::ZERO;
-                cost.chord_skipping(*skip, p, *point_m, grad.map(|g| (g, &mut unused))) + remaining_m
             }
         }
     }
@@ -242,13 +222,6 @@ pub struct Violations {
     pub clearance: f64,
 }
 
-/// A keep-out sample point: position, segment, weights of the segment's control points in
-/// it, and a lower bound of its signed distance.
-type KeepOutPoint = (Vec2, usize, [f64; 3], f64);
-/// A keep-out sample of one threat: signed distance (then its soft-minimum weight), its
-/// gradient, segment and control-point weights.
-type KeepOutSample = (f64, Vec2, usize, [f64; 3]);
-
 /// [`HorizonSpec`] as a [`NlpProblem`].
 #[derive(Debug)]
 pub struct HorizonProblem {
@@ -257,12 +230,11 @@ pub struct HorizonProblem {
     kinematic_rows: [bool; PER_SEGMENT],
     keep_out_boxes: Vec<Aabb>,
     chain: RefCell<Vec<ChainSegment>>,
-    /// Keep-out samples of one threat, kept between evaluations so that the inner loop does
-    /// not allocate.
-    keep_out_samples: RefCell<Vec<KeepOutSample>>,
-    /// Keep-out sample points of the chain (and of a sighted terminal's chord), shared by the
-    /// threats.
-    keep_out_points: RefCell<Vec<KeepOutPoint>>,
+    /// Keep-out samples of one threat (signed distance or weight, gradient, segment, u),
+    /// kept between evaluations so that the inner loop does not allocate.
+    keep_out_samples: RefCell<Vec<(f64, Vec2, usize, f64)>>,
+    /// Keep-out sample points of the chain (point, segment, u, bound), shared by the threats.
+    keep_out_points: RefCell<Vec<(Vec2, usize, f64, f64)>>,
 }
 
 /// Partial derivatives of a scalar with respect to one segment's `a = B'(0)`, `b = B'(1)` and
@@ -292,8 +264,8 @@ impl HorizonProblem {
             kinematic_rows,
             keep_out_boxes,
             chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)),
-            keep_out_samples: RefCell::new(Vec::with_capacity((chain::MAX_SEGMENTS + 1) * 64)),
-            keep_out_points: RefCell::new(Vec::with_capacity((chain::MAX_SEGMENTS + 1) * 64)),
+            keep_out_samples: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
+            keep_out_points: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
         }
     }
 
@@ -646,31 +618,15 @@ impl NlpProblem for HorizonProblem {
             // arrival circle, so does the evasion (the arrival circle may well overlap a threat)
             let mut points = self.keep_out_points.borrow_mut();
             points.clear();
-            let mut arrived = false;
             'chain: for (i, seg) in chain.iter().enumerate() {
                 let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
                 for jj in 1..=chords {
                     let u = jj as f64 / chords as f64;
                     let q = curve.point(u);
                     if goal.contains(q) {
-                        arrived = true;
                         break 'chain;
                     }
-                    let v = 1.0 - u;
-                    points.push((q, i, [v * v, 2.0 * u * v, u * u], 0.0));
-                }
-            }
-            // a route point in sight: the chord to it is kept clear as the path is
-            let mut chain_box = chain_box;
-            if let (Terminal::Sighted { point_m, .. }, false, Some(last)) = (&s.terminal, arrived, chain.last()) {
-                chain_box = chain_box.including(*point_m);
-                for jj in 1..chords {
-                    let w = jj as f64 / chords as f64;
-                    let q = last.p2.lerp(*point_m, w);
-                    if goal.contains(q) {
-                        break;
-                    }
-                    points.push((q, chain.len() - 1, [0.0, 0.0, 1.0 - w], 0.0));
+                    points.push((q, i, u, 0.0));
                 }
             }
             for (shape, shape_box) in s.keep_out.iter().zip(&self.keep_out_boxes) {
@@ -699,12 +655,12 @@ impl NlpProblem for HorizonProblem {
                     }
                 }
                 let mut lo = first.map_or(f64::INFINITY, |(k, _)| shape.signed_distance_m(points[k].0));
-                for &(q, i, basis, bound) in points.iter() {
+                for &(q, i, u, bound) in points.iter() {
                     if bound > lo + SOFTMIN_CUTOFF * SOFTMIN_M {
                         continue;
                     }
                     let (sd, grad) = shape.signed_distance_with_gradient(q);
-                    samples.push((sd, grad, i, basis));
+                    samples.push((sd, grad, i, u));
                     lo = lo.min(sd);
                 }
                 if samples.is_empty() {
@@ -723,11 +679,12 @@ impl NlpProblem for HorizonProblem {
                 if let Some(j) = jacobian.as_deref_mut() {
                     let row = &mut j[r * n..(r + 1) * n];
                     let mut gq = [[Vec2::ZERO; 3]; chain::MAX_SEGMENTS];
-                    for &(w, grad, i, basis) in samples.iter() {
+                    for &(w, grad, i, u) in samples.iter() {
+                        let v = 1.0 - u;
                         let g = -(w / sum) * grad / ls;
-                        for (gc, b) in gq[i].iter_mut().zip(basis) {
-                            *gc += b * g;
-                        }
+                        gq[i][0] += v * v * g;
+                        gq[i][1] += 2.0 * u * v * g;
+                        gq[i][2] += u * u * g;
                     }
                     for (seg, g) in chain.iter().zip(&gq) {
                         Self::chain_point_grad(seg, g, row);

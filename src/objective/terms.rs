@@ -82,24 +82,6 @@ impl ChordCost {
         self.chord_among(u64::MAX, a, b, grad)
     }
 
-    /// As [`ChordCost::chord`], leaving out the shapes in `skip` (bit `k` for shape `k`;
-    /// shapes past the 64th are never left out).
-    pub fn chord_skipping(&self, skip: u64, a: Vec2, b: Vec2, grad: Option<(&mut Vec2, &mut Vec2)>) -> f64 {
-        self.chord_among(!skip, a, b, grad)
-    }
-
-    /// The shapes equal to one of `shapes`, as a bit mask (see [`ChordCost::chord_skipping`]).
-    #[must_use]
-    pub fn mask_of(&self, shapes: &[Shape]) -> u64 {
-        let mut mask = 0u64;
-        for (k, (s, _)) in self.shapes.iter().enumerate().take(64) {
-            if shapes.contains(s) {
-                mask |= 1 << k;
-            }
-        }
-        mask
-    }
-
     /// Shapes whose boxes meet `region`, as a bit mask (bit `k` for shape `k`; shapes past
     /// the 64th are always included).
     fn near_mask(&self, region: &Aabb) -> u64 {

@@ -74,17 +74,10 @@ fn x0() -> Vec<f64> {
     vec![1.0, 0.5, 1.05, 1.8, 1.4, 0.9, 2.6, 2.3, 1.2]
 }
 
-/// The spec with the sighted stand-in for its terminal: the second route point, the sector
-/// of the cost left out of the chord.
-fn sighted_spec() -> HorizonSpec {
-    let mut s = spec(false);
-    s.terminal = Terminal::Sighted { point_m: Vec2::new(22_000.0, 21_000.0), remaining_m: 17_000.0, skip: 0b10 };
-    s
-}
-
 #[test]
 fn objective_gradient_matches_finite_differences() {
-    for p in [spec(false), spec(true), sighted_spec()].map(HorizonProblem::new) {
+    for avoid in [false, true] {
+        let p = HorizonProblem::new(spec(avoid));
         let x = x0();
         let mut g = vec![0.0; p.dimension()];
         p.objective(&x, Some(&mut g));
@@ -102,12 +95,7 @@ fn objective_gradient_matches_finite_differences() {
 
 #[test]
 fn constraint_jacobian_matches_finite_differences() {
-    for p in [spec(false), sighted_spec()].map(HorizonProblem::new) {
-        constraint_jacobian_matches(&p);
-    }
-}
-
-fn constraint_jacobian_matches(p: &HorizonProblem) {
+    let p = HorizonProblem::new(spec(false));
     let x = x0();
     let m = p.constraint_count();
     let n = p.dimension();
@@ -128,42 +116,6 @@ fn constraint_jacobian_matches(p: &HorizonProblem) {
             assert_relative_eq!(j[r * n + k], fd, epsilon = 1e-5, max_relative = 1e-4);
         }
     }
-}
-
-#[test]
-fn a_sighted_terminal_keeps_its_chord_clear_and_leaves_it_out_of_the_cost() {
-    // a straight chain along +x; the route point lies beyond a threat to evade ahead
-    let mut s = spec(false);
-    s.movers.clear();
-    s.min_total_s = None;
-    s.frame.v0_mps = Vec2::new(34.7, 0.0);
-    let wall = Shape::Circle(Circle::new(Vec2::new(25_000.0, 0.0), 2_000.0));
-    s.keep_out = vec![wall.clone()];
-    s.cost = ChordCost::new(vec![wall.clone()], 10.0, s.cost.goal());
-    let q = Vec2::new(35_000.0, 0.0);
-    let x = [1.04, 0.0, 1.0, 2.08, 0.0, 1.0, 3.12, 0.0, 1.0];
-    let row = |p: &HorizonProblem| {
-        let mut c = vec![0.0; p.constraint_count()];
-        p.constraints(&x, &mut c, None);
-        // the keep-out row follows the kinematic and fence rows of every segment
-        c[p.constraint_count() - 1]
-    };
-    let route = HorizonProblem::new(HorizonSpec {
-        terminal: Terminal::Route { points: vec![q], remaining_m: vec![0.0], direct: false },
-        ..s.clone()
-    });
-    let sighted = HorizonProblem::new(HorizonSpec {
-        terminal: Terminal::Sighted { point_m: q, remaining_m: 0.0, skip: s.cost.mask_of(&s.keep_out) },
-        ..s.clone()
-    });
-    // the path (to x = 15.6 km) is clear of the threat; the chord on to q is not
-    assert!(row(&route) < 0.0, "{}", row(&route));
-    // its samples are 19.4 km / 16 apart, so one lies within 0.61 km of the centre, 1.39 km deep
-    let depth_rows = (30.0 + 1_390.0) / s.frame.length_scale_m;
-    assert!(row(&sighted) >= depth_rows, "{} vs {depth_rows}", row(&sighted));
-    // the route's cost-to-go charges the chord's 4 km inside the threat; the stand-in does not
-    let gap = route.objective(&x, None) - sighted.objective(&x, None);
-    assert_relative_eq!(gap * s.frame.length_scale_m, 10.0 * 4_000.0, max_relative = 1e-6);
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Solving one horizon: several starts, the best feasible result, a safe fallback.
 
 use crate::geometry::TimedBezier;
-use crate::objective::{HorizonProblem, HorizonSpec, Terminal, Violations};
+use crate::objective::{HorizonProblem, HorizonSpec, Violations};
 use crate::sim::HorizonPlan;
 use crate::solver::slsqp::FEASIBILITY_TOL;
 use crate::solver::{self, NlpProblem, SolverSettings};
@@ -74,51 +74,6 @@ impl Candidate {
     }
 }
 
-/// The sighted stand-in for `problem` from `start` (see [`Terminal::Sighted`]), when the
-/// cost-to-go runs along the route and there are threats to evade: of the route points in
-/// sight of the start's end (the chord to them clear of every threat to evade), the one
-/// with the least cost-to-go, if it is also the least of all.
-///
-/// The route's cost-to-go charges a chord that clips a threat to evade its exposure. Where
-/// the horizon's end sits at the tip of such a threat with the chord to the next route point
-/// running along its edge, a metre of motion changes that cost by tens of metres: the
-/// objective is all but discontinuous at the scale of SQP's steps, which then collapse. With
-/// the route point fixed and the chord kept clear by constraint, the objective is smooth and
-/// the constraint linearises well, as for the path's own keep-out rows.
-fn sighted(problem: &HorizonProblem, start: &[f64]) -> Option<HorizonProblem> {
-    let spec = problem.spec();
-    let Terminal::Route { points, remaining_m, .. } = &spec.terminal else {
-        return None;
-    };
-    if spec.keep_out.is_empty() {
-        return None;
-    }
-    let end = problem.segments(start).last()?.p2;
-    if spec.cost.goal().contains(end) {
-        return None;
-    }
-    let overall = spec.terminal.eval(&spec.cost, end, None);
-    let mut best: Option<(f64, usize)> = None;
-    for (k, (q, r)) in points.iter().zip(remaining_m).enumerate() {
-        let in_sight = spec.keep_out.iter().all(|shape| shape.inside_length_m(end, *q) <= 0.0);
-        if !in_sight {
-            continue;
-        }
-        let c = spec.cost.chord(end, *q, None) + r;
-        if best.is_none_or(|(b, _)| c < b) {
-            best = Some((c, k));
-        }
-    }
-    let (c, k) = best?;
-    if c > overall + 1e-9 * overall.abs().max(1.0) {
-        return None;
-    }
-    let mut s = spec.clone();
-    s.terminal =
-        Terminal::Sighted { point_m: points[k], remaining_m: remaining_m[k], skip: spec.cost.mask_of(&spec.keep_out) };
-    Some(HorizonProblem::new(s))
-}
-
 /// Solves `spec` from the starts in `starts`, in order, until one gives a plan that meets
 /// every constraint, and returns the best plan found.
 ///
@@ -152,23 +107,13 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         take
     };
     let feasible = |b: &Option<Candidate>| b.as_ref().is_some_and(Candidate::feasible);
-    // SQP runs on the sighted stand-in where there is one; its result is judged on the
-    // program itself
-    let run = |start: &[f64]| {
-        let out = match sighted(&problem, start) {
-            Some(stand_in) => solver::solve(&stand_in, start, settings),
-            None => solver::solve(&problem, start, settings),
-        };
-        let f = problem.objective(&out.x, None);
-        (out, f)
-    };
     // Starts are tried in order until one solves to a point meeting every constraint.
     let mut solved = vec![false; starts.len()];
     for (k, start) in starts.iter().enumerate() {
-        let (out, f) = run(start);
+        let out = solver::solve(&problem, start, settings);
         evaluations += out.evaluations;
         solved[k] = true;
-        consider(&mut best, out.x, f);
+        consider(&mut best, out.x, out.objective);
         if feasible(&best) {
             break;
         }
@@ -191,9 +136,9 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
             .collect();
         promising.sort_by(|a, b| a.0.total_cmp(&b.0));
         for &(_, k) in promising.iter().take(EXTRA_SOLVES) {
-            let (out, f) = run(&starts[k]);
+            let out = solver::solve(&problem, &starts[k], settings);
             evaluations += out.evaluations;
-            consider(&mut best, out.x, f);
+            consider(&mut best, out.x, out.objective);
         }
     }
     // No solve meets the clearances with the allowance for the threats' turns: with that
@@ -292,31 +237,36 @@ mod tests {
     use crate::objective::terms::ChordCost;
     use crate::objective::{HorizonSettings, PredictedMover, Terminal};
     use crate::scenario::Goal;
-    use crate::threat::{Circle, Shape};
     use crate::units::kmh_to_mps;
     use crate::vehicle::VehicleLimits;
     use glam::DVec2 as Vec2;
 
-    /// Flying east at 125 km/h from the origin, three segments of 5.2 km and 150 s.
-    fn east_frame() -> ChainFrame {
-        ChainFrame {
+    #[test]
+    fn a_threat_out_of_reach_with_its_turn_allowance_is_still_kept_clear_as_predicted() {
+        // The UAV flies east at 125 km/h towards a 5 km threat 7 km ahead coming west at
+        // 14 m/s; the goal lies beyond it. The allowance for the threat's turns grows at
+        // 100 m/s, faster than the UAV can open the gap, so no plan meets the clearances with
+        // it. Turning back keeps the clearance from the threat as predicted; running on into
+        // it would not.
+        let frame = ChainFrame {
             p0_m: Vec2::ZERO,
             v0_mps: Vec2::new(34.7, 0.0),
             t0_s: 0.0,
             segments: 3,
             length_scale_m: 5_200.0,
             time_scale_s: 150.0,
-        }
-    }
-
-    fn spec_with(
-        cost: ChordCost,
-        terminal: Terminal,
-        movers: Vec<PredictedMover>,
-        keep_out: Vec<Shape>,
-    ) -> HorizonSpec {
-        HorizonSpec {
-            frame: east_frame(),
+        };
+        let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 5_000.0 };
+        let threat = PredictedMover {
+            position_m: Vec2::new(7_000.0, 0.0),
+            velocity_mps: Vec2::new(-14.0, 0.0),
+            clearance_m: 5_500.0,
+            growth_mps: 100.0,
+            growth_cap_m: 50_000.0,
+            t_ref_s: 0.0,
+        };
+        let spec = HorizonSpec {
+            frame,
             limits: VehicleLimits {
                 speed_min_mps: kmh_to_mps(100.0),
                 speed_max_mps: kmh_to_mps(150.0),
@@ -324,11 +274,11 @@ mod tests {
                 accel_max_mps2: 5.0,
                 max_bank_rad: 30f64.to_radians(),
             },
-            cost,
-            terminal,
-            movers,
+            cost: ChordCost::new(Vec::new(), 10.0, goal),
+            terminal: Terminal::GoalDistance { center_m: goal.center_m, radius_m: goal.radius_m },
+            movers: vec![threat],
             fence: None,
-            keep_out,
+            keep_out: Vec::new(),
             keep_out_clearance_m: 30.0,
             avoidance: None,
             min_total_s: None,
@@ -341,68 +291,7 @@ mod tests {
                 duration_preference_m: 50.0,
                 duration_bounds_s: (7.5, 300.0),
             },
-        }
-    }
-
-    #[test]
-    fn the_stand_in_aims_at_the_best_route_point_in_sight_and_only_when_it_is_the_best() {
-        // a threat to evade north of the track; route points beyond it and past its side
-        let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 5_000.0 };
-        let wall = Shape::Circle(Circle::new(Vec2::new(20_000.0, 3_000.0), 2_500.0));
-        let behind = Vec2::new(26_000.0, 6_000.0);
-        let beside = Vec2::new(24_000.0, -500.0);
-        let route = |points: Vec<Vec2>, remaining_m: Vec<f64>| {
-            let spec = spec_with(
-                ChordCost::new(vec![wall.clone()], 10.0, goal),
-                Terminal::Route { points, remaining_m, direct: false },
-                Vec::new(),
-                vec![wall.clone()],
-            );
-            HorizonProblem::new(spec)
         };
-        let frame = east_frame();
-        let straight = frame.encode(
-            &[Vec2::new(5_200.0, 0.0), Vec2::new(10_400.0, 0.0), Vec2::new(15_600.0, 0.0)],
-            &[150.0, 150.0, 150.0],
-        );
-        // from (15.6, 0) km the chord to `behind` crosses the threat, the one to `beside` does not
-        let p = route(vec![behind, beside], vec![30_000.0, 33_000.0]);
-        let stand_in = sighted(&p, &straight).expect("a route point in sight");
-        let Terminal::Sighted { point_m, remaining_m, skip } = stand_in.spec().terminal else { panic!("not sighted") };
-        assert_eq!((point_m, remaining_m, skip), (beside, 33_000.0, 1));
-        // when the chord through the threat is cheaper even with its exposure, the program
-        // is left as it is: the stand-in would not be the least cost-to-go
-        let p = route(vec![behind, beside], vec![30_000.0, 90_000.0]);
-        assert!(sighted(&p, &straight).is_none());
-        // no threat to evade, no stand-in
-        let mut spec = p.spec().clone();
-        spec.keep_out.clear();
-        assert!(sighted(&HorizonProblem::new(spec), &straight).is_none());
-    }
-
-    #[test]
-    fn a_threat_out_of_reach_with_its_turn_allowance_is_still_kept_clear_as_predicted() {
-        // The UAV flies east at 125 km/h towards a 5 km threat 7 km ahead coming west at
-        // 14 m/s; the goal lies beyond it. The allowance for the threat's turns grows at
-        // 100 m/s, faster than the UAV can open the gap, so no plan meets the clearances with
-        // it. Turning back keeps the clearance from the threat as predicted; running on into
-        // it would not.
-        let frame = east_frame();
-        let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 5_000.0 };
-        let threat = PredictedMover {
-            position_m: Vec2::new(7_000.0, 0.0),
-            velocity_mps: Vec2::new(-14.0, 0.0),
-            clearance_m: 5_500.0,
-            growth_mps: 100.0,
-            growth_cap_m: 50_000.0,
-            t_ref_s: 0.0,
-        };
-        let spec = spec_with(
-            ChordCost::new(Vec::new(), 10.0, goal),
-            Terminal::GoalDistance { center_m: goal.center_m, radius_m: goal.radius_m },
-            vec![threat],
-            Vec::new(),
-        );
         let straight = frame.encode(
             &[Vec2::new(5_200.0, 0.0), Vec2::new(10_400.0, 0.0), Vec2::new(15_600.0, 0.0)],
             &[150.0, 150.0, 150.0],
