@@ -158,6 +158,20 @@ const TRACK_PREFERENCE_M: f64 = 0.0;
 /// See [`TRACK_PREFERENCE_M`].
 const TRACK_PREFERENCE_RATIO: f64 = 0.0;
 
+/// Where `plan` (non-empty) puts the UAV `k·step_s` after `t_s`, for `k = 1..=count`; past
+/// its end, straight on at its final velocity.
+fn positions_along(plan: &[TimedBezier], t_s: f64, step_s: f64, count: usize) -> Vec<Vec2> {
+    (1..=count)
+        .map(|k| {
+            let t = t_s + k as f64 * step_s;
+            match plan.iter().find(|sg| t <= sg.t1_s()) {
+                Some(sg) => sg.position_at(t),
+                None => plan.last().map_or(Vec2::ZERO, |sg| sg.curve.p2 + (t - sg.t1_s()) * sg.velocity(1.0)),
+            }
+        })
+        .collect()
+}
+
 /// `count` points spaced `step_m` apart along a polyline from its first point (the last
 /// point repeats past the end).
 fn along_polyline(points: &[Vec2], step_m: f64, count: usize) -> Vec<Vec2> {
@@ -199,6 +213,8 @@ pub struct ThroughOut<'a> {
     segment_length_m: f64,
     solver: SolverSettings,
     deadline: Option<Instant>,
+    /// Whether the last plan was the tracked route rather than an SQP solution.
+    tracked_last: bool,
 }
 
 impl<'a> ThroughOut<'a> {
@@ -237,6 +253,7 @@ impl<'a> ThroughOut<'a> {
             segment_length_m,
             solver: SolverSettings { max_evaluations: 120, ftol_rel: 1e-7, xtol_abs: 1e-5 },
             deadline,
+            tracked_last: false,
         };
         // from inside the arrival circle there is nothing to plan (and no route to search)
         if scenario.goal.contains(scenario.start.position_m) {
@@ -476,9 +493,15 @@ impl Pilot for ThroughOut<'_> {
             let ends: Vec<Vec2> = (1..=n).map(|k| g.route.point_at(s_now + k as f64 * len)).collect();
             ends
         });
-        // the previous plan, minus the sliver of its first segment left before the next tick
+        // the previous plan, minus the sliver of its first segment left before the next tick;
+        // a tracked route is sampled at nominal segment times instead: its legs run for tens
+        // of minutes, and clamping their durations would leave ends tens of kilometres beyond
+        // what the durations can fly
         let kept: Vec<&TimedBezier> = previous.iter().filter(|sg| sg.duration_s >= dur_bounds.0).take(n).collect();
-        if !kept.is_empty() {
+        if self.tracked_last && !previous.is_empty() {
+            let ends = positions_along(previous, t_s, t_nom, n);
+            starts.push(frame.encode(&ends, &vec![t_nom; n]));
+        } else if !kept.is_empty() {
             let mut ends: Vec<Vec2> = kept.iter().map(|sg| sg.curve.p2).collect();
             let mut durs: Vec<f64> = kept.iter().map(|sg| sg.duration_s.clamp(dur_bounds.0, dur_bounds.1)).collect();
             while ends.len() < n {
@@ -671,6 +694,7 @@ impl Pilot for ThroughOut<'_> {
             let cost_track = cost_to_go(&judge.0, &judge.1, &track, horizon_end);
             let cost_solved = cost_to_go(&judge.0, &judge.1, &solved.segments, horizon_end);
             if cost_track < cost_solved - TRACK_PREFERENCE_M - TRACK_PREFERENCE_RATIO * cost_solved.abs() {
+                self.tracked_last = true;
                 return HorizonPlan {
                     segments: track,
                     evaluations: solved.evaluations,
@@ -680,6 +704,30 @@ impl Pilot for ThroughOut<'_> {
                 };
             }
         }
+        self.tracked_last = false;
         solved
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::QuadBezier;
+
+    #[test]
+    fn a_plan_is_sampled_in_time_and_extended_straight_on_past_its_end() {
+        // 10 m/s east for 1000 s, then a quarter turn of 100 s, ending northwards at 10 m/s·π/2
+        let leg = TimedBezier::new(QuadBezier::line(Vec2::ZERO, Vec2::new(10_000.0, 0.0)), 0.0, 1_000.0);
+        let turn = TimedBezier::new(
+            QuadBezier::new(Vec2::new(10_000.0, 0.0), Vec2::new(11_000.0, 0.0), Vec2::new(11_000.0, 1_000.0)),
+            1_000.0,
+            100.0,
+        );
+        let at = positions_along(&[leg, turn], 100.0, 300.0, 4);
+        for (got, want) in at.iter().zip([Vec2::new(4_000.0, 0.0), Vec2::new(7_000.0, 0.0), Vec2::new(10_000.0, 0.0)]) {
+            assert!(got.distance(want) < 1e-9, "{got} vs {want}");
+        }
+        // 200 s past the turn's end, at its final velocity (0, 20) m/s
+        assert!(at[3].distance(Vec2::new(11_000.0, 1_000.0 + 200.0 * 20.0)) < 1e-9, "{}", at[3]);
     }
 }
