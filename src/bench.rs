@@ -98,6 +98,62 @@ pub fn presets(runs: usize) -> Result<Vec<SceneTiming>, scenario::ScenarioError>
     scenario::PRESETS.iter().map(|p| Ok(time_scene(&p.load()?, p.paper_time_s, runs))).collect()
 }
 
+/// How a preset's planning time and cost spread over starts turned by a hair.
+///
+/// A receding horizon is a chain of local solves, each started from the last: a change in
+/// the last bits of one solve can send a later one into another local optimum, so the time
+/// of a single scene can move by a third with rounding alone. The spread over starts
+/// turned by up to [`SPREAD_STEP_RAD`] times half the variants tells a change that is
+/// faster from one that is lucky.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spread {
+    /// Scenario name.
+    pub scenario: String,
+    /// Variants planned.
+    pub variants: usize,
+    /// Largest turn of the start heading, degrees.
+    pub max_turn_deg: f64,
+    /// Median wall time of a whole run, ms.
+    pub median_ms: f64,
+    /// 90th percentile of the wall time, ms.
+    pub p90_ms: f64,
+    /// Mean objective evaluations of a whole run.
+    pub evaluations_mean: f64,
+    /// Least, median and largest mission cost `C`, km.
+    pub cost_km: [f64; 3],
+}
+
+/// Turn between neighbouring variants of [`spread`], rad.
+pub const SPREAD_STEP_RAD: f64 = 1e-5;
+
+/// Plans `variants` copies of `scenario` whose start headings are turned by
+/// `k·`[`SPREAD_STEP_RAD`] (`k` from `−variants/2`), once each.
+#[must_use]
+pub fn spread(scenario: &Scenario, variants: usize) -> Spread {
+    let n = variants.max(1);
+    let (mut walls, mut costs, mut evals) = (Vec::with_capacity(n), Vec::with_capacity(n), 0usize);
+    let half = (n / 2) as f64;
+    for k in 0..n {
+        let mut s = scenario.clone();
+        s.start.velocity_mps = crate::geometry::rotate(s.start.velocity_mps, (k as f64 - half) * SPREAD_STEP_RAD);
+        let t = Instant::now();
+        let plan = planner::plan(&s, Method::ThroughOut, &PlanOptions::default());
+        walls.push(t.elapsed().as_secs_f64() * 1e3);
+        evals += plan.record.horizons.iter().map(|h| h.plan.evaluations).sum::<usize>();
+        costs.push(crate::sim::metrics::evaluate(&s, &plan.record).cost_m / 1e3);
+    }
+    let q = crate::montecarlo::quantile;
+    Spread {
+        scenario: scenario.name.clone(),
+        variants: n,
+        max_turn_deg: (half * SPREAD_STEP_RAD).to_degrees(),
+        median_ms: median(&walls),
+        p90_ms: q(&walls, 0.9),
+        evaluations_mean: evals as f64 / n as f64,
+        cost_km: [q(&costs, 0.0), median(&costs), q(&costs, 1.0)],
+    }
+}
+
 /// One point of a scaling sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ScalingPoint {
@@ -333,6 +389,17 @@ mod tests {
         // 1000 runs at 50 runs/s take 20 s
         let m = get("dynamic-1 Monte Carlo, 1000 runs");
         assert!(m.met && (m.measured - 20.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_spread_plans_every_variant_and_orders_its_costs() {
+        let s = scaling_scene(10, 60.0, 2_500.0, 5).expect("valid scene");
+        let sp = spread(&s, 3);
+        assert_eq!(sp.variants, 3);
+        assert!((sp.max_turn_deg - SPREAD_STEP_RAD.to_degrees()).abs() < 1e-15);
+        let [lo, mid, hi] = sp.cost_km;
+        assert!(lo > 55.0 && lo <= mid && mid <= hi, "{:?}", sp.cost_km);
+        assert!(sp.median_ms > 0.0 && sp.p90_ms >= sp.median_ms && sp.evaluations_mean > 0.0);
     }
 
     #[test]

@@ -124,3 +124,22 @@ fn failed_load_leaves_nothing() {
     assert_failed(&run(dir.path(), &["plan", "bad.toml", "--out", "r.json", "--plot", "p.png"]), "bad.toml");
     assert_eq!(listing(dir.path()), ["bad.toml"]);
 }
+
+#[test]
+fn bench_writes_the_spread_of_the_static_presets() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = run(dir.path(), &["bench", "--runs", "1", "--montecarlo", "0", "--spread", "3", "--json", "b.json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("b.json")).expect("json written")).expect("valid JSON");
+    let spread = doc["spread"].as_array().expect("spread");
+    let names: Vec<&str> = spread.iter().filter_map(|s| s["scenario"].as_str()).collect();
+    assert_eq!(names, ["static-1", "static-2"]);
+    for s in spread {
+        assert_eq!(s["variants"], 3);
+        let c: Vec<f64> = s["cost_km"].as_array().expect("cost_km").iter().filter_map(serde_json::Value::as_f64).collect();
+        // both presets cross threats into the arrival circle: C well above the 140 km flown
+        assert!(c.len() == 3 && c[0] > 200.0 && c[0] <= c[1] && c[1] <= c[2], "{c:?}");
+    }
+    assert!(String::from_utf8_lossy(&out.stdout).contains("spread: 3 variants"));
+}

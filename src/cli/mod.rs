@@ -186,6 +186,10 @@ enum Command {
         /// is checked on their time scaled to 1000 runs.
         #[arg(long, default_value_t = 200)]
         montecarlo: usize,
+        /// Also plan this many variants of static-1 and static-2 with the start heading
+        /// turned by a hair (1e-5 rad apart), to see how far their time and cost spread.
+        #[arg(long, default_value_t = 0)]
+        spread: usize,
         /// Write the figures here (JSON).
         #[arg(long)]
         json: Option<PathBuf>,
@@ -640,7 +644,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Bench { runs, scaling, montecarlo, json } => {
+        Command::Bench { runs, scaling, montecarlo, spread, json } => {
             anyhow::ensure!(runs > 0, "--runs: must be > 0");
             if let Some(p) = &json {
                 inputs.check(p)?;
@@ -703,6 +707,38 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     sweeps.push(pt);
                 }
             }
+            let mut spreads = Vec::new();
+            if spread > 0 {
+                outln!(
+                    "\nspread: {spread} variants, start heading turned by up to {:.4}°",
+                    ((spread / 2) as f64 * uavplan::bench::SPREAD_STEP_RAD).to_degrees()
+                );
+                outln!(
+                    "{:<13} {:>10} {:>8} {:>10} {:>9} {:>9} {:>9}",
+                    "scenario",
+                    "median ms",
+                    "p90 ms",
+                    "evals",
+                    "C min",
+                    "C median",
+                    "C max"
+                );
+                for name in ["static-1", "static-2"] {
+                    let s = scenario::resolve(name).context("a preset failed to load")?;
+                    let sp = uavplan::bench::spread(&s, spread);
+                    outln!(
+                        "{:<13} {:>10.1} {:>8.1} {:>10.0} {:>9.2} {:>9.2} {:>9.2}",
+                        sp.scenario,
+                        sp.median_ms,
+                        sp.p90_ms,
+                        sp.evaluations_mean,
+                        sp.cost_km[0],
+                        sp.cost_km[1],
+                        sp.cost_km[2]
+                    );
+                    spreads.push(sp);
+                }
+            }
             let mc = if montecarlo > 0 {
                 let s = scenario::resolve("dynamic-1").context("a preset failed to load")?;
                 let m = uavplan::bench::montecarlo(&s, montecarlo);
@@ -734,7 +770,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 );
             }
             if let Some(p) = &json {
-                let doc = serde_json::json!({"presets": rows, "scaling": sweeps, "runs": runs, "montecarlo": mc, "targets": targets});
+                let doc = serde_json::json!({"presets": rows, "scaling": sweeps, "spread": spreads, "runs": runs, "montecarlo": mc, "targets": targets});
                 write_atomic(&inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
             }
             Ok(ExitCode::SUCCESS)
