@@ -137,7 +137,8 @@ fn bench_writes_the_spread_of_the_static_presets() {
     assert_eq!(names, ["static-1", "static-2"]);
     for s in spread {
         assert_eq!(s["variants"], 3);
-        let c: Vec<f64> = s["cost_km"].as_array().expect("cost_km").iter().filter_map(serde_json::Value::as_f64).collect();
+        let c: Vec<f64> =
+            s["cost_km"].as_array().expect("cost_km").iter().filter_map(serde_json::Value::as_f64).collect();
         // both presets cross threats into the arrival circle: C well above the 140 km flown
         assert!(c.len() == 3 && c[0] > 200.0 && c[0] <= c[1] && c[1] <= c[2], "{c:?}");
     }
