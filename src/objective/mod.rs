@@ -310,6 +310,23 @@ impl HorizonProblem {
         seg.j2.accumulate(grads[2], row);
     }
 
+    /// Moving-threat clearance samples of each segment that count, of `ms` per segment: the
+    /// mission ends on entering the arrival circle, and so does the clearance, so samples
+    /// from the first one inside the circle on are left out.
+    fn live_mover_samples(&self, chain: &[ChainSegment], ms: usize) -> [usize; chain::MAX_SEGMENTS] {
+        let goal = self.spec.cost.goal();
+        let mut live = [0; chain::MAX_SEGMENTS];
+        for (i, seg) in chain.iter().enumerate() {
+            let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
+            if let Some(first_in) = (0..ms).find(|j| goal.contains(curve.point((j + 1) as f64 / ms as f64))) {
+                live[i] = first_in;
+                break;
+            }
+            live[i] = ms;
+        }
+        live
+    }
+
     fn with_chain<R>(&self, x: &[f64], f: impl FnOnce(&[ChainSegment]) -> R) -> R {
         let mut chain = self.chain.borrow_mut();
         self.spec.frame.build(x, &mut chain);
@@ -438,8 +455,9 @@ impl NlpProblem for HorizonProblem {
             let a_mag = l.accel_magnitude_max_mps2();
             let a_lat = l.lateral_accel_max_mps2();
             let mut t_start = s.frame.t0_s;
-            // whether the chain has entered the arrival circle at an earlier mover sample
-            let mut arrived = false;
+            let ms = s.settings.mover_samples.clamp(1, MAX_MOVER_SAMPLES);
+            let live_samples =
+                if s.movers.is_empty() { [0; chain::MAX_SEGMENTS] } else { self.live_mover_samples(chain, ms) };
             for (i, seg) in chain.iter().enumerate() {
                 let k = kinematics(seg);
                 let t = seg.duration_s;
@@ -530,22 +548,11 @@ impl NlpProblem for HorizonProblem {
                     }
                 }
                 // moving threats: a soft minimum over sample times of the clearance left
-                // (u = 0 is the previous segment's end, or the present state); the mission
-                // ends on entering the arrival circle, and so does the clearance: samples from
-                // the first one inside it on are left out
-                let ms = s.settings.mover_samples.clamp(1, MAX_MOVER_SAMPLES);
+                // (u = 0 is the previous segment's end, or the present state), over the
+                // samples before the arrival circle ([`HorizonProblem::live_mover_samples`])
                 let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
                 let ls = s.frame.length_scale_m;
-                let live = if s.movers.is_empty() {
-                    ms
-                } else if arrived {
-                    0
-                } else {
-                    let goal = s.cost.goal();
-                    let first_in = (0..ms).find(|jj| goal.contains(curve.point((jj + 1) as f64 / ms as f64)));
-                    arrived = first_in.is_some();
-                    first_in.unwrap_or(ms)
-                };
+                let live = live_samples[i];
                 for mv in &s.movers {
                     if live == 0 {
                         // nothing left to clear: a constant row, as for a threat far away
@@ -715,21 +722,18 @@ impl HorizonProblem {
     pub fn clearance_left_m(&self, x: &[f64]) -> Vec<f64> {
         let ms = self.spec.settings.mover_samples.clamp(1, MAX_MOVER_SAMPLES);
         self.with_chain(x, |chain| {
+            // the samples the constraint rows take
+            let live = self.live_mover_samples(chain, ms);
             self.spec
                 .movers
                 .iter()
                 .map(|mv| {
-                    let goal = self.spec.cost.goal();
                     let mut t_start = self.spec.frame.t0_s;
                     let mut least = f64::INFINITY;
-                    // as the constraint rows: up to the first sample inside the arrival circle
-                    'chain: for seg in chain {
+                    for (seg, &live) in chain.iter().zip(&live) {
                         let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
-                        for jj in 1..=ms {
+                        for jj in 1..=live {
                             let u = jj as f64 / ms as f64;
-                            if goal.contains(curve.point(u)) {
-                                break 'chain;
-                            }
                             let tau = t_start + u * seg.duration_s;
                             let c = mv.position_m + (tau - mv.t_ref_s) * mv.velocity_mps;
                             least = least.min(curve.point(u).distance(c) - mv.required_m(tau).0);
