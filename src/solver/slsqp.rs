@@ -31,20 +31,30 @@ pub const FEASIBILITY_TOL: f64 = 1e-7;
 /// A constraint callback as `slsqp` takes it.
 type ConstraintFn<'a> = Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + 'a>;
 
-/// Constraint values and Jacobian at `x`.
+/// Values and derivatives (row-major, one row per value) last computed, at `x`.
 struct Cache {
     x: Vec<f64>,
     values: Vec<f64>,
-    jacobian: Vec<f64>,
-    valid: bool,
+    derivatives: Vec<f64>,
 }
 
-/// Objective value and gradient at `x`.
-struct ObjectiveCache {
-    x: Vec<f64>,
-    value: f64,
-    gradient: Vec<f64>,
-    valid: bool,
+impl Cache {
+    /// Cache of `m` values of `n` variables; it holds no point yet (`x` is NaN, which
+    /// equals no point).
+    fn new(n: usize, m: usize) -> Self {
+        Self { x: vec![f64::NAN; n], values: vec![0.0; m], derivatives: vec![0.0; m * n] }
+    }
+
+    /// Computes values and derivatives at `x` with `eval` unless they are held already;
+    /// whether they were computed now.
+    fn refresh(&mut self, x: &[f64], eval: impl FnOnce(&mut [f64], &mut [f64])) -> bool {
+        if self.x == x {
+            return false;
+        }
+        eval(&mut self.values, &mut self.derivatives);
+        self.x.copy_from_slice(x);
+        true
+    }
 }
 
 /// Best point seen so far: feasible points beat infeasible ones, then lower objective (or
@@ -105,21 +115,15 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
     }
 
     let evaluations = Cell::new(0usize);
-    let objective_cache =
-        RefCell::new(ObjectiveCache { x: vec![f64::NAN; n], value: f64::NAN, gradient: vec![0.0; n], valid: false });
+    let objective_cache = RefCell::new(Cache::new(n, 1));
     let objective = |x: &[f64], g: Option<&mut [f64]>, _: &mut ()| {
         evaluations.set(evaluations.get() + 1);
         let mut c = objective_cache.borrow_mut();
-        if !c.valid || c.x != x {
-            let ObjectiveCache { gradient, .. } = &mut *c;
-            c.value = problem.objective(x, Some(gradient));
-            c.x.copy_from_slice(x);
-            c.valid = true;
-        }
+        c.refresh(x, |value, gradient| value[0] = problem.objective(x, Some(gradient)));
         if let Some(g) = g {
-            g.copy_from_slice(&c.gradient);
+            g.copy_from_slice(&c.derivatives);
         }
-        let f = c.value;
+        let f = c.values[0];
         drop(c);
         let mut t = tracker.borrow_mut();
         if m == 0 {
@@ -131,15 +135,10 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
         if f.is_finite() { f } else { f64::MAX.sqrt() }
     };
 
-    let cache =
-        RefCell::new(Cache { x: vec![f64::NAN; n], values: vec![0.0; m], jacobian: vec![0.0; m * n], valid: false });
+    let cache = RefCell::new(Cache::new(n, m));
     let serve = |k: usize, x: &[f64], g: Option<&mut [f64]>| -> f64 {
         let mut c = cache.borrow_mut();
-        if !c.valid || c.x != x {
-            let Cache { values, jacobian, .. } = &mut *c;
-            problem.constraints(x, values, Some(jacobian));
-            c.x.copy_from_slice(x);
-            c.valid = true;
+        if c.refresh(x, |values, jacobian| problem.constraints(x, values, Some(jacobian))) {
             let mut t = tracker.borrow_mut();
             if t.last_x == x {
                 let violation = c.values.iter().copied().fold(0.0, f64::max);
@@ -148,7 +147,7 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
             }
         }
         if let Some(g) = g {
-            g.copy_from_slice(&c.jacobian[k * n..(k + 1) * n]);
+            g.copy_from_slice(&c.derivatives[k * n..(k + 1) * n]);
         }
         c.values[k]
     };
