@@ -102,18 +102,15 @@ impl ExportOptions {
     /// # Errors
     /// [`ExportError::Option`] for a setting out of range.
     pub fn check(&self) -> Result<(), ExportError> {
-        let within = |v: f64, lo: f64, hi: f64| v.is_finite() && (lo..=hi).contains(&v);
-        let out_of = |name: &str, lo: f64, hi: f64, v: f64| {
-            Err(ExportError::Option(format!("--{name}: must be in [{lo}, {hi}], got {v}")))
-        };
-        if !within(self.waypoint_spacing_km, 0.01, 1000.0) {
-            return out_of("waypoint-spacing-km", 0.01, 1000.0, self.waypoint_spacing_km);
-        }
-        if !within(self.altitude_m, -500.0, 20_000.0) {
-            return out_of("altitude-m", -500.0, 20_000.0, self.altitude_m);
-        }
-        if !within(self.home_altitude_m, -500.0, 9_000.0) {
-            return out_of("home-altitude-m", -500.0, 9_000.0, self.home_altitude_m);
+        let ranges = [
+            ("waypoint-spacing-km", self.waypoint_spacing_km, 0.01, 1000.0),
+            ("altitude-m", self.altitude_m, -500.0, 20_000.0),
+            ("home-altitude-m", self.home_altitude_m, -500.0, 9_000.0),
+        ];
+        for (name, v, lo, hi) in ranges {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err(ExportError::Option(format!("--{name}: must be in [{lo}, {hi}], got {v}")));
+            }
         }
         Ok(())
     }
