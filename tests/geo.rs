@@ -292,13 +292,12 @@ fn check_plan(text: &str, s: &Scenario, r: &PlanResult, o: &ExportOptions) {
     let items = m["items"].as_array().expect("items");
     assert!(items.len() >= 2);
     let mut previous: Option<(f64, f64, usize)> = None;
-    let step_km =
-        r.samples.windows(2).map(|w| (w[1].x_km - w[0].x_km).hypot(w[1].y_km - w[0].y_km)).fold(0.0, f64::max);
-    // distance flown to each sample, km
+    // distance flown to each sample, and the longest step between samples, km
     let mut flown_km = vec![0.0];
     for w in r.samples.windows(2) {
         flown_km.push(flown_km[flown_km.len() - 1] + (w[1].x_km - w[0].x_km).hypot(w[1].y_km - w[0].y_km));
     }
+    let step_km = flown_km.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
     let samples = latlon(r);
     for (k, it) in items.iter().enumerate() {
         assert_eq!(it["type"], "SimpleItem");
@@ -334,7 +333,7 @@ fn check_plan(text: &str, s: &Scenario, r: &PlanResult, o: &ExportOptions) {
         previous = Some((here.0, here.1, at));
     }
     let first = items[0]["params"].as_array().expect("params");
-    let start = latlon(r)[0];
+    let start = samples[0];
     assert!(geodesic_m(start, (first[4].as_f64().expect("lat"), first[5].as_f64().expect("lon"))) < 1.0);
     let fence = &v["geoFence"];
     assert_eq!(fence["version"], 2);
