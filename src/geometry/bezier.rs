@@ -129,6 +129,47 @@ impl QuadBezier {
         (0..=n).map(|k| self.point(k as f64 / n as f64)).collect()
     }
 
+    /// Parameter in `[u_lo, u_hi]` of the curve point nearest to `c`.
+    ///
+    /// `|B(u) − c|²` is a quartic, with at most two local minima: a scan at nine
+    /// parameters brackets the nearest, and Newton's method on the cubic
+    /// `(B(u) − c)·B'(u)`, kept inside the bracket by bisection, refines it. Written here
+    /// because the keep-out rows ask for it at every evaluation, on a curve of known form.
+    #[must_use]
+    pub fn closest_param(&self, c: Vec2, u_lo: f64, u_hi: f64) -> f64 {
+        const SCAN: usize = 8;
+        let at = |k: usize| u_lo + (u_hi - u_lo) * k as f64 / SCAN as f64;
+        let d2 = |u: f64| (self.point(u) - c).length_squared();
+        let k = (0..=SCAN).min_by(|a, b| d2(at(*a)).total_cmp(&d2(at(*b)))).unwrap_or(0);
+        let (mut lo, mut hi) = (at(k.saturating_sub(1)), at((k + 1).min(SCAN)));
+        // half the derivative of |B − c|², and its derivative
+        let g = |u: f64| (self.point(u) - c).dot(self.deriv(u));
+        let dg = |u: f64| self.deriv(u).length_squared() + (self.point(u) - c).dot(self.second_deriv());
+        let scanned = at(k);
+        let mut u = scanned;
+        for _ in 0..40 {
+            let gu = g(u);
+            if gu == 0.0 {
+                break;
+            }
+            if gu < 0.0 {
+                lo = u;
+            } else {
+                hi = u;
+            }
+            let slope = dg(u);
+            let newton = u - gu / slope;
+            let next = if slope > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+            if (next - u).abs() <= 1e-13 {
+                u = next;
+                break;
+            }
+            u = next;
+        }
+        // without a sign change in the bracket the iteration may wander: never worse than the scan
+        if d2(u) <= d2(scanned) { u } else { scanned }
+    }
+
     /// Box holding the whole curve (the box of its control polygon).
     #[must_use]
     pub fn bounding_box(&self) -> Aabb {
@@ -258,6 +299,39 @@ mod tests {
         let mid = b.point(0.5);
         assert_relative_eq!(mid.x, 1000.0);
         assert_relative_eq!(mid.y, 500.0);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn closest_param_finds_the_nearest_point_of_dense_sampling(
+            p in proptest::array::uniform6(-5_000.0f64..5_000.0),
+            c in proptest::array::uniform2(-8_000.0f64..8_000.0),
+            lo in 0.0f64..0.5,
+            width in 0.1f64..0.5,
+        ) {
+            let b = QuadBezier::new(Vec2::new(p[0], p[1]), Vec2::new(p[2], p[3]), Vec2::new(p[4], p[5]));
+            let c = Vec2::new(c[0], c[1]);
+            let hi = lo + width;
+            let u = b.closest_param(c, lo, hi);
+            proptest::prop_assert!((lo..=hi).contains(&u));
+            let dense = (0..=20_000)
+                .map(|k| b.point(lo + width * f64::from(k) / 20_000.0).distance(c))
+                .fold(f64::INFINITY, f64::min);
+            // dense sampling overestimates the minimum by at most half a step's chord
+            let found = b.point(u).distance(c);
+            proptest::prop_assert!(found <= dense + 1e-6, "found {found} dense {dense}");
+            let step = b.deriv(0.0).length().max(b.deriv(1.0).length()) * width / 20_000.0;
+            proptest::prop_assert!(found >= dense - step, "found {found} below dense {dense}");
+        }
+    }
+
+    #[test]
+    fn closest_param_of_a_line_is_the_foot_of_the_perpendicular() {
+        let l = QuadBezier::line(Vec2::new(0.0, 0.0), Vec2::new(1_000.0, 0.0));
+        assert_relative_eq!(l.closest_param(Vec2::new(250.0, 40.0), 0.0, 1.0), 0.25, epsilon = 1e-9);
+        // beyond the end, and outside a restricted range: the nearer end of the range
+        assert_relative_eq!(l.closest_param(Vec2::new(1_300.0, 40.0), 0.0, 1.0), 1.0, epsilon = 1e-9);
+        assert_relative_eq!(l.closest_param(Vec2::new(250.0, 40.0), 0.5, 1.0), 0.5, epsilon = 1e-9);
     }
 
     #[test]

@@ -229,6 +229,8 @@ pub struct HorizonProblem {
     /// Which kinematic rows are not implied by the others (see [`HorizonProblem::new`]).
     kinematic_rows: [bool; PER_SEGMENT],
     keep_out_boxes: Vec<Aabb>,
+    /// Convex corners of each threat to evade, sampled at each segment's closest approach.
+    keep_out_corners: Vec<Vec<Vec2>>,
     chain: RefCell<Vec<ChainSegment>>,
     /// Keep-out samples of one threat (signed distance or weight, gradient, segment, u),
     /// kept between evaluations so that the inner loop does not allocate.
@@ -259,10 +261,12 @@ impl HorizonProblem {
         let kinematic_rows =
             [true, true, true, l.lateral_accel_max_mps2() < a_mag, l.accel_max_mps2 < a_mag, -l.accel_min_mps2 < a_mag];
         let keep_out_boxes = spec.keep_out.iter().map(Shape::bounding_box).collect();
+        let keep_out_corners = spec.keep_out.iter().map(Shape::corners_m).collect();
         Self {
             spec,
             kinematic_rows,
             keep_out_boxes,
+            keep_out_corners,
             chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)),
             keep_out_samples: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
             keep_out_points: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
@@ -625,6 +629,8 @@ impl NlpProblem for HorizonProblem {
             // arrival circle, so does the evasion (the arrival circle may well overlap a threat)
             let mut points = self.keep_out_points.borrow_mut();
             points.clear();
+            // last sampled parameter of each segment (0: none)
+            let mut sampled_to = [0.0; chain::MAX_SEGMENTS];
             'chain: for (i, seg) in chain.iter().enumerate() {
                 let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
                 for jj in 1..=chords {
@@ -634,9 +640,12 @@ impl NlpProblem for HorizonProblem {
                         break 'chain;
                     }
                     points.push((q, i, u, 0.0));
+                    sampled_to[i] = u;
                 }
             }
-            for (shape, shape_box) in s.keep_out.iter().zip(&self.keep_out_boxes) {
+            let first_u = 1.0 / chords as f64;
+            for ((shape, shape_box), corners) in s.keep_out.iter().zip(&self.keep_out_boxes).zip(&self.keep_out_corners)
+            {
                 let gap = chain_box.gap_m(shape_box);
                 if gap > FAR_M {
                     values[r] = (s.keep_out_clearance_m - FAR_M) / ls;
@@ -669,6 +678,34 @@ impl NlpProblem for HorizonProblem {
                     let (sd, grad) = shape.signed_distance_with_gradient(q);
                     samples.push((sd, grad, i, u));
                     lo = lo.min(sd);
+                }
+                // Between two samples a curve can cut past a corner much nearer than at
+                // either: each segment adds its closest approach to every corner near it.
+                // The distance to a corner bounds the signed distance there from above, so
+                // the sample never loosens the row; at an interior closest approach its
+                // gradient is exact (the derivative along the curve vanishes).
+                for &c in corners {
+                    for (i, seg) in chain.iter().enumerate() {
+                        let u_hi = sampled_to[i];
+                        if u_hi < first_u {
+                            break;
+                        }
+                        let seg_box = Aabb::from_points([seg.p0, seg.p1, seg.p2]);
+                        if seg_box.distance_m(c) > lo + SOFTMIN_CUTOFF * SOFTMIN_M {
+                            continue;
+                        }
+                        let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
+                        let u = curve.closest_param(c, first_u, u_hi);
+                        let away = curve.point(u) - c;
+                        let d = away.length();
+                        if d > lo + SOFTMIN_CUTOFF * SOFTMIN_M {
+                            continue;
+                        }
+                        // through the corner itself: the shape's own normal there
+                        let sample = if d > 1e-9 { (d, away / d) } else { shape.signed_distance_with_gradient(c) };
+                        samples.push((sample.0, sample.1, i, u));
+                        lo = lo.min(sample.0);
+                    }
                 }
                 if samples.is_empty() {
                     values[r] = (s.keep_out_clearance_m - FAR_M) / ls;

@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::scenario::Goal;
-use crate::threat::{Circle, Sector, Shape};
+use crate::threat::{Circle, Polygon, Sector, Shape};
 use crate::units::kmh_to_mps;
 use approx::assert_relative_eq;
 
@@ -93,9 +93,28 @@ fn objective_gradient_matches_finite_differences() {
     }
 }
 
+/// A triangle to evade whose lowest vertex lies `offset_m` beside the chain of [`x0`], at a
+/// parameter of its second segment between two keep-out samples.
+fn triangle_beside_the_chain(offset_m: f64) -> Shape {
+    let chain = HorizonProblem::new(spec(false)).segments(&x0());
+    let curve = QuadBezier::new(chain[1].p0, chain[1].p1, chain[1].p2);
+    let u = 8.5 / 16.0;
+    let left = curve.deriv(u).perp().normalize();
+    let tip = curve.point(u) + offset_m * left;
+    let along = curve.deriv(u).normalize();
+    Shape::Polygon(Polygon::new(vec![tip, tip + 2_000.0 * left + 600.0 * along, tip + 2_000.0 * left - 600.0 * along]))
+}
+
 #[test]
 fn constraint_jacobian_matches_finite_differences() {
-    let p = HorizonProblem::new(spec(false));
+    let mut near_corner = spec(false);
+    near_corner.keep_out.push(triangle_beside_the_chain(60.0));
+    for s in [spec(false), near_corner] {
+        jacobian_matches_finite_differences(&HorizonProblem::new(s));
+    }
+}
+
+fn jacobian_matches_finite_differences(p: &HorizonProblem) {
     let x = x0();
     let m = p.constraint_count();
     let n = p.dimension();
@@ -116,6 +135,34 @@ fn constraint_jacobian_matches_finite_differences() {
             assert_relative_eq!(j[r * n + k], fd, epsilon = 1e-5, max_relative = 1e-4);
         }
     }
+}
+
+#[test]
+fn keep_out_rows_see_a_corner_passed_between_their_samples() {
+    // The chain passes a vertex 10 m away, between two samples that are far from the
+    // triangle: the row must see the vertex and report the 30 m clearance as broken.
+    let mut s = spec(false);
+    s.movers.clear();
+    s.min_total_s = None;
+    let shape = triangle_beside_the_chain(10.0);
+    s.keep_out = vec![shape.clone()];
+    let p = HorizonProblem::new(s.clone());
+    let x = x0();
+    let chain = p.segments(&x);
+    let curve = QuadBezier::new(chain[1].p0, chain[1].p1, chain[1].p2);
+    let sampled =
+        (1..=16).map(|j| shape.signed_distance_m(curve.point(f64::from(j) / 16.0))).fold(f64::INFINITY, f64::min);
+    let dense = (0..=20_000)
+        .map(|k| shape.signed_distance_m(curve.point(f64::from(k) / 20_000.0)))
+        .fold(f64::INFINITY, f64::min);
+    assert!(sampled > 60.0 && (dense - 10.0).abs() < 0.5, "setup: samples {sampled} m, closest {dense} m");
+    let mut c = vec![0.0; p.constraint_count()];
+    p.constraints(&x, &mut c, None);
+    let row = c[c.len() - 1];
+    let softmin_m = s.keep_out_clearance_m - row * s.frame.length_scale_m;
+    assert!(row > 0.0, "the clearance is broken at the vertex");
+    assert!(softmin_m <= dense + 1e-6, "the row's distance {softmin_m} m is above the closest approach {dense} m");
+    assert!(softmin_m > dense - 3.0 * SOFTMIN_M, "the soft minimum stays near the closest approach");
 }
 
 #[test]

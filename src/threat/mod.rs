@@ -247,6 +247,18 @@ impl Shape {
         }
     }
 
+    /// Convex corners of the boundary, m. A curve that passes outside a corner can come
+    /// nearer to the shape there than at any of its sample points: the keep-out rows sample
+    /// each segment at its closest approach to every corner too.
+    #[must_use]
+    pub fn corners_m(&self) -> Vec<Vec2> {
+        match self {
+            Shape::Circle(_) => Vec::new(),
+            Shape::Sector(s) => s.corners_m(),
+            Shape::Polygon(g) => g.convex_vertices_m(),
+        }
+    }
+
     /// Closed boundary ring for drawing, true to shape.
     #[must_use]
     pub fn outline(&self) -> Vec<Vec2> {

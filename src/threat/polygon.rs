@@ -130,6 +130,21 @@ impl Polygon {
         }
     }
 
+    /// Convex vertices, m: those where the boundary turns the way the ring runs.
+    #[must_use]
+    pub fn convex_vertices_m(&self) -> Vec<Vec2> {
+        let n = self.vertices_m.len();
+        let sign = if self.counter_clockwise { 1.0 } else { -1.0 };
+        (0..n)
+            .filter(|&i| {
+                let (prev, here, next) =
+                    (self.vertices_m[(i + n - 1) % n], self.vertices_m[i], self.vertices_m[(i + 1) % n]);
+                sign * (here - prev).perp_dot(next - here) > 0.0
+            })
+            .map(|i| self.vertices_m[i])
+            .collect()
+    }
+
     /// Bounding box.
     #[must_use]
     pub fn bounding_box(&self) -> Aabb {

@@ -70,6 +70,20 @@ impl Sector {
         self.half_span_rad >= PI
     }
 
+    /// Convex corners of the boundary, m: both ends of the arc, and the apex when the span
+    /// is less than a half turn (a wider span makes it a reflex corner). A full disc has none.
+    #[must_use]
+    pub fn corners_m(&self) -> Vec<Vec2> {
+        if self.is_full_disc() {
+            return Vec::new();
+        }
+        let mut out = vec![self.center_m + self.radius_m * self.edge_ccw, self.center_m + self.radius_m * self.edge_cw];
+        if self.half_span_rad < 0.5 * PI {
+            out.push(self.center_m);
+        }
+        out
+    }
+
     /// Whether the bearing of `d` (relative to the apex) lies within the span.
     fn in_wedge(&self, d: Vec2) -> bool {
         if self.is_full_disc() {

@@ -135,6 +135,31 @@ fn concave_polygon_known_answers() {
 }
 
 #[test]
+fn corners_are_the_convex_vertices_of_the_boundary() {
+    let close = |got: Vec<Vec2>, want: &[Vec2]| {
+        assert_eq!(got.len(), want.len(), "{got:?}");
+        for w in want {
+            assert!(got.iter().any(|g| g.distance(*w) < 1e-9), "{w:?} missing from {got:?}");
+        }
+    };
+    // a quarter sector facing east: both arc ends and the apex
+    let quarter = Shape::Sector(Sector::new(v(0.0, 0.0), 10.0, 0.0, FRAC_PI_2));
+    let h = 10.0 * (0.25 * PI).cos();
+    close(quarter.corners_m(), &[v(h, h), v(h, -h), v(0.0, 0.0)]);
+    // a reflex sector: the apex is a reflex corner
+    let wide = Shape::Sector(Sector::new(v(0.0, 0.0), 10.0, 0.0, 1.5 * PI));
+    close(wide.corners_m(), &[v(-h, h), v(-h, -h)]);
+    // a disc has none
+    assert!(Shape::Sector(Sector::new(v(0.0, 0.0), 10.0, 0.0, 2.0 * PI)).corners_m().is_empty());
+    assert!(Shape::Circle(Circle::new(v(0.0, 0.0), 10.0)).corners_m().is_empty());
+    // an L-shaped polygon, either way round: five convex vertices, the inner corner left out
+    let l = vec![v(0.0, 0.0), v(4.0, 0.0), v(4.0, 1.0), v(1.0, 1.0), v(1.0, 3.0), v(0.0, 3.0)];
+    let convex = [v(0.0, 0.0), v(4.0, 0.0), v(4.0, 1.0), v(1.0, 3.0), v(0.0, 3.0)];
+    close(Shape::Polygon(Polygon::new(l.clone())).corners_m(), &convex);
+    close(Shape::Polygon(Polygon::new(l.into_iter().rev().collect())).corners_m(), &convex);
+}
+
+#[test]
 fn gradient_points_outward_and_matches_finite_differences() {
     let shapes = [
         Shape::Circle(Circle::new(v(0.0, 0.0), 10.0)),
