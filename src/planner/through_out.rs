@@ -192,6 +192,24 @@ fn along_polyline(points: &[Vec2], step_m: f64, count: usize) -> Vec<Vec2> {
     out
 }
 
+/// When to replan a static scene's SQP plan, if not at the end of its first segment: after a
+/// nominal segment time, but never past the end of the next-to-last segment nor past half the
+/// plan.
+///
+/// Where a corner lies ahead, SQP leaves the turn to the cost-to-go, whose route turns
+/// sharply for free: the horizon's end parks at the corner and the segments before it shrink,
+/// down to seconds, and replanning at the end of each first segment re-solves nearly the same
+/// program every few seconds. Flying on for up to a nominal segment keeps the replanning
+/// rate the paper's; the half of the plan left keeps the next horizon room to turn (flying
+/// all but the last few seconds of a plan parked at a corner leaves none).
+fn hold_until(plan: &[TimedBezier], t_s: f64, t_nom: f64) -> Option<f64> {
+    let first_end = plan.first()?.t1_s();
+    let plan_end = plan.last()?.t1_s();
+    let next_to_last_end = plan[plan.len().saturating_sub(2)].t1_s();
+    let hold = (t_s + t_nom).min(next_to_last_end).min(t_s + 0.5 * (plan_end - t_s));
+    (hold > first_end + 1e-6).then_some(hold)
+}
+
 fn local_cost(field: &ThreatField, scenario: &Scenario, region: Aabb) -> ChordCost {
     let mut near = Vec::new();
     field.near(&region, &mut near);
@@ -705,6 +723,10 @@ impl Pilot for ThroughOut<'_> {
             }
         }
         self.tracked_last = false;
+        let mut solved = solved;
+        if known.is_empty() {
+            solved.replan_after_s = hold_until(&solved.segments, t_s, t_nom);
+        }
         solved
     }
 }
@@ -713,6 +735,31 @@ impl Pilot for ThroughOut<'_> {
 mod tests {
     use super::*;
     use crate::geometry::QuadBezier;
+
+    #[test]
+    fn a_plan_with_a_short_first_segment_is_held_for_a_nominal_segment_within_its_first_half() {
+        let chain = |durations: &[f64]| {
+            let mut t = 100.0;
+            durations
+                .iter()
+                .map(|d| {
+                    let seg = TimedBezier::new(QuadBezier::line(Vec2::ZERO, Vec2::new(1_000.0, 0.0)), t, *d);
+                    t += d;
+                    seg
+                })
+                .collect::<Vec<_>>()
+        };
+        // nominal segments: the paper's rule, the end of the first segment
+        assert_eq!(hold_until(&chain(&[150.0, 150.0, 150.0]), 100.0, 150.0), None);
+        // shrunk segments: up to the next-to-last segment's end...
+        assert_eq!(hold_until(&chain(&[20.0, 30.0, 200.0]), 100.0, 150.0), Some(150.0));
+        // ...and up to half the plan...
+        assert_eq!(hold_until(&chain(&[9.0, 9.0, 9.0]), 100.0, 150.0), Some(113.5));
+        // ...and at most a nominal segment
+        assert_eq!(hold_until(&chain(&[40.0, 200.0, 200.0]), 100.0, 150.0), Some(250.0));
+        // a single segment is flown to its end
+        assert_eq!(hold_until(&chain(&[20.0]), 100.0, 150.0), None);
+    }
 
     #[test]
     fn a_plan_is_sampled_in_time_and_extended_straight_on_past_its_end() {

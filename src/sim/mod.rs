@@ -67,7 +67,8 @@ impl HorizonPlan {
 pub enum Trigger {
     /// First horizon.
     Start,
-    /// The first segment of the previous plan was flown.
+    /// The previous plan was flown to its replanning time: the end of its first segment, or
+    /// the time the planner asked for ([`HorizonPlan::replan_after_s`]).
     SegmentEnd,
     /// A moving threat came into sensing range.
     NewThreat,
