@@ -58,7 +58,13 @@ fn tiny_time_budget_stops_the_run_within_the_vehicle_limits() {
 
 #[test]
 fn time_budget_of_the_file_is_honoured() {
-    let s = common::scene(&common::paper_scene_toml([100.0, 0.0], 5.0, 0.0, 10.0, "max_planning_time_s = 0.001\n"));
+    // threats along the way, so that planning surely takes longer than the millisecond
+    let mut extra = String::from("max_planning_time_s = 0.001\n");
+    for i in 0..8 {
+        let (x, y) = (10.0 + 10.0 * f64::from(i), if i % 2 == 0 { 3.0 } else { -3.0 });
+        extra.push_str(&format!("[[threats]]\nkind = \"circle\"\ncenter_km = [{x}, {y}]\nradius_km = 4.0\n"));
+    }
+    let s = common::scene(&common::paper_scene_toml([100.0, 0.0], 5.0, 0.0, 10.0, &extra));
     assert_eq!(s.planner.max_planning_time_s, 0.001);
     let r = common::plan(&s, Method::ThroughOut);
     assert_stopped(&s, &r, "planning-time limit");

@@ -83,17 +83,40 @@ impl Terminal {
             Terminal::Route { points, remaining_m, direct } => {
                 let mut best_grad = Vec2::ZERO;
                 let mut best = if *direct { cost.to_goal(p, Some(&mut best_grad)) } else { f64::INFINITY };
-                for (q, r) in points.iter().zip(remaining_m) {
-                    // a chord costs at least its length: this point cannot beat the best
-                    if p.distance(*q) + r >= best {
-                        continue;
+                // A chord costs at least its length, so `|p − q| + R` bounds each point's
+                // cost from below: trying the points in the order of that bound, the first
+                // chord clear of threats ends the search. (The order is kept on the stack; a
+                // window longer than it, which no horizon of a few segments has, tries the
+                // points beyond it in route order afterwards.)
+                let mut order = [(0.0, 0usize); SORTED_ROUTE_POINTS];
+                let mut count = 0;
+                for (k, (q, r)) in points.iter().zip(remaining_m).enumerate().take(SORTED_ROUTE_POINTS) {
+                    let bound = p.distance(*q) + r;
+                    if bound < best {
+                        order[count] = (bound, k);
+                        count += 1;
                     }
+                }
+                let order = &mut order[..count];
+                order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                let consider = |k: usize, best: &mut f64, best_grad: &mut Vec2| {
                     let mut g = Vec2::ZERO;
                     let mut unused = Vec2::ZERO;
-                    let c = cost.chord(p, *q, Some((&mut g, &mut unused))) + r;
-                    if c < best {
-                        best = c;
-                        best_grad = g;
+                    let c = cost.chord(p, points[k], Some((&mut g, &mut unused))) + remaining_m[k];
+                    if c < *best {
+                        *best = c;
+                        *best_grad = g;
+                    }
+                };
+                for &(bound, k) in order.iter() {
+                    if bound >= best {
+                        break;
+                    }
+                    consider(k, &mut best, &mut best_grad);
+                }
+                for k in SORTED_ROUTE_POINTS..points.len() {
+                    if p.distance(points[k]) + remaining_m[k] < best {
+                        consider(k, &mut best, &mut best_grad);
                     }
                 }
                 if let Some(g) = grad {
@@ -196,6 +219,8 @@ pub struct HorizonSpec {
     pub settings: HorizonSettings,
 }
 
+/// Route points of the cost-to-go window tried in the order of their lower bounds.
+const SORTED_ROUTE_POINTS: usize = 64;
 /// Kinematic rows per segment, at most: v_max, v_min, |a|, lateral, a_t max, a_t min.
 const PER_SEGMENT: usize = 6;
 /// Beyond this gap between boxes a static threat to evade cannot bind, m.

@@ -224,6 +224,43 @@ fn commit(flown: &mut Trajectory, plan: &[TimedBezier], from_s: f64, to_s: f64) 
     }
 }
 
+/// Ticks from tick `k` to the next one at which, in a scene without moving threats,
+/// anything but the flight along `plan` can happen: the replanning time, a wall-clock check
+/// (every [`WALL_CHECK_TICKS`]), the mission-time limit, or a tick from which the arrival
+/// circle is within reach. The state at a tick is the plan's position then, so flying those
+/// ticks at once gives the very result of flying them one by one, at a fraction of the cost
+/// (a mission of an hour is 36 000 ticks of 0.1 s).
+#[expect(clippy::too_many_arguments, reason = "the loop's state at one tick, passed as it is")]
+fn quiet_ticks(
+    plan: &[TimedBezier],
+    goal: &Goal,
+    position_m: Vec2,
+    k: u64,
+    dt: f64,
+    replan_at: Option<f64>,
+    max_ticks: u64,
+    speed_max_mps: f64,
+) -> u64 {
+    // the UAV flies no faster than the fastest end of a segment (B' is linear in u), nor than
+    // the vehicle's limit
+    let speed = plan.iter().map(|s| s.speed(0.0).max(s.speed(1.0))).fold(speed_max_mps, f64::max) * 1.01 + 0.1;
+    let to_goal_m = goal.signed_distance_m(position_m);
+    let t = k as f64 * dt;
+    let mut steps = 1;
+    loop {
+        let kk = k + steps;
+        let tt = kk as f64 * dt;
+        let replans = replan_at.is_none_or(|at| tt + dt > at - 1e-9);
+        // the tick after `kk` must not come within reach of the circle, with a margin of
+        // what `goal_entry` itself looks at
+        let near_goal = to_goal_m <= 1.01 * speed * (tt + dt - t) + 1.0;
+        if replans || kk % WALL_CHECK_TICKS == 0 || kk + 1 >= max_ticks || near_goal {
+            return steps;
+        }
+        steps += 1;
+    }
+}
+
 fn plan_position(plan: &[TimedBezier], t_s: f64) -> Option<(Vec2, Vec2)> {
     let seg = plan.iter().find(|s| t_s <= s.t1_s() + 1e-9).or(plan.last())?;
     let u = seg.param_at(t_s);
@@ -461,8 +498,14 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
             record.reason = Some("the planner returned no segment".into());
             break;
         }
-        // advance one tick
-        let t_next = (k + 1) as f64 * dt;
+        // advance one tick, or, without moving threats, every tick at which nothing could
+        // happen but the flight along the plan (see [`quiet_ticks`])
+        let steps = if tracks.is_empty() {
+            quiet_ticks(&plan, &goal, state.position_m, k, dt, replan_at, max_ticks, scenario.vehicle.speed_max_mps)
+        } else {
+            1
+        };
+        let t_next = (k + steps) as f64 * dt;
         tracks.step(dt);
         let Some((p_next, v_next)) = plan_position(&plan, t_next) else {
             break;
@@ -480,7 +523,7 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
         }
         state = VehicleState { position_m: p_next, velocity_mps: v_next };
         separation(p_next, &tracks, &mut record.collisions);
-        k += 1;
+        k += steps;
         if k % track_every == 0 {
             for (rec, s) in track_records.iter_mut().zip(tracks.states()) {
                 rec.samples.push((k as f64 * dt, s.position_m));
