@@ -22,12 +22,14 @@
 //! threats at sample times, and clearance from the static threats that are to be evaded.
 //!
 //! The last is the paper's eq. 9, read as it is written: threats the global route does not
-//! cross are to be evaded, `d > r`, a hard constraint (a soft minimum over each segment's
-//! sample points of the signed distance stays above a small clearance); threats the route
-//! must cross are left to the exposure cost, which drives the crossing to its cheapest,
-//! `d → r`. Evading by constraint rather than by cost matters for the solver: the exact
-//! exposure of a path grazing a threat grows like the square root of the penetration, a wall
-//! that SQP handles poorly, while a distance constraint is smooth and linearises well.
+//! cross are to be evaded, `d > r`, a hard constraint (a soft minimum of the signed distance
+//! over each segment's sample points, and over its closest approaches to the threat's
+//! corners and to arcs and edges the samples could miss, stays above a small clearance);
+//! threats the route must cross are left to the exposure cost, which drives the crossing to
+//! its cheapest, `d → r`. Evading by constraint rather than by cost matters for the solver:
+//! the exact exposure of a path grazing a threat grows like the square root of the
+//! penetration, a wall that SQP handles poorly, while a distance constraint is smooth and
+//! linearises well.
 
 pub mod chain;
 pub mod terms;
@@ -35,7 +37,7 @@ pub mod terms;
 use crate::geometry::{Aabb, QuadBezier, Vec2};
 use crate::scenario::Fence;
 use crate::solver::NlpProblem;
-use crate::threat::Shape;
+use crate::threat::{BoundaryPiece, Shape};
 use crate::vehicle::VehicleLimits;
 use chain::{ChainFrame, ChainSegment, MAX_VARS};
 use std::cell::RefCell;
@@ -174,6 +176,10 @@ pub struct Avoidance {
 pub struct HorizonSettings {
     /// Chords per segment for the cost.
     pub chords: usize,
+    /// Sample points per segment for the clearance from static threats to evade (at most
+    /// 64), to which each segment's closest approaches to nearby corners, and to arcs and
+    /// edges that the samples could miss by more than [`SAMPLING_TOL_M`], are added.
+    pub keep_out_samples: usize,
     /// Sample times per segment for moving-threat clearance (at most 64), aggregated by a
     /// soft minimum into one constraint per segment and threat.
     pub mover_samples: usize,
@@ -229,6 +235,9 @@ const FAR_M: f64 = 2_000.0;
 /// Soft-minimum samples farther above the smallest than this many temperatures are left
 /// out: their weight is below `e^−30 ≈ 1e−13`.
 const SOFTMIN_CUTOFF: f64 = 30.0;
+/// Below this much a closest approach to a threat to evade can hide between two regular
+/// samples, the approach is not sampled itself, m (against a clearance of tens of metres).
+const SAMPLING_TOL_M: f64 = 10.0;
 /// Most clearance samples per segment and moving threat.
 const MAX_MOVER_SAMPLES: usize = 64;
 /// Smoothing of the slowdown hinge, m.
@@ -254,12 +263,12 @@ pub struct HorizonProblem {
     /// Which kinematic rows are not implied by the others (see [`HorizonProblem::new`]).
     kinematic_rows: [bool; PER_SEGMENT],
     keep_out_boxes: Vec<Aabb>,
-    /// Convex corners of each threat to evade, sampled at each segment's closest approach.
-    keep_out_corners: Vec<Vec<Vec2>>,
+    /// Boundary pieces of each threat to evade, sampled at each segment's closest approach.
+    keep_out_pieces: Vec<Vec<BoundaryPiece>>,
     chain: RefCell<Vec<ChainSegment>>,
     /// Keep-out samples of one threat (signed distance or weight, gradient, segment, u),
     /// kept between evaluations so that the inner loop does not allocate.
-    keep_out_samples: RefCell<Vec<(f64, Vec2, usize, f64)>>,
+    keep_out_buffer: RefCell<Vec<(f64, Vec2, usize, f64)>>,
     /// Keep-out sample points of the chain (point, segment, u, bound), shared by the threats.
     keep_out_points: RefCell<Vec<(Vec2, usize, f64, f64)>>,
 }
@@ -286,14 +295,14 @@ impl HorizonProblem {
         let kinematic_rows =
             [true, true, true, l.lateral_accel_max_mps2() < a_mag, l.accel_max_mps2 < a_mag, -l.accel_min_mps2 < a_mag];
         let keep_out_boxes = spec.keep_out.iter().map(Shape::bounding_box).collect();
-        let keep_out_corners = spec.keep_out.iter().map(Shape::corners_m).collect();
+        let keep_out_pieces = spec.keep_out.iter().map(Shape::boundary_pieces).collect();
         Self {
             spec,
             kinematic_rows,
             keep_out_boxes,
-            keep_out_corners,
+            keep_out_pieces,
             chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)),
-            keep_out_samples: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
+            keep_out_buffer: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
             keep_out_points: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
         }
     }
@@ -641,9 +650,9 @@ impl NlpProblem for HorizonProblem {
             }
             // static threats to evade: soft minimum of the signed distance over the sample
             // points of the whole horizon, one row per threat
-            let chords = s.settings.chords.clamp(1, 64);
+            let per_segment = s.settings.keep_out_samples.clamp(1, 64);
             let ls = s.frame.length_scale_m;
-            let mut samples = self.keep_out_samples.borrow_mut();
+            let mut samples = self.keep_out_buffer.borrow_mut();
             // The curve lies in the box of its control points: a threat whose box is farther
             // from it than [`FAR_M`] cannot bind; its row reads as if the threat were exactly
             // FAR_M away, a constant lower bound of the clearance, so the row and its zero
@@ -658,8 +667,8 @@ impl NlpProblem for HorizonProblem {
             let mut sampled_to = [0.0; chain::MAX_SEGMENTS];
             'chain: for (i, seg) in chain.iter().enumerate() {
                 let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
-                for jj in 1..=chords {
-                    let u = jj as f64 / chords as f64;
+                for jj in 1..=per_segment {
+                    let u = jj as f64 / per_segment as f64;
                     let q = curve.point(u);
                     if goal.contains(q) {
                         break 'chain;
@@ -668,9 +677,8 @@ impl NlpProblem for HorizonProblem {
                     sampled_to[i] = u;
                 }
             }
-            let first_u = 1.0 / chords as f64;
-            for ((shape, shape_box), corners) in s.keep_out.iter().zip(&self.keep_out_boxes).zip(&self.keep_out_corners)
-            {
+            let first_u = 1.0 / per_segment as f64;
+            for ((shape, shape_box), pieces) in s.keep_out.iter().zip(&self.keep_out_boxes).zip(&self.keep_out_pieces) {
                 let gap = chain_box.gap_m(shape_box);
                 if gap > FAR_M {
                     values[r] = (s.keep_out_clearance_m - FAR_M) / ls;
@@ -704,32 +712,28 @@ impl NlpProblem for HorizonProblem {
                     samples.push((sd, grad, i, u));
                     lo = lo.min(sd);
                 }
-                // Between two samples a curve can cut past a corner much nearer than at
-                // either: each segment adds its closest approach to every corner near it.
-                // The distance to a corner bounds the signed distance there from above, so
-                // the sample never loosens the row; at an interior closest approach its
-                // gradient is exact (the derivative along the curve vanishes).
-                for &c in corners {
+                // Between two samples a curve can pass a corner or a small circle much
+                // nearer than at either: each segment adds its closest approach to every
+                // piece of the boundary near it ([`Shape::boundary_pieces`]), so the nearest
+                // point of the curve is always sampled. There the signed distance is
+                // stationary along the curve, so the sample's gradient is exact.
+                for piece in pieces {
                     for (i, seg) in chain.iter().enumerate() {
                         let u_hi = sampled_to[i];
                         if u_hi < first_u {
                             break;
                         }
-                        let seg_box = Aabb::from_points([seg.p0, seg.p1, seg.p2]);
-                        if seg_box.distance_m(c) > lo + SOFTMIN_CUTOFF * SOFTMIN_M {
-                            continue;
-                        }
                         let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
-                        let u = curve.closest_param(c, first_u, u_hi);
-                        let away = curve.point(u) - c;
-                        let d = away.length();
-                        if d > lo + SOFTMIN_CUTOFF * SOFTMIN_M {
+                        if piece.sampling_error_m(&curve, first_u) <= SAMPLING_TOL_M {
                             continue;
                         }
-                        // through the corner itself: the shape's own normal there
-                        let sample = if d > 1e-9 { (d, away / d) } else { shape.signed_distance_with_gradient(c) };
-                        samples.push((sample.0, sample.1, i, u));
-                        lo = lo.min(sample.0);
+                        let reach = lo + SOFTMIN_CUTOFF * SOFTMIN_M;
+                        let Some(u) = piece.closest_param(&curve, first_u, u_hi, reach) else { continue };
+                        let (sd, grad) = shape.signed_distance_with_gradient(curve.point(u));
+                        if sd <= reach {
+                            samples.push((sd, grad, i, u));
+                            lo = lo.min(sd);
+                        }
                     }
                 }
                 if samples.is_empty() {

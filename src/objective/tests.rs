@@ -60,6 +60,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
         min_total_s: Some(500.0),
         settings: HorizonSettings {
             chords: 16,
+            keep_out_samples: 16,
             mover_samples: 6,
             cruise_speed_mps: 34.7,
             speed_preference_m: 50.0,
@@ -107,6 +108,7 @@ fn triangle_beside_the_chain(offset_m: f64) -> Shape {
 
 #[test]
 fn constraint_jacobian_matches_finite_differences() {
+    // also with a vertex near the chain, where the closest-approach samples count
     let mut near_corner = spec(false);
     near_corner.keep_out.push(triangle_beside_the_chain(60.0));
     for s in [spec(false), near_corner] {
@@ -138,31 +140,35 @@ fn jacobian_matches_finite_differences(p: &HorizonProblem) {
 }
 
 #[test]
-fn keep_out_rows_see_a_corner_passed_between_their_samples() {
-    // The chain passes a vertex 10 m away, between two samples that are far from the
-    // triangle: the row must see the vertex and report the 30 m clearance as broken.
-    let mut s = spec(false);
-    s.movers.clear();
-    s.min_total_s = None;
-    let shape = triangle_beside_the_chain(10.0);
-    s.keep_out = vec![shape.clone()];
-    let p = HorizonProblem::new(s.clone());
-    let x = x0();
-    let chain = p.segments(&x);
+fn keep_out_rows_see_a_corner_or_a_small_circle_passed_between_their_samples() {
+    // The chain passes a vertex, or a 100 m circle, 10 m away, between two samples that are
+    // far from it: the row must see it and report the 30 m clearance as broken.
+    let chain = HorizonProblem::new(spec(false)).segments(&x0());
     let curve = QuadBezier::new(chain[1].p0, chain[1].p1, chain[1].p2);
-    let sampled =
-        (1..=16).map(|j| shape.signed_distance_m(curve.point(f64::from(j) / 16.0))).fold(f64::INFINITY, f64::min);
-    let dense = (0..=20_000)
-        .map(|k| shape.signed_distance_m(curve.point(f64::from(k) / 20_000.0)))
-        .fold(f64::INFINITY, f64::min);
-    assert!(sampled > 60.0 && (dense - 10.0).abs() < 0.5, "setup: samples {sampled} m, closest {dense} m");
-    let mut c = vec![0.0; p.constraint_count()];
-    p.constraints(&x, &mut c, None);
-    let row = c[c.len() - 1];
-    let softmin_m = s.keep_out_clearance_m - row * s.frame.length_scale_m;
-    assert!(row > 0.0, "the clearance is broken at the vertex");
-    assert!(softmin_m <= dense + 1e-6, "the row's distance {softmin_m} m is above the closest approach {dense} m");
-    assert!(softmin_m > dense - 3.0 * SOFTMIN_M, "the soft minimum stays near the closest approach");
+    let u = 8.5 / 16.0;
+    let left = curve.deriv(u).perp().normalize();
+    let small_circle = Shape::Circle(Circle::new(curve.point(u) + 110.0 * left, 100.0));
+    for shape in [triangle_beside_the_chain(10.0), small_circle] {
+        let mut s = spec(false);
+        s.movers.clear();
+        s.min_total_s = None;
+        s.keep_out = vec![shape.clone()];
+        let p = HorizonProblem::new(s.clone());
+        let x = x0();
+        let sampled =
+            (1..=16).map(|j| shape.signed_distance_m(curve.point(f64::from(j) / 16.0))).fold(f64::INFINITY, f64::min);
+        let dense = (0..=20_000)
+            .map(|k| shape.signed_distance_m(curve.point(f64::from(k) / 20_000.0)))
+            .fold(f64::INFINITY, f64::min);
+        assert!(sampled > 60.0 && (dense - 10.0).abs() < 0.5, "setup: samples {sampled} m, closest {dense} m");
+        let mut c = vec![0.0; p.constraint_count()];
+        p.constraints(&x, &mut c, None);
+        let row = c[c.len() - 1];
+        let softmin_m = s.keep_out_clearance_m - row * s.frame.length_scale_m;
+        assert!(row > 0.0, "the clearance is broken at the closest approach");
+        assert!(softmin_m <= dense + 1e-6, "the row's distance {softmin_m} m is above the closest approach {dense} m");
+        assert!(softmin_m > dense - 3.0 * SOFTMIN_M, "the soft minimum stays near the closest approach");
+    }
 }
 
 #[test]

@@ -284,6 +284,7 @@ mod tests {
             min_total_s: None,
             settings: HorizonSettings {
                 chords: 16,
+                keep_out_samples: 16,
                 mover_samples: 32,
                 cruise_speed_mps: 34.7,
                 speed_preference_m: 200.0,

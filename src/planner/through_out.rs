@@ -27,6 +27,9 @@ const CHORDS: usize = 16;
 /// Clearance samples per segment: about 20 s apart on a stretched 600 s segment, where the
 /// clearance between samples can dip by some 15 m (covered by [`SAMPLING_ALLOWANCE_M`]).
 const MOVER_SAMPLES: usize = 32;
+/// Keep-out sample points per segment: the closest approaches the samples could miss are
+/// sampled too, so a few are enough.
+const KEEP_OUT_SAMPLES: usize = 8;
 /// Extra clearance that covers the dip of the path between clearance samples, m.
 const SAMPLING_ALLOWANCE_M: f64 = 30.0;
 /// Clearance kept from static threats the route does not cross, m.
@@ -682,6 +685,7 @@ impl Pilot for ThroughOut<'_> {
             min_total_s,
             settings: HorizonSettings {
                 chords: CHORDS,
+                keep_out_samples: KEEP_OUT_SAMPLES,
                 mover_samples: MOVER_SAMPLES,
                 cruise_speed_mps: p.cruise_speed_mps,
                 speed_preference_m: 0.04 * len,

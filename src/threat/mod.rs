@@ -22,7 +22,7 @@ pub use moving::{MotionModel, MovingCircle, MovingState, ThreatTracks};
 pub use polygon::Polygon;
 pub use sector::Sector;
 
-use crate::geometry::{Aabb, Vec2};
+use crate::geometry::{Aabb, QuadBezier, Vec2};
 
 /// The boundary piece nearest to a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,6 +100,77 @@ impl Intervals {
     pub fn clear(&mut self) {
         self.len = 0;
         self.spill.clear();
+    }
+}
+
+/// A piece of a threat's boundary, for closest approaches (see [`Shape::boundary_pieces`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BoundaryPiece {
+    /// A convex corner.
+    Corner(Vec2),
+    /// A circle, or the arc of a sector on it.
+    Arc {
+        /// Centre, m.
+        center_m: Vec2,
+        /// Radius, m.
+        radius_m: f64,
+    },
+    /// A straight edge.
+    Edge {
+        /// One end, m.
+        from_m: Vec2,
+        /// The other end, m.
+        to_m: Vec2,
+    },
+}
+
+impl BoundaryPiece {
+    /// How much nearer to the piece than the nearer of two samples `du` apart the curve can
+    /// come between them, m, outside the piece: the second derivative of the distance along
+    /// the curve bounds it, `(|B'|²/r + |B''|)·du²/8` to an arc of radius `r` and
+    /// `|B''|·du²/8` to a line. A corner can be passed at any distance between two samples.
+    #[must_use]
+    pub fn sampling_error_m(&self, curve: &QuadBezier, du: f64) -> f64 {
+        let bend = curve.second_deriv().length();
+        match *self {
+            BoundaryPiece::Corner(_) => f64::INFINITY,
+            BoundaryPiece::Arc { radius_m, .. } => {
+                let speed2 = curve.deriv(0.0).length_squared().max(curve.deriv(1.0).length_squared());
+                (speed2 / radius_m.max(f64::MIN_POSITIVE) + bend) * du * du / 8.0
+            }
+            BoundaryPiece::Edge { .. } => bend * du * du / 8.0,
+        }
+    }
+
+    /// Parameter in `[u_lo, u_hi]` of `curve`'s closest approach to the piece, when the
+    /// piece may lie within `reach_m` of the curve's box: to a corner, or to an arc's centre
+    /// (which is the closest approach to the arc); for an edge, where the curve runs parallel
+    /// to it (`B'(u)` is linear in `u`, so that is one parameter at most): the extreme of its
+    /// distance to the edge's line, the least where the curve bends away from the edge, as
+    /// it does past a threat it keeps clear of. The curve's ends are sampled anyway.
+    #[must_use]
+    pub fn closest_param(&self, curve: &QuadBezier, u_lo: f64, u_hi: f64, reach_m: f64) -> Option<f64> {
+        let bx = curve.bounding_box();
+        match *self {
+            BoundaryPiece::Corner(c) => (bx.distance_m(c) <= reach_m).then(|| curve.closest_param(c, u_lo, u_hi)),
+            BoundaryPiece::Arc { center_m, radius_m } => {
+                (bx.distance_m(center_m) - radius_m <= reach_m).then(|| curve.closest_param(center_m, u_lo, u_hi))
+            }
+            BoundaryPiece::Edge { from_m, to_m } => {
+                if bx.gap_m(&Aabb::from_points([from_m, to_m])) > reach_m {
+                    return None;
+                }
+                let normal = (to_m - from_m).perp();
+                let (a, b) = (curve.deriv(0.0).dot(normal), curve.deriv(1.0).dot(normal));
+                // B'(u)·n = a + u(b − a) = 0
+                let den = a - b;
+                if den.abs() <= f64::MIN_POSITIVE {
+                    return None;
+                }
+                let u = a / den;
+                (u > u_lo && u < u_hi).then_some(u)
+            }
+        }
     }
 }
 
@@ -247,15 +318,31 @@ impl Shape {
         }
     }
 
-    /// Convex corners of the boundary, m. A curve that passes outside a corner can come
-    /// nearer to the shape there than at any of its sample points: the keep-out rows sample
-    /// each segment at its closest approach to every corner too.
+    /// The pieces of the boundary a curve passing outside can come nearest to: its convex
+    /// corners, its arcs (by their circles) and its straight edges. The nearest point of a
+    /// curve to the shape is a closest approach to one of them; the keep-out rows sample each
+    /// segment there too, since between two regular samples a curve can pass a corner or a
+    /// small circle far nearer than at either.
     #[must_use]
-    pub fn corners_m(&self) -> Vec<Vec2> {
+    pub fn boundary_pieces(&self) -> Vec<BoundaryPiece> {
         match self {
-            Shape::Circle(_) => Vec::new(),
-            Shape::Sector(s) => s.corners_m(),
-            Shape::Polygon(g) => g.convex_vertices_m(),
+            Shape::Circle(c) => vec![BoundaryPiece::Arc { center_m: c.center_m(), radius_m: c.radius_m() }],
+            Shape::Sector(s) => {
+                let mut out = vec![BoundaryPiece::Arc { center_m: s.center_m(), radius_m: s.radius_m() }];
+                let corners = s.corners_m();
+                if let [tip_ccw, tip_cw, ..] = corners[..] {
+                    out.push(BoundaryPiece::Edge { from_m: s.center_m(), to_m: tip_ccw });
+                    out.push(BoundaryPiece::Edge { from_m: s.center_m(), to_m: tip_cw });
+                }
+                out.extend(corners.into_iter().map(BoundaryPiece::Corner));
+                out
+            }
+            Shape::Polygon(g) => {
+                let mut out: Vec<BoundaryPiece> =
+                    g.edges().map(|(a, b)| BoundaryPiece::Edge { from_m: a, to_m: b }).collect();
+                out.extend(g.convex_vertices_m().into_iter().map(BoundaryPiece::Corner));
+                out
+            }
         }
     }
 

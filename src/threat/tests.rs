@@ -135,28 +135,81 @@ fn concave_polygon_known_answers() {
 }
 
 #[test]
-fn corners_are_the_convex_vertices_of_the_boundary() {
+fn boundary_pieces_are_the_arcs_edges_and_convex_corners() {
+    let corners = |s: &Shape| -> Vec<Vec2> {
+        s.boundary_pieces()
+            .into_iter()
+            .filter_map(|p| if let BoundaryPiece::Corner(c) = p { Some(c) } else { None })
+            .collect()
+    };
+    let count = |s: &Shape, arc: bool| {
+        s.boundary_pieces()
+            .iter()
+            .filter(
+                |p| if arc { matches!(p, BoundaryPiece::Arc { .. }) } else { matches!(p, BoundaryPiece::Edge { .. }) },
+            )
+            .count()
+    };
     let close = |got: Vec<Vec2>, want: &[Vec2]| {
         assert_eq!(got.len(), want.len(), "{got:?}");
         for w in want {
             assert!(got.iter().any(|g| g.distance(*w) < 1e-9), "{w:?} missing from {got:?}");
         }
     };
-    // a quarter sector facing east: both arc ends and the apex
+    // a quarter sector facing east: its arc, both edges, both arc ends and the apex
     let quarter = Shape::Sector(Sector::new(v(0.0, 0.0), 10.0, 0.0, FRAC_PI_2));
     let h = 10.0 * (0.25 * PI).cos();
-    close(quarter.corners_m(), &[v(h, h), v(h, -h), v(0.0, 0.0)]);
+    close(corners(&quarter), &[v(h, h), v(h, -h), v(0.0, 0.0)]);
+    assert_eq!((count(&quarter, true), count(&quarter, false)), (1, 2));
     // a reflex sector: the apex is a reflex corner
     let wide = Shape::Sector(Sector::new(v(0.0, 0.0), 10.0, 0.0, 1.5 * PI));
-    close(wide.corners_m(), &[v(-h, h), v(-h, -h)]);
-    // a disc has none
-    assert!(Shape::Sector(Sector::new(v(0.0, 0.0), 10.0, 0.0, 2.0 * PI)).corners_m().is_empty());
-    assert!(Shape::Circle(Circle::new(v(0.0, 0.0), 10.0)).corners_m().is_empty());
-    // an L-shaped polygon, either way round: five convex vertices, the inner corner left out
+    close(corners(&wide), &[v(-h, h), v(-h, -h)]);
+    // a disc, as a circle or a full sector: one arc
+    for disc in
+        [Shape::Sector(Sector::new(v(0.0, 0.0), 10.0, 0.0, 2.0 * PI)), Shape::Circle(Circle::new(v(0.0, 0.0), 10.0))]
+    {
+        assert_eq!(disc.boundary_pieces(), vec![BoundaryPiece::Arc { center_m: v(0.0, 0.0), radius_m: 10.0 }]);
+    }
+    // an L-shaped polygon, either way round: six edges, five convex vertices (not the inner one)
     let l = vec![v(0.0, 0.0), v(4.0, 0.0), v(4.0, 1.0), v(1.0, 1.0), v(1.0, 3.0), v(0.0, 3.0)];
     let convex = [v(0.0, 0.0), v(4.0, 0.0), v(4.0, 1.0), v(1.0, 3.0), v(0.0, 3.0)];
-    close(Shape::Polygon(Polygon::new(l.clone())).corners_m(), &convex);
-    close(Shape::Polygon(Polygon::new(l.into_iter().rev().collect())).corners_m(), &convex);
+    for ring in [l.clone(), l.into_iter().rev().collect()] {
+        let shape = Shape::Polygon(Polygon::new(ring));
+        close(corners(&shape), &convex);
+        assert_eq!(count(&shape, false), 6);
+    }
+}
+
+#[test]
+fn closest_approach_to_each_piece_is_the_nearest_curve_point() {
+    // A curve bending past a sector. For a corner or an arc, the parameter found is where the
+    // distance to the piece is least along the curve; for an edge, where the curve's signed
+    // distance to the edge's line is extreme (least when the curve bends away from the
+    // line, as it does past a threat it keeps clear of). Dense checks.
+    let sector = Shape::Sector(Sector::new(v(0.0, 0.0), 1_000.0, FRAC_PI_2, 1.0));
+    // (its heading turns from 69° to −69°, so it runs parallel to both edges somewhere)
+    let curve = crate::geometry::QuadBezier::new(v(-1_500.0, 200.0), v(0.0, 4_000.0), v(1_500.0, 200.0));
+    let dense = |f: &dyn Fn(Vec2) -> f64| {
+        (0..=10_000)
+            .map(|k| f(curve.point(f64::from(k) / 10_000.0)))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| (lo.min(d), hi.max(d)))
+    };
+    for piece in sector.boundary_pieces() {
+        let u = piece.closest_param(&curve, 0.0, 1.0, 1e9).expect("every piece has a closest approach here");
+        let at = curve.point(u);
+        match piece {
+            BoundaryPiece::Corner(c) => assert!((at.distance(c) - dense(&|p| p.distance(c)).0).abs() < 1e-3),
+            BoundaryPiece::Arc { center_m, .. } => {
+                assert!((at.distance(center_m) - dense(&|p| p.distance(center_m)).0).abs() < 1e-3);
+            }
+            BoundaryPiece::Edge { from_m, to_m } => {
+                let line = |p: Vec2| (p - from_m).perp_dot((to_m - from_m).normalize());
+                let (lo, hi) = dense(&line);
+                let d = line(at);
+                assert!((d - lo).abs() < 1e-3 || (d - hi).abs() < 1e-3, "{piece:?}: {d} outside [{lo}, {hi}]");
+            }
+        }
+    }
 }
 
 #[test]
