@@ -71,7 +71,9 @@ impl Aabb {
     pub fn gap_m(&self, other: &Aabb) -> f64 {
         let dx = (other.min.x - self.max.x).max(self.min.x - other.max.x).max(0.0);
         let dy = (other.min.y - self.max.y).max(self.min.y - other.max.y).max(0.0);
-        dx.hypot(dy)
+        // not `hypot`: its guard against overflow costs several times the square root, and
+        // the keep-out rows ask for box distances at every sample point
+        (dx * dx + dy * dy).sqrt()
     }
 
     /// Whether `p` lies in the closed box.
