@@ -30,6 +30,12 @@ const MOVER_SAMPLES: usize = 32;
 /// Keep-out sample points per segment: the closest approaches the samples could miss are
 /// sampled too, so a few are enough.
 const KEEP_OUT_SAMPLES: usize = 8;
+/// Length of the previous plan's straight extension, in nominal segments, where a whole
+/// segment straight on would enter a threat (see `ThroughOut::plan`). Over 60 perturbed starts
+/// each: static-1 1907 -> 1489 evaluations, cost 238.80 -> 238.53 (worst 242.0 -> 239.0);
+/// mixed-1 2554 -> 2030; static-2 898 -> 949, cost 225.31 -> 225.15 (worst 235.1 -> 229.7).
+/// Over 200 random scenes: p90 flown/optimum 1.0017 -> 1.0013, 3 % more evaluations.
+const BLOCKED_EXTENSION: f64 = 0.3;
 /// Evaluation budget of a solve while the route is being tracked (see `ThroughOut::plan`):
 /// over 200 random scenes a 60-evaluation budget there saves 12 % of all evaluations, and
 /// on the static presets no solve beyond it ever beat the tracked route.
@@ -532,8 +538,13 @@ impl Pilot for ThroughOut<'_> {
             while ends.len() < n {
                 let last = *ends.last().unwrap_or(&p0);
                 let v = kept.last().map_or(state.velocity_mps, |sg| sg.velocity(1.0));
-                ends.push(last + t_nom * v);
-                durs.push(t_nom);
+                // straight on for a nominal segment, or, where that would enter a threat (the
+                // plan parked at a corner it has yet to turn), for a short stretch: a start deep
+                // inside a threat to evade costs SQP dozens of evaluations to leave it
+                let blocked = self.field.inside_length_m(last, last + t_nom * v) > 0.0;
+                let ext = if blocked { (BLOCKED_EXTENSION * t_nom).max(dur_bounds.0) } else { t_nom };
+                ends.push(last + ext * v);
+                durs.push(ext);
             }
             starts.push(frame.encode(&ends, &durs));
         }
