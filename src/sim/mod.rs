@@ -633,4 +633,34 @@ mod tests {
         assert!(clear > 40 && blocked > 40, "clear {clear}, blocked {blocked}");
         assert!(cut > 5, "the arrival circle ends the check early in {cut} cases");
     }
+
+    #[test]
+    fn quiet_ticks_stop_at_every_event() {
+        // 20 km east at 25 m/s from t = 0, into an arrival circle of 1 km around the end
+        let plan = [TimedBezier::new(QuadBezier::line(Vec2::ZERO, Vec2::new(20_000.0, 0.0)), 0.0, 800.0)];
+        let goal = Goal { center_m: Vec2::new(20_000.0, 0.0), radius_m: 1_000.0 };
+        let dt = 0.1;
+        let quiet = |k: u64, replan_at: Option<f64>, max_ticks: u64| {
+            let p = plan_position(&plan, k as f64 * dt).map(|(p, _)| p).unwrap_or_default();
+            quiet_ticks(&plan, &goal, p, k, dt, replan_at, max_ticks, 25.0)
+        };
+        let far = 1_000_000;
+        // the loop replans at the first tick k with k·dt + dt > 40 − 1e-9, k = 399
+        assert_eq!(quiet(300, Some(40.0), far), 99);
+        // no replanning time: replan at once
+        assert_eq!(quiet(300, None, far), 1);
+        // the wall-clock check every WALL_CHECK_TICKS ticks
+        assert_eq!(quiet(300, Some(1e6), far), 2 * WALL_CHECK_TICKS - 300);
+        // the mission-time limit: land on the last tick before it
+        assert_eq!(quiet(300, Some(1e6), 350), 49);
+        // the arrival circle, 250 m ahead at tick 7500: land within a tick's flight (at the
+        // bounding speed) of where the circle could first be reached
+        let k = 7_500;
+        let steps = quiet(k, Some(1e6), far);
+        assert!(k + steps < (k / WALL_CHECK_TICKS + 1) * WALL_CHECK_TICKS, "setup: the wall check comes later");
+        let p = plan_position(&plan, k as f64 * dt).expect("inside the plan").0;
+        let speed = 25.0 * 1.01 + 0.1;
+        let left = goal.signed_distance_m(p) - 1.01 * speed * (steps as f64 * dt) - 1.0;
+        assert!(left > 0.0 && left <= 1.01 * speed * dt + 1e-9, "{steps} ticks leave {left} m");
+    }
 }
