@@ -178,7 +178,7 @@ pub struct HorizonSettings {
     pub chords: usize,
     /// Sample points per segment for the clearance from static threats to evade (at most
     /// 64), to which each segment's closest approaches to nearby corners, and to arcs and
-    /// edges that the samples could miss by more than [`SAMPLING_TOL_M`], are added.
+    /// edges that the samples could miss by more than 10 m, are added.
     pub keep_out_samples: usize,
     /// Sample times per segment for moving-threat clearance (at most 64), aggregated by a
     /// soft minimum into one constraint per segment and threat.
@@ -715,8 +715,9 @@ impl NlpProblem for HorizonProblem {
                 // Between two samples a curve can pass a corner or a small circle much
                 // nearer than at either: each segment adds its closest approach to every
                 // piece of the boundary near it ([`Shape::boundary_pieces`]), so the nearest
-                // point of the curve is always sampled. There the signed distance is
-                // stationary along the curve, so the sample's gradient is exact.
+                // point of the curve is always sampled. Where that piece is the nearest part
+                // of the boundary, the signed distance is stationary along the curve, so the
+                // sample's gradient is exact there.
                 for piece in pieces {
                     for (i, seg) in chain.iter().enumerate() {
                         let u_hi = sampled_to[i];

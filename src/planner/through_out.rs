@@ -724,7 +724,7 @@ impl Pilot for ThroughOut<'_> {
         if self.tracked_last && tracked.is_some() {
             settings.max_evaluations = settings.max_evaluations.min(TRACKING_EVALUATIONS);
         }
-        let solved = horizon::solve(spec, &starts, fallback, &settings);
+        let mut solved = horizon::solve(spec, &starts, fallback, &settings);
         // the tracker rounds corners inside them: it must not cut into a threat to evade
         let tracked = tracked.filter(|track| {
             track.iter().all(|sg| {
@@ -748,7 +748,6 @@ impl Pilot for ThroughOut<'_> {
             }
         }
         self.tracked_last = false;
-        let mut solved = solved;
         if known.is_empty() {
             solved.replan_after_s = hold_until(&solved.segments, t_s, t_nom);
         }
