@@ -36,9 +36,10 @@ const KEEP_OUT_SAMPLES: usize = 8;
 /// mixed-1 2554 -> 2030; static-2 898 -> 949, cost 225.31 -> 225.15 (worst 235.1 -> 229.7).
 /// Over 200 random scenes: p90 flown/optimum 1.0017 -> 1.0013, 3 % more evaluations.
 const BLOCKED_EXTENSION: f64 = 0.3;
-/// Evaluation budget of a solve while the route is being tracked (see `ThroughOut::plan`):
-/// over 200 random scenes a 60-evaluation budget there saves 12 % of all evaluations, and
-/// on the static presets no solve beyond it ever beat the tracked route.
+/// Evaluation budget of a solve while the route is being tracked, which then starts from the
+/// tracked route alone (see `ThroughOut::plan`): over 200 random scenes a 60-evaluation budget
+/// there saves 12 % of all evaluations, and the single start 5 % more; on the static presets
+/// no solve beyond that budget, or from another start, ever beat the tracked route.
 const TRACKING_EVALUATIONS: usize = 60;
 /// Extra clearance that covers the dip of the path between clearance samples, m.
 const SAMPLING_ALLOWANCE_M: f64 = 30.0;
@@ -719,10 +720,14 @@ impl Pilot for ThroughOut<'_> {
         let evade = ChordCost::new(spec.keep_out.clone(), 1.0, s.goal);
         let tracked = if known.is_empty() { self.track_route(state, t_s) } else { None };
         // While the route is being tracked and can be tracked on, SQP has that flyable plan to
-        // beat: a solve that cannot within a shorter budget seldom does with a longer one
+        // beat: a solve that cannot within a shorter budget seldom does with a longer one, and
+        // the other starts, there to find a better basin than the previous plan's, would only
+        // be compared with the tracked route again
         let mut settings = self.solver;
         if self.tracked_last && tracked.is_some() {
             settings.max_evaluations = settings.max_evaluations.min(TRACKING_EVALUATIONS);
+            // the first start is the tracked route, sampled at nominal segment times
+            starts.truncate(1);
         }
         let mut solved = horizon::solve(spec, &starts, fallback, &settings);
         // the tracker rounds corners inside them: it must not cut into a threat to evade
