@@ -241,24 +241,37 @@ fn quiet_ticks(
     max_ticks: u64,
     speed_max_mps: f64,
 ) -> u64 {
-    // the UAV flies no faster than the fastest end of a segment (B' is linear in u), nor than
-    // the vehicle's limit
-    let speed = plan.iter().map(|s| s.speed(0.0).max(s.speed(1.0))).fold(speed_max_mps, f64::max) * 1.01 + 0.1;
+    let speed = plan_speed_bound_mps(plan, speed_max_mps);
     let to_goal_m = goal.signed_distance_m(position_m);
     let t = k as f64 * dt;
     let mut steps = 1;
     loop {
         let kk = k + steps;
         let tt = kk as f64 * dt;
-        let replans = replan_at.is_none_or(|at| tt + dt > at - 1e-9);
-        // the tick after `kk` must not come within reach of the circle, with a margin of
-        // what `goal_entry` itself looks at
-        let near_goal = to_goal_m <= 1.01 * speed * (tt + dt - t) + 1.0;
-        if replans || kk % WALL_CHECK_TICKS == 0 || kk + 1 >= max_ticks || near_goal {
+        // the tick after `kk` must not come within reach of the circle either
+        let near_goal = !out_of_reach(to_goal_m, speed, tt + dt - t);
+        if replan_due(replan_at, tt, dt) || kk % WALL_CHECK_TICKS == 0 || kk + 1 >= max_ticks || near_goal {
             return steps;
         }
         steps += 1;
     }
+}
+
+/// Whether the loop replans at the tick at `t_s`: the replanning time falls before the next.
+fn replan_due(replan_at: Option<f64>, t_s: f64, dt: f64) -> bool {
+    replan_at.is_none_or(|at| t_s + dt > at - 1e-9)
+}
+
+/// A bound of the UAV's speed along `plan`, m/s, with a margin: no faster than the fastest
+/// end of a segment (`B'` is linear in `u`), and at least `floor_mps`.
+fn plan_speed_bound_mps(plan: &[TimedBezier], floor_mps: f64) -> f64 {
+    plan.iter().map(|s| s.speed(0.0).max(s.speed(1.0))).fold(floor_mps, f64::max) * 1.01 + 0.1
+}
+
+/// Whether a target `distance_m` away surely cannot be reached within `span_s` at
+/// `speed_mps` (with a margin).
+fn out_of_reach(distance_m: f64, speed_mps: f64, span_s: f64) -> bool {
+    distance_m > 1.01 * speed_mps * span_s + 1.0
 }
 
 fn plan_position(plan: &[TimedBezier], t_s: f64) -> Option<(Vec2, Vec2)> {
@@ -285,7 +298,7 @@ fn goal_entry(
     let dist = |t: f64| plan_position(plan, t).map_or(f64::INFINITY, |(p, _)| goal.signed_distance_m(p));
     // Farther from the circle than the UAV can fly in the tick: no entry, nothing to search
     // (the usual case, every tick of the mission but the last).
-    if dist(t0_s) > 1.01 * speed_bound_mps * (t1_s - t0_s) + 1.0 {
+    if out_of_reach(dist(t0_s), speed_bound_mps, t1_s - t0_s) {
         return None;
     }
     let entry = |mut lo: f64, mut hi: f64| {
@@ -348,7 +361,7 @@ fn plan_is_clear(
         return true;
     }
     let end = plan.last().map_or(t_s, TimedBezier::t1_s).min(t_s + lookahead_s);
-    let v_uav = plan.iter().map(|s| s.speed(0.0).max(s.speed(1.0))).fold(0.0, f64::max) * 1.01 + 0.1;
+    let v_uav = plan_speed_bound_mps(plan, 0.0);
     let mut j = 0u64;
     loop {
         let tau = t_s + j as f64 * STEP_S;
@@ -459,7 +472,7 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
             known_ids.clear();
             known_ids.extend(known.iter().map(|s| s.id));
         }
-        if replan_at.is_none_or(|at| t + dt > at - 1e-9) && trigger.is_none() {
+        if replan_due(replan_at, t, dt) && trigger.is_none() {
             trigger = Some(Trigger::SegmentEnd);
         }
         // the budget is also checked between horizons, in case one horizon is flown for many ticks

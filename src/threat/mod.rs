@@ -329,6 +329,7 @@ impl Shape {
             Shape::Circle(c) => vec![BoundaryPiece::Arc { center_m: c.center_m(), radius_m: c.radius_m() }],
             Shape::Sector(s) => {
                 let mut out = vec![BoundaryPiece::Arc { center_m: s.center_m(), radius_m: s.radius_m() }];
+                // the arc's ends come first (see `Sector::corners_m`): the edges run to them
                 let corners = s.corners_m();
                 if let [tip_ccw, tip_cw, ..] = corners[..] {
                     out.push(BoundaryPiece::Edge { from_m: s.center_m(), to_m: tip_ccw });

@@ -70,8 +70,9 @@ impl Sector {
         self.half_span_rad >= PI
     }
 
-    /// Convex corners of the boundary, m: both ends of the arc, and the apex when the span
-    /// is less than a half turn (a wider span makes it a reflex corner). A full disc has none.
+    /// Convex corners of the boundary, m: both ends of the arc (the counter-clockwise end
+    /// first), then the apex when the span is less than a half turn (a wider span makes it a
+    /// reflex corner). A full disc has none.
     #[must_use]
     pub fn corners_m(&self) -> Vec<Vec2> {
         if self.is_full_disc() {
