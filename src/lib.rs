@@ -10,6 +10,7 @@ pub mod report;
 pub mod scenario;
 pub mod sim;
 pub mod solver;
+pub mod terrain;
 pub mod threat;
 pub mod trajectory;
 pub mod units;

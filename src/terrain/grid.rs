@@ -1,0 +1,184 @@
+//! Heights on a regular grid of the scenario's plane, interpolated bilinearly: the form in
+//! which the planner reads terrain (a few nanoseconds a query, against a microsecond for a
+//! geodesic and a projection per point).
+
+use crate::geometry::{Aabb, Vec2};
+
+/// Heights at the nodes `origin + (i·step, j·step)` of the plane, m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeightGrid {
+    origin_m: Vec2,
+    step_m: f64,
+    nx: usize,
+    ny: usize,
+    values_m: Vec<f64>,
+    outside_m: f64,
+}
+
+impl HeightGrid {
+    /// A grid of `nx × ny` nodes (row-major along x), `outside_m` wherever it is read beyond
+    /// its nodes.
+    #[must_use]
+    pub fn new(origin_m: Vec2, step_m: f64, nx: usize, ny: usize, values_m: Vec<f64>, outside_m: f64) -> Self {
+        debug_assert_eq!(values_m.len(), nx * ny);
+        debug_assert!(nx >= 2 && ny >= 2 && step_m > 0.0);
+        Self { origin_m, step_m, nx, ny, values_m, outside_m }
+    }
+
+    /// The nodes covering `region` at `step_m`: `(origin, nx, ny)`.
+    #[must_use]
+    pub fn layout(region: &Aabb, step_m: f64) -> (Vec2, usize, usize) {
+        let size = region.size();
+        let nx = ((size.x / step_m).ceil() as usize + 1).max(2);
+        let ny = ((size.y / step_m).ceil() as usize + 1).max(2);
+        (region.min, nx, ny)
+    }
+
+    /// Position of node `(i, j)`.
+    #[must_use]
+    pub fn node_m(&self, i: usize, j: usize) -> Vec2 {
+        self.origin_m + self.step_m * Vec2::new(i as f64, j as f64)
+    }
+
+    /// Node spacing, m.
+    #[must_use]
+    pub fn step_m(&self) -> f64 {
+        self.step_m
+    }
+
+    /// Nodes along x and y.
+    #[must_use]
+    pub fn dimensions(&self) -> (usize, usize) {
+        (self.nx, self.ny)
+    }
+
+    /// Value at node `(i, j)`.
+    #[must_use]
+    pub fn at(&self, i: usize, j: usize) -> f64 {
+        self.values_m[j * self.nx + i]
+    }
+
+    /// The box the nodes span.
+    #[must_use]
+    pub fn extent(&self) -> Aabb {
+        Aabb::from_corners(self.origin_m, self.node_m(self.nx - 1, self.ny - 1))
+    }
+
+    /// Bilinear value at `p`, m.
+    #[must_use]
+    pub fn value_m(&self, p: Vec2) -> f64 {
+        self.value_and_gradient(p).0
+    }
+
+    /// Bilinear value at `p` and its gradient (m per m), `outside_m` and zero beyond the nodes.
+    #[must_use]
+    pub fn value_and_gradient(&self, p: Vec2) -> (f64, Vec2) {
+        let q = (p - self.origin_m) / self.step_m;
+        let (w, h) = ((self.nx - 1) as f64, (self.ny - 1) as f64);
+        if !(q.x >= 0.0 && q.y >= 0.0 && q.x <= w && q.y <= h) {
+            return (self.outside_m, Vec2::ZERO);
+        }
+        let i = (q.x.floor() as usize).min(self.nx - 2);
+        let j = (q.y.floor() as usize).min(self.ny - 2);
+        let (fx, fy) = (q.x - i as f64, q.y - j as f64);
+        let (v00, v10, v01, v11) = (self.at(i, j), self.at(i + 1, j), self.at(i, j + 1), self.at(i + 1, j + 1));
+        let value = (1.0 - fy) * ((1.0 - fx) * v00 + fx * v10) + fy * ((1.0 - fx) * v01 + fx * v11);
+        let gx = (1.0 - fy) * (v10 - v00) + fy * (v11 - v01);
+        let gy = (1.0 - fx) * (v01 - v00) + fx * (v11 - v10);
+        let grad = Vec2::new(gx, gy) / self.step_m;
+        if grad.is_finite() { (value, grad) } else { (value, Vec2::ZERO) }
+    }
+
+    /// Largest node value over the cells that meet `region` (bilinear values never exceed
+    /// their cell's corners, so no value of the grid inside `region` is larger); `outside_m`
+    /// when `region` reaches beyond the nodes.
+    #[must_use]
+    pub fn max_in(&self, region: &Aabb) -> f64 {
+        let lo = (region.min - self.origin_m) / self.step_m;
+        let hi = (region.max - self.origin_m) / self.step_m;
+        let (w, h) = ((self.nx - 1) as f64, (self.ny - 1) as f64);
+        if lo.x < 0.0 || lo.y < 0.0 || hi.x > w || hi.y > h {
+            return self.outside_m;
+        }
+        let (i0, j0) = (lo.x.floor() as usize, lo.y.floor() as usize);
+        let (i1, j1) = ((hi.x.ceil() as usize).min(self.nx - 1), (hi.y.ceil() as usize).min(self.ny - 1));
+        let mut m = f64::NEG_INFINITY;
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                m = m.max(self.at(i, j));
+            }
+        }
+        m
+    }
+}
+
+/// Running maximum over `[i − w, i + w]` of a strided sequence, in place, in O(n) whatever
+/// the window (van Herk / Gil–Werman: block-wise prefix and suffix maxima). Values beyond
+/// the ends count as `edge`. Hand-written: a 1-D running maximum is a few lines, and the
+/// image-processing crates that have one bring a whole imaging stack for it.
+pub(super) fn running_max(values: &mut [f64], w: usize, edge: f64, prefix: &mut Vec<f64>, suffix: &mut Vec<f64>) {
+    let n = values.len();
+    if n == 0 || w == 0 {
+        return;
+    }
+    let k = 2 * w + 1;
+    // padded sequence: w edge values, the values, w edge values
+    let len = n + 2 * w;
+    let at = |t: usize| if t < w || t >= w + n { edge } else { values[t - w] };
+    prefix.clear();
+    suffix.clear();
+    prefix.resize(len, f64::NEG_INFINITY);
+    suffix.resize(len, f64::NEG_INFINITY);
+    for t in 0..len {
+        prefix[t] = if t % k == 0 { at(t) } else { prefix[t - 1].max(at(t)) };
+    }
+    for t in (0..len).rev() {
+        suffix[t] = if t % k == k - 1 || t == len - 1 { at(t) } else { suffix[t + 1].max(at(t)) };
+    }
+    // window of value i is padded [i, i + 2w]
+    for (i, v) in values.iter_mut().enumerate() {
+        *v = suffix[i].max(prefix[i + 2 * w]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn running_max_matches_a_brute_force_window() {
+        let data: Vec<f64> = (0..37).map(|i| ((i * 7919) % 23) as f64).collect();
+        for w in [1usize, 2, 3, 5, 18, 40] {
+            let mut v = data.clone();
+            running_max(&mut v, w, -1.0, &mut Vec::new(), &mut Vec::new());
+            for (i, got) in v.iter().enumerate() {
+                let lo = i.saturating_sub(w);
+                let hi = (i + w).min(data.len() - 1);
+                let mut want = data[lo..=hi].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                if i < w || i + w >= data.len() {
+                    want = want.max(-1.0);
+                }
+                assert_eq!(*got, want, "w {w} i {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn bilinear_grid_is_exact_on_a_plane_and_bounded_by_its_corners() {
+        let (nx, ny) = (5, 4);
+        let f = |p: Vec2| 3.0 + 0.01 * p.x - 0.02 * p.y;
+        let origin = Vec2::new(-100.0, 50.0);
+        let values = (0..ny)
+            .flat_map(|j| (0..nx).map(move |i| (i, j)))
+            .map(|(i, j)| f(origin + 100.0 * Vec2::new(f64::from(i), f64::from(j))));
+        let g = HeightGrid::new(origin, 100.0, nx as usize, ny as usize, values.collect(), f64::INFINITY);
+        let p = Vec2::new(123.0, 211.0);
+        let (v, grad) = g.value_and_gradient(p);
+        assert!((v - f(p)).abs() < 1e-9);
+        assert!((grad - Vec2::new(0.01, -0.02)).length() < 1e-12);
+        assert_eq!(g.value_m(Vec2::new(-101.0, 60.0)), f64::INFINITY);
+        let region = Aabb::from_corners(Vec2::new(0.0, 60.0), Vec2::new(150.0, 140.0));
+        // cells touching the region span x in [0, 200], y in [50, 150]
+        assert!((g.max_in(&region) - f(Vec2::new(200.0, 50.0))).abs() < 1e-9);
+    }
+}
