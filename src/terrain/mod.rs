@@ -75,6 +75,49 @@ pub enum TerrainError {
     },
 }
 
+/// Posts per side of a block of [`SlopeBlocks`].
+const SLOPE_BLOCK: usize = 8;
+
+/// The steepest slope of the bilinear ground (m per m) in each block of
+/// [`SLOPE_BLOCK`]² cells of a DEM: a coarse Lipschitz bound, so that the ground near a
+/// sample is bounded by the sample's height and the distance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlopeBlocks {
+    c0: usize,
+    r0: usize,
+    bw: usize,
+    bh: usize,
+    blocks: Vec<f64>,
+}
+
+impl SlopeBlocks {
+    /// A bound of the slope over the cells within two posts of pixel `(c, r)`
+    /// (`+∞` outside the blocks).
+    #[must_use]
+    pub fn bound(&self, c: f64, r: f64) -> f64 {
+        if !(c.is_finite() && r.is_finite()) {
+            return f64::INFINITY;
+        }
+        let (lo_c, hi_c) = (c - 2.0 - self.c0 as f64, c + 2.0 - self.c0 as f64);
+        let (lo_r, hi_r) = (r - 2.0 - self.r0 as f64, r + 2.0 - self.r0 as f64);
+        if lo_c < 0.0 || lo_r < 0.0 {
+            return f64::INFINITY;
+        }
+        let (b0, b1) = (lo_c as usize / SLOPE_BLOCK, hi_c as usize / SLOPE_BLOCK);
+        let (a0, a1) = (lo_r as usize / SLOPE_BLOCK, hi_r as usize / SLOPE_BLOCK);
+        if b1 >= self.bw || a1 >= self.bh {
+            return f64::INFINITY;
+        }
+        let mut m = 0.0f64;
+        for a in a0..=a1 {
+            for b in b0..=b1 {
+                m = m.max(self.blocks[a * self.bw + b]);
+            }
+        }
+        m
+    }
+}
+
 /// A DEM placed under the scenario's plane.
 #[derive(Debug, Clone)]
 pub struct Terrain {
@@ -169,6 +212,95 @@ impl Terrain {
         self.dem.bilinear(c, r)
     }
 
+    /// The ground along the plane segment `a`–`b` at `samples + 1` evenly spaced points
+    /// (`a` first), into `out` (`NaN` where unknown). The plane-to-pixel map is exact at
+    /// knots at most 500 m apart and linear between them (its curvature moves a pixel by far
+    /// less than a millimetre over a knot), so a long profile costs a bilinear lookup a point.
+    pub fn profile_m(&self, a: Vec2, b: Vec2, samples: usize, out: &mut Vec<f64>) {
+        out.clear();
+        self.for_each_along(a, b, samples, |c, r| out.push(self.dem.bilinear(c, r).unwrap_or(f64::NAN)));
+    }
+
+    /// As [`Terrain::profile_m`], each height with a bound of the ground's slope near it
+    /// (m per m, over the cells within two posts, from `slopes`): the ground within `ρ`
+    /// metres of a sample is at least its height less `ρ` times the bound.
+    pub fn profile_with_slope_m(
+        &self,
+        a: Vec2,
+        b: Vec2,
+        samples: usize,
+        slopes: &SlopeBlocks,
+        out: &mut Vec<(f64, f64)>,
+    ) {
+        out.clear();
+        self.for_each_along(a, b, samples, |c, r| {
+            out.push((self.dem.bilinear(c, r).unwrap_or(f64::NAN), slopes.bound(c, r)));
+        });
+    }
+
+    /// Calls `f` with the pixel coordinates of `samples + 1` evenly spaced points of `a`–`b`.
+    fn for_each_along(&self, a: Vec2, b: Vec2, samples: usize, mut f: impl FnMut(f64, f64)) {
+        const KNOT_M: f64 = 500.0;
+        let n = samples.max(1);
+        let pieces = ((a.distance(b) / KNOT_M).ceil() as usize).clamp(1, n);
+        let knots: Vec<Option<(f64, f64)>> =
+            (0..=pieces).map(|k| self.pixel_of(a.lerp(b, k as f64 / pieces as f64))).collect();
+        for k in 0..=n {
+            let s = k as f64 / n as f64 * pieces as f64;
+            let i = (s.floor() as usize).min(pieces - 1);
+            let t = s - i as f64;
+            match (knots[i], knots[i + 1]) {
+                (Some(p), Some(q)) => f(p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)),
+                _ => f(f64::NAN, f64::NAN),
+            }
+        }
+    }
+
+    /// Slope bounds over the DEM cells under `region`, in blocks of posts (see
+    /// [`SlopeBlocks`]).
+    #[must_use]
+    pub fn slope_blocks(&self, region: &Aabb) -> SlopeBlocks {
+        let warp = self.warp(region);
+        let corners =
+            [region.min, Vec2::new(region.max.x, region.min.y), region.max, Vec2::new(region.min.x, region.max.y)];
+        let px: Vec<(f64, f64)> = corners.iter().map(|p| warp.pixel(*p)).collect();
+        let (w, h) = (self.dem.width(), self.dem.height());
+        let lo = |v: f64, n: usize| (v.floor() - 4.0).clamp(0.0, (n - 1) as f64) as usize;
+        let hi = |v: f64, n: usize| (v.ceil() + 4.0).clamp(0.0, (n - 1) as f64) as usize;
+        let c0 = lo(px.iter().map(|p| p.0).fold(f64::INFINITY, f64::min), w);
+        let c1 = hi(px.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max), w);
+        let r0 = lo(px.iter().map(|p| p.1).fold(f64::INFINITY, f64::min), h);
+        let r1 = hi(px.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max), h);
+        // metres per pixel along columns and rows, the smaller over the region (steeper)
+        let (mut dc, mut dr) = (0.0f64, 0.0f64);
+        for p in corners {
+            let (a, b) = self.pixels_per_m(p);
+            dc = dc.max(a);
+            dr = dr.max(b);
+        }
+        let (bw, bh) = ((c1 - c0) / SLOPE_BLOCK + 1, (r1 - r0) / SLOPE_BLOCK + 1);
+        let mut blocks = vec![0.0f64; bw * bh];
+        for row in r0..r1 {
+            for col in c0..c1 {
+                let q = [
+                    self.dem.post(col, row),
+                    self.dem.post(col + 1, row),
+                    self.dem.post(col, row + 1),
+                    self.dem.post(col + 1, row + 1),
+                ];
+                let [Some(h00), Some(h10), Some(h01), Some(h11)] = q else { continue };
+                // the bilinear gradient in a cell is bounded by its steepest edges
+                let gx = (h10 - h00).abs().max((h11 - h01).abs()) * dc;
+                let gy = (h01 - h00).abs().max((h11 - h10).abs()) * dr;
+                // |∇g| ≤ |∂g/∂c|·|∇c| + |∂g/∂r|·|∇r| whatever the map's angles
+                let g = gx + gy;
+                let k = ((row - r0) / SLOPE_BLOCK) * bw + (col - c0) / SLOPE_BLOCK;
+                blocks[k] = blocks[k].max(g);
+            }
+        }
+        SlopeBlocks { c0, r0, bw, bh, blocks }
+    }
+
     /// The plane-to-pixel map over `region`, on a lattice fine enough for its tolerance.
     fn warp(&self, region: &Aabb) -> Warp {
         let mut step = WARP_STEP_MAX_M.min(region.size().max_element().max(1.0));
@@ -239,8 +371,24 @@ impl Terrain {
     /// box, read at the four posts around the node.
     #[must_use]
     pub fn envelope(&self, region: &Aabb, step_m: f64, radius_m: f64) -> HeightGrid {
+        self.bound(region, step_m, radius_m, 1.0)
+    }
+
+    /// A grid over `region` whose bilinear value at any point is at most the lowest ground
+    /// within `radius_m` of it (`−∞` where that ground is not wholly known), as
+    /// [`Terrain::envelope`] with minima: what a line of sight near that point surely
+    /// clears.
+    #[must_use]
+    pub fn lower_envelope(&self, region: &Aabb, step_m: f64, radius_m: f64) -> HeightGrid {
+        self.bound(region, step_m, radius_m, -1.0)
+    }
+
+    /// [`Terrain::envelope`] (`sign` 1) or [`Terrain::lower_envelope`] (`sign` −1): the
+    /// running maximum of `sign ×` the posts, unknown posts counting as `+∞`.
+    fn bound(&self, region: &Aabb, step_m: f64, radius_m: f64, sign: f64) -> HeightGrid {
         let (origin, nx, ny) = HeightGrid::layout(region, step_m);
         let inf = f64::INFINITY;
+        let unknown = sign * inf;
         let warp = self.warp(region);
         let node_px: Vec<(f64, f64)> = (0..ny)
             .flat_map(|j| (0..nx).map(move |i| (i, j)))
@@ -256,26 +404,25 @@ impl Terrain {
                 density = (density.0.max(dc), density.1.max(dr));
             }
         }
+        let all_unknown = || HeightGrid::new(origin, step_m, nx, ny, vec![unknown; nx * ny], unknown);
         if !(density.0.is_finite() && density.1.is_finite()) {
-            return HeightGrid::new(origin, step_m, nx, ny, vec![inf; nx * ny], inf);
+            return all_unknown();
         }
         let slack = 1.0 + 2.0 * WARP_TOLERANCE_PX;
         let wx = (reach_m * density.0 * 1.02 + slack).ceil() as usize;
         let wy = (reach_m * density.1 * 1.02 + slack).ceil() as usize;
         // the posts the nodes can read, with their windows
-        let finite = node_px.iter().filter(|p| p.0.is_finite() && p.1.is_finite());
-        let (mut c_lo, mut c_hi, mut r_lo, mut r_hi) =
-            (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-        for p in finite {
+        let (mut c_lo, mut c_hi, mut r_lo, mut r_hi) = (inf, -inf, inf, -inf);
+        for p in node_px.iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
             c_lo = c_lo.min(p.0);
             c_hi = c_hi.max(p.0);
             r_lo = r_lo.min(p.1);
             r_hi = r_hi.max(p.1);
         }
-        let (w, h) = (self.dem.width() as i64, self.dem.height() as i64);
         if !c_lo.is_finite() {
-            return HeightGrid::new(origin, step_m, nx, ny, vec![inf; nx * ny], inf);
+            return all_unknown();
         }
+        let (w, h) = (self.dem.width() as i64, self.dem.height() as i64);
         // crop in post indices (may extend beyond the DEM: unknown there)
         let ci0 = c_lo.floor() as i64 - wx as i64 - 1;
         let ci1 = c_hi.ceil() as i64 + wx as i64 + 1;
@@ -293,7 +440,7 @@ impl Terrain {
                 if col < 0 || col >= w {
                     continue;
                 }
-                crop[rr * cw + cc] = self.dem.post(col as usize, row as usize).unwrap_or(inf);
+                crop[rr * cw + cc] = self.dem.post(col as usize, row as usize).map_or(inf, |v| sign * v);
             }
         }
         // separable running maximum: rows, then columns
@@ -323,13 +470,13 @@ impl Terrain {
             .iter()
             .map(|&(c, r)| {
                 if !(c.is_finite() && r.is_finite()) {
-                    return inf;
+                    return unknown;
                 }
                 let (c0, r0) = (c.floor() as i64, r.floor() as i64);
-                read(c0, r0).max(read(c0 + 1, r0)).max(read(c0, r0 + 1)).max(read(c0 + 1, r0 + 1))
+                sign * read(c0, r0).max(read(c0 + 1, r0)).max(read(c0, r0 + 1)).max(read(c0 + 1, r0 + 1))
             })
             .collect();
-        HeightGrid::new(origin, step_m, nx, ny, values, inf)
+        HeightGrid::new(origin, step_m, nx, ny, values, unknown)
     }
 
     /// Checks that the ground is known everywhere in `region`: inside the DEM's pixels and

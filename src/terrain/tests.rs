@@ -178,6 +178,44 @@ fn the_envelope_is_above_the_highest_ground_within_its_radius() {
 }
 
 #[test]
+fn the_lower_envelope_is_below_the_lowest_ground_within_its_radius() {
+    let frame = LocalFrame::new(GeoPoint::new(57.0, -4.0), OriginSource::Scenario);
+    let terrain = Terrain::new(hills(), frame, "hills");
+    let region = Aabb::from_corners(Vec2::new(-6_000.0, -5_000.0), Vec2::new(6_000.0, 5_000.0));
+    let radius = 200.0;
+    let low = terrain.lower_envelope(&region, 150.0, radius);
+    for k in 0..200 {
+        let p = region.min
+            + region.size()
+                * Vec2::new(0.1 + 0.8 * ((k * 37) % 200) as f64 / 200.0, 0.1 + 0.8 * ((k * 91) % 200) as f64 / 200.0);
+        let mut lowest = terrain.height_m(p).expect("covered");
+        for a in 0..24 {
+            for ring in 1..=5 {
+                let t = f64::from(a) / 24.0 * std::f64::consts::TAU;
+                let q = p + radius * f64::from(ring) / 5.0 * Vec2::new(t.cos(), t.sin());
+                lowest = lowest.min(terrain.height_m(q).expect("covered"));
+            }
+        }
+        assert!(low.value_m(p) <= lowest, "lower envelope {} above ground {lowest} near {p}", low.value_m(p));
+    }
+    assert_eq!(low.value_m(Vec2::new(-1e6, 0.0)), f64::NEG_INFINITY);
+}
+
+#[test]
+fn a_profile_samples_the_ground_along_a_segment() {
+    let frame = LocalFrame::new(GeoPoint::new(57.0, -4.0), OriginSource::Scenario);
+    let terrain = Terrain::new(hills(), frame, "hills");
+    let (a, b) = (Vec2::new(-4_000.0, -3_000.0), Vec2::new(5_000.0, 2_500.0));
+    let mut out = Vec::new();
+    terrain.profile_m(a, b, 400, &mut out);
+    assert_eq!(out.len(), 401);
+    for (k, h) in out.iter().enumerate() {
+        let exact = terrain.height_m(a.lerp(b, k as f64 / 400.0)).expect("covered");
+        assert!((h - exact).abs() < 0.05, "{k}: {h} vs {exact}");
+    }
+}
+
+#[test]
 fn the_ground_grid_matches_exact_queries() {
     let frame = LocalFrame::new(GeoPoint::new(57.0, -4.0), OriginSource::Scenario);
     let terrain = Terrain::new(hills(), frame, "hills");

@@ -14,12 +14,16 @@ mod circle;
 mod field;
 mod moving;
 mod polygon;
+mod radar;
 mod sector;
 
 pub use circle::Circle;
 pub use field::ThreatField;
 pub use moving::{MotionModel, MovingCircle, MovingState, ThreatTracks};
 pub use polygon::Polygon;
+pub use radar::{
+    EARTH_RADIUS_M, EFFECTIVE_EARTH_RADIUS_M, REFRACTION_FACTOR, Radar, RadarMask, Visibility, bulge_m, horizon_range_m,
+};
 pub use sector::Sector;
 
 use crate::geometry::{Aabb, QuadBezier, Vec2};
