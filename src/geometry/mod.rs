@@ -17,6 +17,10 @@ pub use segment::{closest_point_on_segment, point_segment_distance, segment_segm
 /// A point or vector in the local plane, metres (or m/s, m/s² where the name says so).
 pub type Vec2 = glam::DVec2;
 
+/// A point or vector of the plane with altitude: `x` east, `y` north, `z` up (metres above
+/// mean sea level for a position).
+pub type Vec3 = glam::DVec3;
+
 /// Unit vector pointing along `heading_rad` (0 = east, counter-clockwise).
 #[must_use]
 pub fn heading_unit(heading_rad: f64) -> Vec2 {

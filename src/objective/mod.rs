@@ -33,6 +33,7 @@
 
 pub mod chain;
 pub mod terms;
+pub mod volume_cost;
 
 use crate::geometry::{Aabb, QuadBezier, Vec2};
 use crate::scenario::Fence;

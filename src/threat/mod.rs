@@ -16,6 +16,7 @@ mod moving;
 mod polygon;
 mod radar;
 mod sector;
+mod volume;
 
 pub use circle::Circle;
 pub use field::ThreatField;
@@ -25,6 +26,7 @@ pub use radar::{
     EARTH_RADIUS_M, EFFECTIVE_EARTH_RADIUS_M, REFRACTION_FACTOR, Radar, RadarMask, Visibility, bulge_m, horizon_range_m,
 };
 pub use sector::Sector;
+pub use volume::{Inside, Volume};
 
 use crate::geometry::{Aabb, QuadBezier, Vec2};
 
