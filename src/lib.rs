@@ -1,5 +1,6 @@
 //! Threat-aware path planning for fixed-wing UAVs.
 #![allow(missing_docs)]
+pub mod airspace;
 pub mod bench;
 pub mod geo;
 pub mod geometry;

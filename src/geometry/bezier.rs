@@ -177,22 +177,84 @@ impl QuadBezier {
     }
 }
 
-/// A quadratic Bézier flown from time `t0_s` for `duration_s` seconds.
+/// A quadratic Bézier flown from time `t0_s` for `duration_s` seconds, with its altitude.
+///
+/// The altitude is a quadratic Bézier in the same parameter, `z(u) = (1−u)²z0 + 2u(1−u)z1 +
+/// u²z2`: the segment is a quadratic Bézier in three dimensions whose plane projection is
+/// `curve`. Plane-only planning leaves the altitude level.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimedBezier {
-    /// Geometry, m.
+    /// Geometry in the plane, m.
     pub curve: QuadBezier,
     /// Time at `u = 0`, s.
     pub t0_s: f64,
     /// Flight time over the segment, s; always positive.
     pub duration_s: f64,
+    /// Altitude control values `[z0, z1, z2]`, m above mean sea level.
+    pub z_m: [f64; 3],
+}
+
+/// The quadratic Bézier with control values `z` at `u`.
+fn scalar_bezier(z: &[f64; 3], u: f64) -> f64 {
+    let v = 1.0 - u;
+    v * v * z[0] + 2.0 * u * v * z[1] + u * u * z[2]
 }
 
 impl TimedBezier {
-    /// Segment starting at `t0_s` and lasting `duration_s` (> 0).
+    /// Segment starting at `t0_s` and lasting `duration_s` (> 0), level at altitude 0.
     #[must_use]
     pub fn new(curve: QuadBezier, t0_s: f64, duration_s: f64) -> Self {
-        Self { curve, t0_s, duration_s }
+        Self { curve, t0_s, duration_s, z_m: [0.0; 3] }
+    }
+
+    /// The same segment with the altitude control values `z_m`.
+    #[must_use]
+    pub fn with_altitude(self, z_m: [f64; 3]) -> Self {
+        Self { z_m, ..self }
+    }
+
+    /// The same segment level at `altitude_m`.
+    #[must_use]
+    pub fn level_at(self, altitude_m: f64) -> Self {
+        self.with_altitude([altitude_m; 3])
+    }
+
+    /// Altitude at parameter `u`, m.
+    #[must_use]
+    pub fn altitude_m(&self, u: f64) -> f64 {
+        scalar_bezier(&self.z_m, u)
+    }
+
+    /// Altitude at time `t_s`, m.
+    #[must_use]
+    pub fn altitude_at(&self, t_s: f64) -> f64 {
+        self.altitude_m(self.param_at(t_s))
+    }
+
+    /// Vertical speed at parameter `u`, m/s (positive up; linear in `u`).
+    #[must_use]
+    pub fn climb_rate_mps(&self, u: f64) -> f64 {
+        let z = &self.z_m;
+        (2.0 * (1.0 - u) * (z[1] - z[0]) + 2.0 * u * (z[2] - z[1])) / self.duration_s
+    }
+
+    /// Vertical acceleration, m/s² (constant over the segment).
+    #[must_use]
+    pub fn vertical_accel_mps2(&self) -> f64 {
+        let z = &self.z_m;
+        2.0 * (z[2] - 2.0 * z[1] + z[0]) / (self.duration_s * self.duration_s)
+    }
+
+    /// Airspeed at `u`: the speed along the 3-D curve, m/s.
+    #[must_use]
+    pub fn speed3(&self, u: f64) -> f64 {
+        self.speed(u).hypot(self.climb_rate_mps(u))
+    }
+
+    /// Whether the segment is level (every altitude control value the same).
+    #[must_use]
+    pub fn is_level(&self) -> bool {
+        self.z_m[0] == self.z_m[1] && self.z_m[1] == self.z_m[2]
     }
 
     /// Time at the end of the segment, s.
@@ -267,7 +329,14 @@ impl TimedBezier {
         let u = self.param_at(t_s);
         let (a, b) = self.curve.split(u);
         let d0 = self.duration_s * u;
-        (TimedBezier::new(a, self.t0_s, d0), TimedBezier::new(b, self.t0_s + d0, self.duration_s - d0))
+        let z = &self.z_m;
+        let lerp = |p: f64, q: f64| p + u * (q - p);
+        let (za, zb) = (lerp(z[0], z[1]), lerp(z[1], z[2]));
+        let zm = lerp(za, zb);
+        (
+            TimedBezier::new(a, self.t0_s, d0).with_altitude([z[0], za, zm]),
+            TimedBezier::new(b, self.t0_s + d0, self.duration_s - d0).with_altitude([zm, zb, z[2]]),
+        )
     }
 
     /// Largest velocity mismatch, m/s, and position gap, m, between the end of `self` and the
@@ -400,5 +469,22 @@ mod tests {
         assert_relative_eq!(b.t0_s, 35.0);
         let (dv, dp) = a.join_error(&b);
         assert!(dv < 1e-9 && dp < 1e-9);
+    }
+
+    #[test]
+    fn a_split_keeps_the_altitude_profile() {
+        let seg = TimedBezier::new(sample(), 10.0, 100.0).with_altitude([500.0, 700.0, 650.0]);
+        assert_relative_eq!(seg.climb_rate_mps(0.0), 4.0);
+        assert_relative_eq!(seg.climb_rate_mps(1.0), -1.0);
+        assert_relative_eq!(seg.vertical_accel_mps2(), -0.05);
+        let (a, b) = seg.split_at_time(42.0);
+        for k in 0..=10 {
+            let t = 10.0 + 10.0 * f64::from(k);
+            let part = if t <= 42.0 { a } else { b };
+            assert_relative_eq!(part.altitude_at(t), seg.altitude_at(t), epsilon = 1e-9);
+        }
+        assert_relative_eq!(a.climb_rate_mps(1.0), b.climb_rate_mps(0.0), epsilon = 1e-12);
+        assert_relative_eq!(a.climb_rate_mps(1.0), seg.climb_rate_mps(0.32), epsilon = 1e-12);
+        assert!(!seg.is_level() && TimedBezier::new(sample(), 0.0, 1.0).level_at(3.0).is_level());
     }
 }

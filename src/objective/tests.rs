@@ -30,6 +30,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
         segments: 3,
         length_scale_m: 5_000.0,
         time_scale_s: 150.0,
+        vertical: None,
     };
     let points = vec![Vec2::new(16_000.0, 15_000.0), Vec2::new(22_000.0, 21_000.0)];
     HorizonSpec {

@@ -255,6 +255,7 @@ mod tests {
             segments: 3,
             length_scale_m: 5_200.0,
             time_scale_s: 150.0,
+            vertical: None,
         };
         let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 5_000.0 };
         let threat = PredictedMover {

@@ -515,6 +515,7 @@ impl Pilot for ThroughOut<'_> {
             segments: n,
             length_scale_m: len,
             time_scale_s: t_nom,
+            vertical: None,
         };
         let dur_bounds = ((0.05 * t_nom).max(5.0), 2.0 * t_nom);
 

@@ -1,0 +1,273 @@
+//! The airspace of a mission flown in three dimensions: the static threat volumes, the
+//! ground under them and the altitudes the vehicle may fly, as the planner reads them.
+//!
+//! - The **lowest safe altitude** at a point is the terrain envelope there (the highest
+//!   ground within [`ENVELOPE_RADIUS_M`], see [`Terrain::envelope`]) plus the clearance the
+//!   vehicle keeps, or the clearance above sea level without terrain. Samples of a path
+//!   that many metres apart, each at or above it, keep the clearance everywhere between.
+//! - The **best coverage** at a point is the least number of threat volumes covering any
+//!   altitude the vehicle may fly there (from the lowest safe altitude to its ceiling):
+//!   zero where it can pass over a threat whose ceiling is low, under one whose floor is
+//!   high, or below a radar's line of sight; `+∞` where no altitude is flyable (terrain
+//!   above the ceiling, or unknown). The global route's search weighs exposure by it, which
+//!   is how the route sees altitude.
+
+use crate::geometry::{Aabb, Vec2};
+use crate::terrain::{HeightGrid, Terrain, TerrainError};
+use crate::threat::Volume;
+
+/// Radius of the terrain envelope the planner reads, m: path samples at most this far
+/// apart keep the clearance between them.
+pub const ENVELOPE_RADIUS_M: f64 = 150.0;
+/// Node spacing of the terrain envelope, m.
+pub const ENVELOPE_STEP_M: f64 = 150.0;
+/// Most nodes along a side of the best-coverage grid.
+const COVERAGE_NODES_MAX: f64 = 400.0;
+/// Margin by which a route passes above a ceiling or below a floor, m.
+pub const VERTICAL_MARGIN_M: f64 = 60.0;
+
+/// The airspace of a scenario flown in three dimensions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Airspace {
+    volumes: Vec<(usize, Volume)>,
+    terrain: Option<Terrain>,
+    envelope: Option<HeightGrid>,
+    coverage: HeightGrid,
+    clearance_m: f64,
+    ceiling_m: f64,
+}
+
+impl Airspace {
+    /// The airspace of `volumes` (with their threat ids) over `terrain` (sea level without
+    /// one), for a vehicle keeping `clearance_m` above the ground and flying at most
+    /// `ceiling_m`, covering `region`. The terrain must be known over `core` (the area, the
+    /// start and the arrival circle); beyond it, within `region`, unknown ground is flown
+    /// around.
+    ///
+    /// # Errors
+    /// [`TerrainError::NoData`] where the terrain is unknown within `core`.
+    pub fn new(
+        volumes: Vec<(usize, Volume)>,
+        terrain: Option<Terrain>,
+        core: &Aabb,
+        region: &Aabb,
+        clearance_m: f64,
+        ceiling_m: f64,
+    ) -> Result<Self, TerrainError> {
+        let envelope = match &terrain {
+            Some(t) => {
+                t.check_covers(core)?;
+                Some(t.envelope(region, ENVELOPE_STEP_M, ENVELOPE_RADIUS_M))
+            }
+            None => None,
+        };
+        let mut me = Self {
+            volumes,
+            terrain,
+            envelope,
+            coverage: HeightGrid::new(region.min, 1.0, 2, 2, vec![0.0; 4], 0.0),
+            clearance_m,
+            ceiling_m,
+        };
+        me.coverage = me.best_coverage_grid(region);
+        Ok(me)
+    }
+
+    /// The threat volumes with their ids.
+    #[must_use]
+    pub fn volumes(&self) -> &[(usize, Volume)] {
+        &self.volumes
+    }
+
+    /// The terrain, if the scenario has one.
+    #[must_use]
+    pub fn terrain(&self) -> Option<&Terrain> {
+        self.terrain.as_ref()
+    }
+
+    /// The terrain envelope (see [`Terrain::envelope`]), if there is terrain.
+    #[must_use]
+    pub fn envelope(&self) -> Option<&HeightGrid> {
+        self.envelope.as_ref()
+    }
+
+    /// Clearance above the ground, m.
+    #[must_use]
+    pub fn clearance_m(&self) -> f64 {
+        self.clearance_m
+    }
+
+    /// Highest altitude, m above sea level.
+    #[must_use]
+    pub fn ceiling_m(&self) -> f64 {
+        self.ceiling_m
+    }
+
+    /// The lowest safe altitude at `p` and its gradient: the envelope plus the clearance
+    /// (`+∞` where the ground is unknown), or the clearance above sea level.
+    #[must_use]
+    pub fn lowest_safe_m(&self, p: Vec2) -> (f64, Vec2) {
+        match &self.envelope {
+            Some(e) => {
+                let (v, g) = e.value_and_gradient(p);
+                (v + self.clearance_m, g)
+            }
+            None => (self.clearance_m, Vec2::ZERO),
+        }
+    }
+
+    /// How many volumes cover `p` at altitude `z_m`.
+    #[must_use]
+    pub fn coverage(&self, p: Vec2, z_m: f64) -> usize {
+        self.volumes.iter().filter(|(_, v)| v.contains(p, z_m)).count()
+    }
+
+    /// The best coverage at `p` (see the module's documentation): the least number of volumes
+    /// over the flyable altitudes, read from a grid at the nearest node.
+    #[must_use]
+    pub fn best_coverage(&self, p: Vec2) -> f64 {
+        let g = &self.coverage;
+        let (nx, ny) = g.dimensions();
+        let q = (p - g.node_m(0, 0)) / g.step_m();
+        if !(q.x >= -0.5 && q.y >= -0.5 && q.x <= nx as f64 - 0.5 && q.y <= ny as f64 - 0.5) {
+            return f64::INFINITY;
+        }
+        let (i, j) = ((q.x.round() as usize).min(nx - 1), (q.y.round() as usize).min(ny - 1));
+        g.at(i, j)
+    }
+
+    /// The altitudes `[lo, hi]` covered by each volume over `p`, clipped to `[z_lo, z_hi]`.
+    fn covered_bands(&self, p: Vec2, z_lo: f64, z_hi: f64, out: &mut Vec<(f64, f64)>) {
+        out.clear();
+        for (_, v) in &self.volumes {
+            if !v.footprint_box().contains(p) {
+                continue;
+            }
+            let band = match v {
+                Volume::Prism { shape, floor_m, ceiling_m } => shape.contains(p).then_some((*floor_m, *ceiling_m)),
+                Volume::Radar(m) => {
+                    let r = m.radar();
+                    let d2 = p.distance_squared(r.center_m());
+                    let reach2 = r.range_m() * r.range_m() - d2;
+                    (reach2 > 0.0).then(|| {
+                        let (floor, ceiling) = r.band_m();
+                        let top = r.antenna_m() + reach2.sqrt();
+                        (floor.max(m.lowest_seen_m(p).0), ceiling.min(top))
+                    })
+                }
+            };
+            if let Some((lo, hi)) = band {
+                let (lo, hi) = (lo.max(z_lo), hi.min(z_hi));
+                if lo <= hi {
+                    out.push((lo, hi));
+                }
+            }
+        }
+    }
+
+    /// The best coverage at `p`, exactly.
+    fn best_coverage_at(&self, p: Vec2, bands: &mut Vec<(f64, f64)>) -> f64 {
+        let z_lo = self.lowest_safe_m(p).0;
+        let z_hi = self.ceiling_m;
+        if !(z_lo <= z_hi) {
+            return f64::INFINITY;
+        }
+        // a volume must be passed by a margin: widen each band by it
+        self.covered_bands(p, z_lo, z_hi, bands);
+        if bands.is_empty() {
+            return 0.0;
+        }
+        for b in bands.iter_mut() {
+            *b = ((b.0 - VERTICAL_MARGIN_M).max(z_lo), (b.1 + VERTICAL_MARGIN_M).min(z_hi));
+        }
+        // least coverage over [z_lo, z_hi]: sweep the band ends
+        let mut events: Vec<(f64, i32)> = Vec::with_capacity(2 * bands.len());
+        for &(lo, hi) in bands.iter() {
+            events.push((lo, 1));
+            events.push((hi, -1));
+        }
+        // at equal altitudes, a band ends after another begins (closed bands)
+        events.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
+        let mut count = 0i32;
+        let mut best = i32::MAX;
+        let mut z = z_lo;
+        for (at, delta) in events {
+            if at > z {
+                best = best.min(count);
+            }
+            count += delta;
+            z = at;
+        }
+        if z < z_hi {
+            best = best.min(count);
+        }
+        if best == i32::MAX {
+            // a single flyable altitude: the bands through it
+            return bands.iter().filter(|b| b.0 <= z_lo && b.1 >= z_lo).count() as f64;
+        }
+        f64::from(best)
+    }
+
+    fn best_coverage_grid(&self, region: &Aabb) -> HeightGrid {
+        let step = (region.size().max_element() / COVERAGE_NODES_MAX).max(ENVELOPE_STEP_M);
+        let (origin, nx, ny) = HeightGrid::layout(region, step);
+        let mut bands = Vec::new();
+        let values = (0..ny)
+            .flat_map(|j| (0..nx).map(move |i| (i, j)))
+            .map(|(i, j)| self.best_coverage_at(origin + step * Vec2::new(i as f64, j as f64), &mut bands))
+            .collect();
+        HeightGrid::new(origin, step, nx, ny, values, f64::INFINITY)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::threat::{Circle, Shape};
+
+    fn region() -> Aabb {
+        Aabb::from_corners(Vec2::new(-20_000.0, -20_000.0), Vec2::new(20_000.0, 20_000.0))
+    }
+
+    fn prism(c: Vec2, r: f64, floor: f64, ceiling: f64) -> Volume {
+        Volume::Prism { shape: Shape::Circle(Circle::new(c, r)), floor_m: floor, ceiling_m: ceiling }
+    }
+
+    #[test]
+    fn best_coverage_sees_over_a_low_ceiling_and_under_a_high_floor() {
+        let a = Airspace::new(
+            vec![
+                (0, prism(Vec2::new(-10_000.0, 0.0), 4_000.0, 0.0, 1_200.0)),
+                (1, prism(Vec2::new(10_000.0, 0.0), 4_000.0, 1_500.0, 6_000.0)),
+                (2, Volume::column(Shape::Circle(Circle::new(Vec2::new(0.0, 10_000.0), 4_000.0)))),
+                // stacked: together they leave no altitude free
+                (3, prism(Vec2::new(0.0, -10_000.0), 4_000.0, 0.0, 2_000.0)),
+                (4, prism(Vec2::new(0.0, -10_000.0), 3_000.0, 1_900.0, 9_000.0)),
+            ],
+            None,
+            &region(),
+            &region(),
+            100.0,
+            4_000.0,
+        )
+        .expect("no terrain");
+        assert_eq!(a.best_coverage(Vec2::new(-10_000.0, 0.0)), 0.0, "over the low ceiling");
+        assert_eq!(a.best_coverage(Vec2::new(10_000.0, 0.0)), 0.0, "under the high floor");
+        assert_eq!(a.best_coverage(Vec2::new(0.0, 10_000.0)), 1.0, "a whole column");
+        assert_eq!(a.best_coverage(Vec2::new(0.0, -10_000.0)), 1.0, "stacked: one at least");
+        assert_eq!(a.best_coverage(Vec2::new(0.0, 0.0)), 0.0);
+        assert_eq!(a.coverage(Vec2::new(0.0, -10_000.0), 1_950.0), 2);
+        assert_eq!(a.lowest_safe_m(Vec2::ZERO).0, 100.0);
+        // a ceiling the vehicle cannot climb above: covered
+        let low_ceiling_vehicle = Airspace::new(
+            vec![(0, prism(Vec2::ZERO, 4_000.0, 0.0, 1_200.0))],
+            None,
+            &region(),
+            &region(),
+            100.0,
+            1_000.0,
+        )
+        .expect("no terrain");
+        assert_eq!(low_ceiling_vehicle.best_coverage(Vec2::ZERO), 1.0);
+    }
+}
