@@ -169,7 +169,8 @@ impl Airspace {
     fn best_coverage_at(&self, p: Vec2, bands: &mut Vec<(f64, f64)>) -> f64 {
         let z_lo = self.lowest_safe_m(p).0;
         let z_hi = self.ceiling_m;
-        if !(z_lo <= z_hi) {
+        // unknown ground (an infinite or NaN floor) or ground above the ceiling
+        if z_lo.is_nan() || z_lo > z_hi {
             return f64::INFINITY;
         }
         // a volume must be passed by a margin: widen each band by it

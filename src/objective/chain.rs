@@ -242,8 +242,8 @@ impl ChainFrame {
                 let ratio = out[i].duration_s / prev.duration_s;
                 let dz = prev.z[2] - prev.z[1];
                 let mut jz1 = prev.jz[2];
-                for k in 0..MAX_VARS {
-                    jz1[k] += ratio * (prev.jz[2][k] - prev.jz[1][k]);
+                for ((j, p2), p1) in jz1.iter_mut().zip(&prev.jz[2]).zip(&prev.jz[1]) {
+                    *j += ratio * (p2 - p1);
                 }
                 let dr_self = ts / prev.duration_s;
                 let dr_prev = -out[i].duration_s * ts / (prev.duration_s * prev.duration_s);
