@@ -20,6 +20,7 @@
 
 pub mod clearance;
 pub mod graph;
+pub mod profile;
 pub mod refine;
 
 use crate::geometry::{Aabb, Vec2};
