@@ -32,6 +32,7 @@
 //! linearises well.
 
 pub mod chain;
+mod rows;
 pub mod terms;
 pub mod volume_cost;
 
@@ -255,6 +256,8 @@ pub struct Violations {
     pub keep_out: f64,
     /// Clearance from moving threats.
     pub clearance: f64,
+    /// Clearance from the ground and the ceiling (altitude planned).
+    pub terrain: f64,
 }
 
 /// [`HorizonSpec`] as a [`NlpProblem`].
@@ -263,6 +266,8 @@ pub struct HorizonProblem {
     spec: HorizonSpec,
     /// Which kinematic rows are not implied by the others (see [`HorizonProblem::new`]).
     kinematic_rows: [bool; PER_SEGMENT],
+    /// How many rows each group has.
+    layout: rows::RowLayout,
     keep_out_boxes: Vec<Aabb>,
     /// Boundary pieces of each threat to evade, sampled at each segment's closest approach.
     keep_out_pieces: Vec<Vec<BoundaryPiece>>,
@@ -297,9 +302,21 @@ impl HorizonProblem {
             [true, true, true, l.lateral_accel_max_mps2() < a_mag, l.accel_max_mps2 < a_mag, -l.accel_min_mps2 < a_mag];
         let keep_out_boxes = spec.keep_out.iter().map(Shape::bounding_box).collect();
         let keep_out_pieces = spec.keep_out.iter().map(Shape::boundary_pieces).collect();
+        let layout = rows::RowLayout {
+            segments: spec.frame.segments,
+            kinematic: kinematic_rows.iter().filter(|k| **k).count(),
+            fence: spec.fence.as_ref().map_or(0, |f| 2 * f.halfplanes().len()),
+            movers: spec.movers.len(),
+            keep_out: spec.keep_out.len(),
+            min_total: usize::from(spec.min_total_s.is_some()),
+            vertical: 0,
+            terrain: 0,
+            keep_out3: 0,
+        };
         Self {
             spec,
             kinematic_rows,
+            layout,
             keep_out_boxes,
             keep_out_pieces,
             chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)),
@@ -320,18 +337,6 @@ impl HorizonProblem {
         let mut out = Vec::new();
         self.spec.frame.build(x, &mut out);
         out
-    }
-
-    fn n_segments(&self) -> usize {
-        self.spec.frame.segments
-    }
-
-    fn fence_rows(&self) -> usize {
-        self.spec.fence.as_ref().map_or(0, |f| 2 * f.halfplanes().len())
-    }
-
-    fn rows_per_segment(&self) -> usize {
-        self.kinematic_rows.iter().filter(|k| **k).count() + self.fence_rows() + self.spec.movers.len()
     }
 
     /// Adds `∂/∂(a, b, T)` of one segment into a gradient row through the chain Jacobians.
@@ -399,8 +404,7 @@ impl NlpProblem for HorizonProblem {
     }
 
     fn constraint_count(&self) -> usize {
-        let n = self.n_segments();
-        n * self.rows_per_segment() + self.spec.keep_out.len() + usize::from(self.spec.min_total_s.is_some())
+        self.layout.total()
     }
 
     fn bounds(&self) -> Vec<(f64, f64)> {
@@ -484,301 +488,25 @@ impl NlpProblem for HorizonProblem {
 
     fn constraints(&self, x: &[f64], values: &mut [f64], mut jacobian: Option<&mut [f64]>) {
         let s = &self.spec;
-        let l = &s.limits;
         let n = self.dimension();
         if let Some(j) = jacobian.as_deref_mut() {
             j.fill(0.0);
         }
         self.with_chain(x, |chain| {
-            let mut r = 0;
-            let a_mag = l.accel_magnitude_max_mps2();
-            let a_lat = l.lateral_accel_max_mps2();
+            let mut rows = rows::Rows::new(values, jacobian, n);
             let mut t_start = s.frame.t0_s;
             let ms = s.settings.mover_samples.clamp(1, MAX_MOVER_SAMPLES);
             let live_samples =
                 if s.movers.is_empty() { [0; chain::MAX_SEGMENTS] } else { self.live_mover_samples(chain, ms) };
             for (i, seg) in chain.iter().enumerate() {
-                let k = kinematics(seg);
-                let t = seg.duration_s;
-                let (t2, t3) = (t * t, t * t * t);
-                let (t4, t5) = (t2 * t2, t2 * t3);
-                let mut rows: [(f64, SegGrad); PER_SEGMENT] = [(0.0, SegGrad::default()); PER_SEGMENT];
-                // speed at the end ≤ v_max (the start is the previous end, or the given state)
-                let vmax2 = l.speed_max_mps * l.speed_max_mps;
-                rows[0] = (
-                    k.b.length_squared() / (t2 * vmax2) - 1.0,
-                    SegGrad {
-                        a: Vec2::ZERO,
-                        b: 2.0 * k.b / (t2 * vmax2),
-                        t: -2.0 * k.b.length_squared() / (t3 * vmax2),
-                    },
-                );
-                // slowest speed over the segment ≥ v_min
-                let vmin2 = l.speed_min_mps * l.speed_min_mps;
-                rows[1] = (
-                    1.0 - k.m / (t2 * vmin2),
-                    SegGrad {
-                        a: -2.0 * (1.0 - k.u_min) * k.q / (t2 * vmin2),
-                        b: -2.0 * k.u_min * k.q / (t2 * vmin2),
-                        t: 2.0 * k.m / (t3 * vmin2),
-                    },
-                );
-                // acceleration magnitude
-                let am2 = a_mag * a_mag;
-                let cc = k.c.length_squared();
-                rows[2] = (
-                    cc / (t4 * am2) - 1.0,
-                    SegGrad { a: -2.0 * k.c / (t4 * am2), b: 2.0 * k.c / (t4 * am2), t: -4.0 * cc / (t5 * am2) },
-                );
-                // lateral acceleration |a×b| / (T²·min|B'|) ≤ g·tan φ
-                let m_floor = (0.1 * l.speed_min_mps * t).powi(2);
-                let m = k.m.max(m_floor);
-                let xab = k.a.perp_dot(k.b);
-                let al2 = a_lat * a_lat;
-                let dm_live = k.m >= m_floor;
-                let coef = 2.0 * xab / (t4 * m * al2);
-                let coef_m = if dm_live { -xab * xab / (t4 * m * m * al2) } else { 0.0 };
-                rows[3] = (
-                    xab * xab / (t4 * m * al2) - 1.0,
-                    SegGrad {
-                        a: coef * Vec2::new(k.b.y, -k.b.x) + coef_m * 2.0 * (1.0 - k.u_min) * k.q,
-                        b: coef * Vec2::new(-k.a.y, k.a.x) + coef_m * 2.0 * k.u_min * k.q,
-                        t: -4.0 * xab * xab / (t5 * m * al2),
-                    },
-                );
-                // tangential acceleration is monotone along a segment: max at the end, min at the start
-                let bl = k.b.length().max(1e-9);
-                let f1 = k.b.dot(k.c) / bl;
-                let df1_db = k.c / bl - k.b.dot(k.c) * k.b / (bl * bl * bl) + k.b / bl;
-                let df1_da = -k.b / bl;
-                rows[4] = (
-                    (f1 / t2 - l.accel_max_mps2) / a_mag,
-                    SegGrad { a: df1_da / (t2 * a_mag), b: df1_db / (t2 * a_mag), t: -2.0 * f1 / (t3 * a_mag) },
-                );
-                let al = k.a.length().max(1e-9);
-                let f0 = k.a.dot(k.c) / al;
-                let df0_da = k.c / al - k.a.dot(k.c) * k.a / (al * al * al) - k.a / al;
-                let df0_db = k.a / al;
-                rows[5] = (
-                    (l.accel_min_mps2 - f0 / t2) / a_mag,
-                    SegGrad { a: -df0_da / (t2 * a_mag), b: -df0_db / (t2 * a_mag), t: 2.0 * f0 / (t3 * a_mag) },
-                );
-                for ((v, g), keep) in rows.into_iter().zip(self.kinematic_rows) {
-                    if !keep {
-                        continue;
-                    }
-                    values[r] = v;
-                    if let Some(j) = jacobian.as_deref_mut() {
-                        self.chain_seg_grad(seg, i, &g, &mut j[r * n..(r + 1) * n]);
-                    }
-                    r += 1;
-                }
-                // fence: control points P1, P2 inside every half-plane
-                if let Some(f) = &s.fence {
-                    let ls = s.frame.length_scale_m;
-                    for (normal, off) in f.halfplanes() {
-                        for (p, jp) in [(seg.p1, &seg.j1), (seg.p2, &seg.j2)] {
-                            values[r] = (normal.dot(p) - off) / ls;
-                            if let Some(j) = jacobian.as_deref_mut() {
-                                jp.accumulate(*normal / ls, &mut j[r * n..(r + 1) * n]);
-                            }
-                            r += 1;
-                        }
-                    }
-                }
-                // moving threats: a soft minimum over sample times of the clearance left
-                // (u = 0 is the previous segment's end, or the present state), over the
-                // samples before the arrival circle ([`HorizonProblem::live_mover_samples`])
-                let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
-                let ls = s.frame.length_scale_m;
-                let live = live_samples[i];
-                for mv in &s.movers {
-                    if live == 0 {
-                        // nothing left to clear: a constant row, as for a threat far away
-                        values[r] = -FAR_M / ls;
-                        r += 1;
-                        continue;
-                    }
-                    let mut gs = [(0.0f64, Vec2::ZERO, 0.0f64, 0.0f64); MAX_MOVER_SAMPLES];
-                    let mut lo = f64::INFINITY;
-                    for (jj, slot) in gs.iter_mut().enumerate().take(live) {
-                        let u = (jj + 1) as f64 / ms as f64;
-                        let tau = t_start + u * t;
-                        let c = mv.position_m + (tau - mv.t_ref_s) * mv.velocity_mps;
-                        let d = curve.point(u) - c;
-                        let dist = d.length().max(1e-9);
-                        let (req, dreq) = mv.required_m(tau);
-                        let g = dist - req;
-                        // ∂g/∂p = d̂;  ∂g/∂τ = −d̂·v_threat − ∂req/∂τ
-                        let dhat = d / dist;
-                        *slot = (g, dhat, u, -dhat.dot(mv.velocity_mps) - dreq);
-                        lo = lo.min(g);
-                    }
-                    // weights of the soft minimum, computed once
-                    let mut sum = 0.0;
-                    for x in &mut gs[..live] {
-                        let w = (-(x.0 - lo) / SOFTMIN_M).exp();
-                        sum += w;
-                        x.0 = w;
-                    }
-                    let softmin = lo - SOFTMIN_M * sum.ln();
-                    values[r] = -softmin / ls;
-                    if let Some(j) = jacobian.as_deref_mut() {
-                        let row = &mut j[r * n..(r + 1) * n];
-                        // gather per control point and per time first, chain once
-                        let mut gq = [Vec2::ZERO; 3];
-                        let (mut g_all, mut g_own) = (0.0, 0.0);
-                        for &(w, dhat, u, g_tau) in &gs[..live] {
-                            let w = w / sum;
-                            let gp = -w * dhat / ls;
-                            let v = 1.0 - u;
-                            gq[0] += v * v * gp;
-                            gq[1] += 2.0 * u * v * gp;
-                            gq[2] += u * u * gp;
-                            let gt = -w * g_tau / ls * s.frame.time_scale_s;
-                            g_all += gt;
-                            g_own += gt * u;
-                        }
-                        Self::chain_point_grad(seg, &gq, row);
-                        for prev in 0..i {
-                            row[ChainFrame::var(prev) + 2] += g_all;
-                        }
-                        row[ChainFrame::var(i) + 2] += g_own;
-                    }
-                    r += 1;
-                }
-                t_start += t;
+                self.kinematic_rows(i, seg, &mut rows);
+                self.fence_rows(seg, &mut rows);
+                self.mover_rows(i, seg, t_start, live_samples[i], ms, &mut rows);
+                t_start += seg.duration_s;
             }
-            // static threats to evade: soft minimum of the signed distance over the sample
-            // points of the whole horizon, one row per threat
-            let per_segment = s.settings.keep_out_samples.clamp(1, 64);
-            let ls = s.frame.length_scale_m;
-            let mut samples = self.keep_out_buffer.borrow_mut();
-            // The curve lies in the box of its control points: a threat whose box is farther
-            // from it than [`FAR_M`] cannot bind; its row reads as if the threat were exactly
-            // FAR_M away, a constant lower bound of the clearance, so the row and its zero
-            // gradient agree.
-            let goal = s.cost.goal();
-            let chain_box = chain.iter().fold(Aabb::EMPTY, |b, sg| b.union(Aabb::from_points([sg.p0, sg.p1, sg.p2])));
-            // the sample points, shared by every threat; the mission ends on entering the
-            // arrival circle, so does the evasion (the arrival circle may well overlap a threat)
-            let mut points = self.keep_out_points.borrow_mut();
-            points.clear();
-            // last sampled parameter of each segment (0: none)
-            let mut sampled_to = [0.0; chain::MAX_SEGMENTS];
-            'chain: for (i, seg) in chain.iter().enumerate() {
-                let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
-                for jj in 1..=per_segment {
-                    let u = jj as f64 / per_segment as f64;
-                    let q = curve.point(u);
-                    if goal.contains(q) {
-                        break 'chain;
-                    }
-                    points.push((q, i, u, 0.0));
-                    sampled_to[i] = u;
-                }
-            }
-            let first_u = 1.0 / per_segment as f64;
-            for ((shape, shape_box), pieces) in s.keep_out.iter().zip(&self.keep_out_boxes).zip(&self.keep_out_pieces) {
-                let gap = chain_box.gap_m(shape_box);
-                if gap > FAR_M {
-                    values[r] = (s.keep_out_clearance_m - FAR_M) / ls;
-                    r += 1;
-                    continue;
-                }
-                samples.clear();
-                // Cheap lower bounds of every sample's signed distance; the exact distance of
-                // the sample with the least bound starts the soft minimum, and a sample whose
-                // bound is that far above the smallest distance found has no weight in it
-                // (below e^−SOFTMIN_CUTOFF) and is left out.
-                let mut first = None;
-                for (k, pt) in points.iter_mut().enumerate() {
-                    pt.3 = shape.signed_distance_lower_bound_m(pt.0);
-                    // outside the threat's box the signed distance is at least the distance
-                    // to the box (inside it the threat may be entered: no bound from the box)
-                    let to_box = shape_box.distance_m(pt.0);
-                    if to_box > 0.0 {
-                        pt.3 = pt.3.max(to_box);
-                    }
-                    if first.is_none_or(|(_, b)| pt.3 < b) {
-                        first = Some((k, pt.3));
-                    }
-                }
-                let mut lo = first.map_or(f64::INFINITY, |(k, _)| shape.signed_distance_m(points[k].0));
-                for &(q, i, u, bound) in points.iter() {
-                    if bound > lo + SOFTMIN_CUTOFF * SOFTMIN_M {
-                        continue;
-                    }
-                    let (sd, grad) = shape.signed_distance_with_gradient(q);
-                    samples.push((sd, grad, i, u));
-                    lo = lo.min(sd);
-                }
-                // Between two samples a curve can pass a corner or a small circle much
-                // nearer than at either: each segment adds its closest approach to every
-                // piece of the boundary near it ([`Shape::boundary_pieces`]), so the nearest
-                // point of the curve is always sampled. Where that piece is the nearest part
-                // of the boundary, the signed distance is stationary along the curve, so the
-                // sample's gradient is exact there.
-                for piece in pieces {
-                    for (i, seg) in chain.iter().enumerate() {
-                        let u_hi = sampled_to[i];
-                        if u_hi < first_u {
-                            break;
-                        }
-                        let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
-                        if piece.sampling_error_m(&curve, first_u) <= SAMPLING_TOL_M {
-                            continue;
-                        }
-                        let reach = lo + SOFTMIN_CUTOFF * SOFTMIN_M;
-                        let Some(u) = piece.closest_param(&curve, first_u, u_hi, reach) else { continue };
-                        let (sd, grad) = shape.signed_distance_with_gradient(curve.point(u));
-                        if sd <= reach {
-                            samples.push((sd, grad, i, u));
-                            lo = lo.min(sd);
-                        }
-                    }
-                }
-                if samples.is_empty() {
-                    values[r] = (s.keep_out_clearance_m - FAR_M) / ls;
-                    r += 1;
-                    continue;
-                }
-                let mut sum = 0.0;
-                for smp in samples.iter_mut() {
-                    let w = (-(smp.0 - lo) / SOFTMIN_M).exp();
-                    sum += w;
-                    smp.0 = w;
-                }
-                let softmin = lo - SOFTMIN_M * sum.ln();
-                values[r] = (s.keep_out_clearance_m - softmin) / ls;
-                if let Some(j) = jacobian.as_deref_mut() {
-                    let row = &mut j[r * n..(r + 1) * n];
-                    let mut gq = [[Vec2::ZERO; 3]; chain::MAX_SEGMENTS];
-                    for &(w, grad, i, u) in samples.iter() {
-                        let v = 1.0 - u;
-                        let g = -(w / sum) * grad / ls;
-                        gq[i][0] += v * v * g;
-                        gq[i][1] += 2.0 * u * v * g;
-                        gq[i][2] += u * u * g;
-                    }
-                    for (seg, g) in chain.iter().zip(&gq) {
-                        Self::chain_point_grad(seg, g, row);
-                    }
-                }
-                r += 1;
-            }
-            // the horizon reaches past a moving threat's closest approach
-            if let Some(t_min) = s.min_total_s {
-                let total: f64 = chain.iter().map(|sg| sg.duration_s).sum();
-                values[r] = (t_min - total) / s.frame.time_scale_s;
-                if let Some(j) = jacobian {
-                    for i in 0..chain.len() {
-                        j[r * n + ChainFrame::var(i) + 2] = -1.0;
-                    }
-                }
-                r += 1;
-            }
-            debug_assert_eq!(r, values.len());
+            self.keep_out_rows(chain, &mut rows);
+            self.duration_row(chain, &mut rows);
+            debug_assert_eq!(rows.written(), self.layout.total());
         });
     }
 }
@@ -818,28 +546,23 @@ impl HorizonProblem {
     /// empty group).
     #[must_use]
     pub fn violations(&self, x: &[f64]) -> Violations {
-        let m = self.constraint_count();
-        let mut values = vec![0.0; m];
+        let mut values = vec![0.0; self.layout.total()];
         self.constraints(x, &mut values, None);
-        let per_seg = self.kinematic_rows.iter().filter(|k| **k).count() + self.fence_rows();
-        let clear = self.spec.movers.len();
-        let mut out =
-            Violations { vehicle: f64::NEG_INFINITY, keep_out: f64::NEG_INFINITY, clearance: f64::NEG_INFINITY };
-        for i in 0..self.n_segments() {
-            let base = i * (per_seg + clear);
-            for v in &values[base..base + per_seg] {
-                out.vehicle = out.vehicle.max(*v);
-            }
-            for v in &values[base + per_seg..base + per_seg + clear] {
-                out.clearance = out.clearance.max(*v);
-            }
-        }
-        let tail = self.n_segments() * (per_seg + clear);
-        for v in &values[tail..tail + self.spec.keep_out.len()] {
-            out.keep_out = out.keep_out.max(*v);
-        }
-        for v in &values[tail + self.spec.keep_out.len()..] {
-            out.clearance = out.clearance.max(*v);
+        let mut out = Violations {
+            vehicle: f64::NEG_INFINITY,
+            keep_out: f64::NEG_INFINITY,
+            clearance: f64::NEG_INFINITY,
+            terrain: f64::NEG_INFINITY,
+        };
+        for (kind, range) in self.layout.groups() {
+            let worst = values[range].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let slot = match kind {
+                rows::RowKind::Vehicle => &mut out.vehicle,
+                rows::RowKind::Clearance => &mut out.clearance,
+                rows::RowKind::KeepOut => &mut out.keep_out,
+                rows::RowKind::Terrain => &mut out.terrain,
+            };
+            *slot = slot.max(worst);
         }
         out
     }

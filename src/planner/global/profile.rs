@@ -77,7 +77,8 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
         }
         for j in 0..levels {
             let z = z_of(j);
-            cover[i * levels + j] = bands.iter().filter(|v| v.contains(*p, z)).count().min(usize::from(u16::MAX)) as u16;
+            cover[i * levels + j] =
+                bands.iter().filter(|v| v.contains(*p, z)).count().min(usize::from(u16::MAX)) as u16;
         }
     }
     let ok = |i: usize, z: f64| z >= floor[i] && z <= ceiling;
@@ -101,7 +102,9 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
             let d = ps[a].distance(ps[b]).hypot(zb - za);
             // coverage at the ends, at the nearer level
             let (la, lb) = (((za - z_min) / LEVEL_M).round() as usize, ((zb - z_min) / LEVEL_M).round() as usize);
-            let cov = 0.5 * (f64::from(cover[a * levels + la.min(levels - 1)]) + f64::from(cover[b * levels + lb.min(levels - 1)]));
+            let cov = 0.5
+                * (f64::from(cover[a * levels + la.min(levels - 1)])
+                    + f64::from(cover[b * levels + lb.min(levels - 1)]));
             c += d * (1.0 + w * cov);
         }
         c
@@ -181,7 +184,8 @@ mod tests {
 
     fn airspace(volumes: Vec<Volume>) -> Airspace {
         let region = Aabb::from_corners(Vec2::new(-5_000.0, -10_000.0), Vec2::new(65_000.0, 10_000.0));
-        Airspace::new(volumes.into_iter().enumerate().collect(), None, &region, &region, 100.0, 4_000.0).expect("no terrain")
+        Airspace::new(volumes.into_iter().enumerate().collect(), None, &region, &region, 100.0, 4_000.0)
+            .expect("no terrain")
     }
 
     fn limits(start_m: f64) -> ProfileLimits {
