@@ -150,8 +150,8 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
     while i > 0 {
         let (pi, pj) = from[i * levels + j];
         let (zi, zp) = (z_of(j), z_of(pj));
-        for k in pi..i {
-            z[k] = zp + (zi - zp) * (k - pi) as f64 / (i - pi) as f64;
+        for (k, zk) in z.iter_mut().enumerate().take(i).skip(pi) {
+            *zk = zp + (zi - zp) * (k - pi) as f64 / (i - pi) as f64;
         }
         (i, j) = (pi, pj);
     }
@@ -231,7 +231,7 @@ mod tests {
         let p = profile(&a, &[Vec2::ZERO, Vec2::new(60_000.0, 0.0)], &limits(2_000.0)).expect("feasible");
         for x in [32_000.0, 40_000.0, 47_900.0] {
             let z = altitude_at(&p, x);
-            assert!(z < 900.0 && z >= 100.0, "at {x}: {z}");
+            assert!((100.0..900.0).contains(&z), "at {x}: {z}");
         }
     }
 
