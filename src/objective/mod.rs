@@ -34,9 +34,12 @@
 pub mod chain;
 mod rows;
 pub mod terms;
+mod vertical;
 pub mod volume_cost;
 
-use crate::geometry::{Aabb, QuadBezier, Vec2};
+pub use vertical::{Terminal3, VerticalSpec};
+
+use crate::geometry::{Aabb, QuadBezier, Vec2, Vec3};
 use crate::scenario::Fence;
 use crate::solver::NlpProblem;
 use crate::threat::{BoundaryPiece, Shape};
@@ -86,50 +89,71 @@ impl Terminal {
             }
             Terminal::Route { points, remaining_m, direct } => {
                 let mut best_grad = Vec2::ZERO;
-                let mut best = if *direct { cost.to_goal(p, Some(&mut best_grad)) } else { f64::INFINITY };
-                // A chord costs at least its length, so `|p − q| + R` bounds each point's
-                // cost from below: trying the points in the order of that bound, the first
-                // chord clear of threats ends the search. (The order is kept on the stack; a
-                // window longer than it, which no horizon of a few segments has, tries the
-                // points beyond it in route order afterwards.)
-                let mut order = [(0.0, 0usize); SORTED_ROUTE_POINTS];
-                let mut count = 0;
-                for (k, (q, r)) in points.iter().zip(remaining_m).enumerate().take(SORTED_ROUTE_POINTS) {
-                    let bound = p.distance(*q) + r;
-                    if bound < best {
-                        order[count] = (bound, k);
-                        count += 1;
-                    }
-                }
-                let order = &mut order[..count];
-                order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                let consider = |k: usize, best: &mut f64, best_grad: &mut Vec2| {
-                    let mut g = Vec2::ZERO;
-                    let mut unused = Vec2::ZERO;
-                    let c = cost.chord(p, points[k], Some((&mut g, &mut unused))) + remaining_m[k];
-                    if c < *best {
-                        *best = c;
-                        *best_grad = g;
-                    }
-                };
-                for &(bound, k) in order.iter() {
-                    if bound >= best {
-                        break;
-                    }
-                    consider(k, &mut best, &mut best_grad);
-                }
-                for k in SORTED_ROUTE_POINTS..points.len() {
-                    if p.distance(points[k]) + remaining_m[k] < best {
-                        consider(k, &mut best, &mut best_grad);
-                    }
-                }
-                if let Some(g) = grad {
-                    *g += best_grad;
+                let first = if *direct { cost.to_goal(p, Some(&mut best_grad)) } else { f64::INFINITY };
+                let (best, g) = cheapest_route_point(
+                    remaining_m,
+                    |k| p.distance(points[k]),
+                    |k| {
+                        let mut g = Vec2::ZERO;
+                        let mut unused = Vec2::ZERO;
+                        (cost.chord(p, points[k], Some((&mut g, &mut unused))), g)
+                    },
+                    (first, best_grad),
+                );
+                if let Some(out) = grad {
+                    *out += g;
                 }
                 best
             }
         }
     }
+}
+
+/// The least of `chord(k) + remaining[k]` over a route window and `best` (the cost of flying
+/// straight into the arrival circle, or `∞`), with the gradient that goes with it.
+///
+/// A chord costs at least its length, so `distance(k) + R_k` bounds each point's cost from
+/// below: trying the points in the order of that bound, the first chord clear of threats ends
+/// the search. (The order is kept on the stack; a window longer than it, which no horizon of
+/// a few segments has, tries the points beyond it in route order afterwards.)
+pub(crate) fn cheapest_route_point<G: Copy>(
+    remaining_m: &[f64],
+    distance: impl Fn(usize) -> f64,
+    mut chord: impl FnMut(usize) -> (f64, G),
+    best: (f64, G),
+) -> (f64, G) {
+    let (mut best, mut best_grad) = best;
+    let mut order = [(0.0, 0usize); SORTED_ROUTE_POINTS];
+    let mut count = 0;
+    for (k, r) in remaining_m.iter().enumerate().take(SORTED_ROUTE_POINTS) {
+        let bound = distance(k) + r;
+        if bound < best {
+            order[count] = (bound, k);
+            count += 1;
+        }
+    }
+    let order = &mut order[..count];
+    order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut consider = |k: usize, best: &mut f64, best_grad: &mut G| {
+        let (c, g) = chord(k);
+        let c = c + remaining_m[k];
+        if c < *best {
+            *best = c;
+            *best_grad = g;
+        }
+    };
+    for &(bound, k) in order.iter() {
+        if bound >= best {
+            break;
+        }
+        consider(k, &mut best, &mut best_grad);
+    }
+    for (k, r) in remaining_m.iter().enumerate().skip(SORTED_ROUTE_POINTS) {
+        if distance(k) + r < best {
+            consider(k, &mut best, &mut best_grad);
+        }
+    }
+    (best, best_grad)
 }
 
 /// A moving threat as the planner predicts it: constant velocity from its present state.
@@ -225,6 +249,9 @@ pub struct HorizonSpec {
     pub min_total_s: Option<f64>,
     /// Tuning.
     pub settings: HorizonSettings,
+    /// Where altitude is planned: the 3-D cost, cost-to-go and rows. The plane's `cost`
+    /// then only gives the arrival circle, and its `terminal` and `keep_out` are unused.
+    pub vertical: Option<VerticalSpec>,
 }
 
 /// Route points of the cost-to-go window tried in the order of their lower bounds.
@@ -277,6 +304,10 @@ pub struct HorizonProblem {
     keep_out_buffer: RefCell<Vec<(f64, Vec2, usize, f64)>>,
     /// Keep-out sample points of the chain (point, segment, u, bound), shared by the threats.
     keep_out_points: RefCell<Vec<(Vec2, usize, f64, f64)>>,
+    /// Footprint pieces of each volume to evade (altitude planned).
+    keep_out3_pieces: Vec<Vec<BoundaryPiece>>,
+    /// Terrain samples of one segment (weight, slope of the lowest safe altitude, u).
+    terrain_buffer: RefCell<Vec<(f64, Vec2, f64)>>,
 }
 
 /// Partial derivatives of a scalar with respect to one segment's `a = B'(0)`, `b = B'(1)` and
@@ -309,10 +340,12 @@ impl HorizonProblem {
             movers: spec.movers.len(),
             keep_out: spec.keep_out.len(),
             min_total: usize::from(spec.min_total_s.is_some()),
-            vertical: 0,
-            terrain: 0,
-            keep_out3: 0,
+            vertical: if spec.vertical.is_some() { vertical::VERTICAL_ROWS } else { 0 },
+            terrain: usize::from(spec.vertical.is_some()),
+            keep_out3: spec.vertical.as_ref().map_or(0, |v| v.keep_out.len()),
         };
+        let keep_out3_pieces =
+            spec.vertical.as_ref().map_or_else(Vec::new, |v| vertical::keep_out3_pieces(&v.keep_out));
         Self {
             spec,
             kinematic_rows,
@@ -322,6 +355,8 @@ impl HorizonProblem {
             chain: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS)),
             keep_out_buffer: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
             keep_out_points: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
+            keep_out3_pieces,
+            terrain_buffer: RefCell::new(Vec::new()),
         }
     }
 
@@ -411,11 +446,18 @@ impl NlpProblem for HorizonProblem {
         let s = &self.spec;
         let (tmin, tmax) = s.settings.duration_bounds_s;
         let reach = s.frame.segments as f64 * tmax * s.limits.speed_max_mps * 1.5 / s.frame.length_scale_m;
-        (0..s.frame.segments)
+        let mut out: Vec<(f64, f64)> = (0..s.frame.segments)
             .flat_map(|_| {
                 [(-reach, reach), (-reach, reach), (tmin / s.frame.time_scale_s, tmax / s.frame.time_scale_s)]
             })
-            .collect()
+            .collect();
+        if let (Some(v), Some(vf)) = (&s.vertical, &s.frame.vertical) {
+            // from below sea level (a start may be) to the ceiling
+            let lo = (vf.z0_m.min(0.0) - 500.0 - vf.z0_m) / vf.scale_m;
+            let hi = (v.airspace.ceiling_m().max(vf.z0_m) - vf.z0_m) / vf.scale_m;
+            out.extend((0..s.frame.segments).map(|_| (lo, hi)));
+        }
+        out
     }
 
     fn objective(&self, x: &[f64], gradient: Option<&mut [f64]>) -> f64 {
@@ -441,7 +483,11 @@ impl NlpProblem for HorizonProblem {
                 let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
                 let mut gc = [Vec2::ZERO; 3];
                 let mut gl = [Vec2::ZERO; 3];
-                let sc = s.cost.bezier(&curve, set.chords, want_grad.then_some((&mut gc, &mut gl)));
+                let (mut gc3, mut gl3) = ([Vec3::ZERO; 3], [Vec3::ZERO; 3]);
+                let sc = match &s.vertical {
+                    None => s.cost.bezier(&curve, set.chords, want_grad.then_some((&mut gc, &mut gl))),
+                    Some(v) => v.cost.bezier(&curve, &seg.z, set.chords, want_grad.then_some((&mut gc3, &mut gl3))),
+                };
                 total += sc.cost_m;
                 // cruise-speed preference on the mean speed length/T
                 let rel = sc.length_m / (t * set.cruise_speed_mps) - 1.0;
@@ -452,11 +498,16 @@ impl NlpProblem for HorizonProblem {
                 let root = (lost * lost + SLOWDOWN_SMOOTHING_M * SLOWDOWN_SMOOTHING_M).sqrt();
                 total += set.slowdown_weight * 0.5 * (lost + root);
                 if want_grad {
-                    Self::chain_point_grad(seg, &gc, &mut row[..n]);
                     let dhinge = set.slowdown_weight * 0.5 * (1.0 + lost / root);
                     let k = 2.0 * set.speed_preference_m * rel / (t * set.cruise_speed_mps) - dhinge;
-                    let gls = [k * gl[0], k * gl[1], k * gl[2]];
-                    Self::chain_point_grad(seg, &gls, &mut row[..n]);
+                    if s.vertical.is_some() {
+                        Self::chain_point_grad3(seg, &gc3, &mut row[..n]);
+                        Self::chain_point_grad3(seg, &[k * gl3[0], k * gl3[1], k * gl3[2]], &mut row[..n]);
+                    } else {
+                        Self::chain_point_grad(seg, &gc, &mut row[..n]);
+                        let gls = [k * gl[0], k * gl[1], k * gl[2]];
+                        Self::chain_point_grad(seg, &gls, &mut row[..n]);
+                    }
                     row[vi] += (-2.0 * set.speed_preference_m * rel * sc.length_m / (t * t * set.cruise_speed_mps)
                         + dhinge * set.cruise_speed_mps)
                         * s.frame.time_scale_s;
@@ -464,10 +515,23 @@ impl NlpProblem for HorizonProblem {
                 arrived = sc.arrived;
             }
             if let (Some(last), false) = (chain.last(), arrived) {
-                let mut gp = Vec2::ZERO;
-                total += s.terminal.eval(&s.cost, last.p2, want_grad.then_some(&mut gp));
-                if want_grad {
-                    last.j2.accumulate(gp, &mut row[..n]);
+                match &s.vertical {
+                    None => {
+                        let mut gp = Vec2::ZERO;
+                        total += s.terminal.eval(&s.cost, last.p2, want_grad.then_some(&mut gp));
+                        if want_grad {
+                            last.j2.accumulate(gp, &mut row[..n]);
+                        }
+                    }
+                    Some(v) => {
+                        let mut gp = Vec3::ZERO;
+                        let end = Vec3::new(last.p2.x, last.p2.y, last.z[2]);
+                        total += v.terminal.eval(&v.cost, end, want_grad.then_some(&mut gp));
+                        if want_grad {
+                            last.j2.accumulate(gp.truncate(), &mut row[..n]);
+                            Self::chain_altitude_grad(last, &[0.0, 0.0, gp.z], &mut row[..n]);
+                        }
+                    }
                 }
             }
             if let Some(av) = &s.avoidance {
@@ -506,6 +570,13 @@ impl NlpProblem for HorizonProblem {
             }
             self.keep_out_rows(chain, &mut rows);
             self.duration_row(chain, &mut rows);
+            if let Some(v) = &s.vertical {
+                for (i, seg) in chain.iter().enumerate() {
+                    self.vertical_rows(v, i, seg, &mut rows);
+                    self.terrain_row(v, seg, &mut rows);
+                }
+                self.keep_out3_rows(v, chain, &mut rows);
+            }
             debug_assert_eq!(rows.written(), self.layout.total());
         });
     }

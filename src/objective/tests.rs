@@ -69,6 +69,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
             duration_preference_m: 20.0,
             duration_bounds_s: (10.0, 300.0),
         },
+        vertical: None,
     }
 }
 
@@ -251,4 +252,151 @@ fn moving_threats_count_only_until_the_arrival_circle() {
     let arrive = HorizonProblem::new(s);
     assert!(arrive.violations(&x).clearance <= 0.0);
     assert!(arrive.clearance_left_m(&x)[0] > 0.0);
+}
+
+mod vertical {
+    //! The horizon program with altitude planned, over synthetic hills.
+
+    use super::*;
+    use crate::airspace::{Airspace, ENVELOPE_RADIUS_M};
+    use crate::geo::{GeoPoint, LocalFrame, OriginSource};
+    use crate::geometry::Aabb;
+    use crate::objective::chain::VerticalFrame;
+    use crate::objective::volume_cost::VolumeCost;
+    use crate::terrain::{Terrain, synth};
+    use crate::threat::Volume;
+    use std::sync::Arc;
+
+    fn hills(p: Vec2) -> f64 {
+        let (x, y) = (p.x / 1000.0, p.y / 1000.0);
+        300.0 + 180.0 * (0.35 * x).sin() * (0.28 * y + 0.4).cos() + 90.0 * (0.9 * x - 0.6 * y).sin()
+    }
+
+    fn airspace() -> Arc<Airspace> {
+        let frame = LocalFrame::new(GeoPoint::new(46.0, 8.0), OriginSource::Scenario);
+        let region = Aabb::from_corners(Vec2::new(-8_000.0, -8_000.0), Vec2::new(36_000.0, 36_000.0));
+        let terrain = Terrain::new(synth::dem_from_fn(&frame, &region, 100.0, hills), frame, "hills");
+        let volumes = vec![(
+            0,
+            Volume::Prism {
+                shape: Shape::Circle(Circle::new(Vec2::new(14_000.0, 11_000.0), 2_500.0)),
+                floor_m: 0.0,
+                ceiling_m: 700.0,
+            },
+        )];
+        let core = region.inflated(-1_000.0);
+        Arc::new(Airspace::new(volumes, Some(terrain), &core, &region, 100.0, 3_000.0).expect("covered"))
+    }
+
+    fn spec3() -> HorizonSpec {
+        let mut s = spec(false);
+        let a = airspace();
+        s.frame.vertical = Some(VerticalFrame { z0_m: 900.0, vz0_mps: 1.0, scale_m: 750.0 });
+        let evade = Volume::Prism {
+            shape: Shape::Sector(Sector::new(Vec2::new(15_000.0, 3_000.0), 5_000.0, 2.5, 1.5)),
+            floor_m: 0.0,
+            ceiling_m: 1_000.0,
+        };
+        let cost = VolumeCost::new(a.volumes().iter().map(|(_, v)| v.clone()).collect(), 10.0, s.cost.goal());
+        let (tmax, vmax) = (s.settings.duration_bounds_s.1, s.limits.speed_max_mps);
+        s.keep_out.clear();
+        s.vertical = Some(VerticalSpec {
+            cost,
+            terminal: Terminal3 {
+                points: vec![Vec3::new(16_000.0, 15_000.0, 1_100.0), Vec3::new(22_000.0, 21_000.0, 900.0)],
+                remaining_m: vec![25_000.0, 17_000.0],
+                direct: true,
+            },
+            keep_out: vec![evade],
+            airspace: a,
+            climb_mps: (-4.0, 5.0),
+            vertical_accel_max_mps2: 1.0,
+            terrain_samples: (tmax * vmax / ENVELOPE_RADIUS_M).ceil() as usize,
+            terrain_margin_m: 10.0,
+        });
+        s
+    }
+
+    /// [`x0`] moved off the envelope's nodes (where its slope jumps), with altitudes.
+    fn x3() -> Vec<f64> {
+        let mut x: Vec<f64> = x0().iter().map(|v| v + 0.001_23).collect();
+        x.extend_from_slice(&[0.2, 0.35, 0.1]);
+        x
+    }
+
+    #[test]
+    fn objective_and_constraint_gradients_match_finite_differences() {
+        let p = HorizonProblem::new(spec3());
+        let x = x3();
+        assert_eq!(p.dimension(), 12);
+        let mut g = vec![0.0; p.dimension()];
+        p.objective(&x, Some(&mut g));
+        for k in 0..p.dimension() {
+            let h = 1e-6;
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[k] += h;
+            xm[k] -= h;
+            let fd = (p.objective(&xp, None) - p.objective(&xm, None)) / (2.0 * h);
+            assert_relative_eq!(g[k], fd, epsilon = 1e-2, max_relative = 1e-4);
+        }
+        let m = p.constraint_count();
+        let n = p.dimension();
+        let (mut c, mut j) = (vec![0.0; m], vec![0.0; m * n]);
+        p.constraints(&x, &mut c, Some(&mut j));
+        let h = 1e-7;
+        for k in 0..n {
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[k] += h;
+            xm[k] -= h;
+            let (mut cp, mut cm) = (vec![0.0; m], vec![0.0; m]);
+            p.constraints(&xp, &mut cp, None);
+            p.constraints(&xm, &mut cm, None);
+            for r in 0..m {
+                let fd = (cp[r] - cm[r]) / (2.0 * h);
+                // the envelope is bilinear: its slope jumps between cells
+                assert_relative_eq!(j[r * n + k], fd, epsilon = 2e-4, max_relative = 1e-3);
+            }
+        }
+    }
+
+    #[test]
+    fn a_chain_whose_terrain_rows_hold_clears_the_ground_everywhere() {
+        // random chains over the hills: wherever the terrain rows are met, the exact ground,
+        // sampled every few metres along every segment, stays the clearance below the path
+        let p = HorizonProblem::new(spec3());
+        let a = airspace();
+        let terrain = a.terrain().expect("terrain");
+        let mut rng = 7u64;
+        let mut next = || {
+            rng = rng.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut checked = 0;
+        for _ in 0..400 {
+            let mut x = x3();
+            for v in x.iter_mut().take(9) {
+                *v += 0.4 * (next() - 0.5);
+            }
+            for v in x.iter_mut().skip(9) {
+                *v = 0.1 + 0.6 * next();
+            }
+            let mut c = vec![0.0; p.constraint_count()];
+            p.constraints(&x, &mut c, None);
+            let v = p.violations(&x);
+            if v.terrain > 0.0 {
+                continue;
+            }
+            checked += 1;
+            for seg in p.segments(&x) {
+                let timed = seg.timed();
+                for k in 1..=2_000 {
+                    let u = f64::from(k) / 2_000.0;
+                    let q = timed.curve.point(u);
+                    let ground = terrain.height_m(q).expect("covered");
+                    assert!(timed.altitude_m(u) >= ground + 100.0, "at {q}: {} over {ground}", timed.altitude_m(u));
+                }
+            }
+        }
+        assert!(checked > 40, "too few random chains clear the terrain rows: {checked}");
+    }
 }

@@ -293,6 +293,7 @@ mod tests {
                 duration_preference_m: 50.0,
                 duration_bounds_s: (7.5, 300.0),
             },
+            vertical: None,
         };
         let straight = frame.encode(
             &[Vec2::new(5_200.0, 0.0), Vec2::new(10_400.0, 0.0), Vec2::new(15_600.0, 0.0)],

@@ -710,6 +710,7 @@ impl Pilot for ThroughOut<'_> {
                 duration_preference_m: 0.01 * len,
                 duration_bounds_s: dur_bounds,
             },
+            vertical: None,
         };
         starts.extend(escapes);
 
