@@ -1,5 +1,7 @@
 //! Flown or planned paths: C1 chains of timed quadratic Bézier segments.
 
+pub mod altitude;
+
 use crate::geometry::{TimedBezier, Vec2};
 use crate::vehicle::VehicleState;
 
