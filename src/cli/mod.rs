@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use uavplan::geo::GeoPoint;
 use uavplan::planner::{self, Method, PlanOptions};
-use uavplan::report::export::{self, ExportFormat, ExportOptions, Firmware};
+use uavplan::report::export::{self, ExportFormat, ExportOptions, Firmware, MissionEnd};
 use uavplan::report::{self, CompareFile, Comparison, PlanResult, ResultOptions, compare, explain, summary};
 use uavplan::scenario::{self, Scenario};
 use uavplan::sim::metrics;
@@ -106,19 +106,27 @@ enum Command {
         /// .csv; may be repeated.
         #[arg(long, value_name = "PATH")]
         export: Vec<PathBuf>,
-        /// Distance between the waypoints of a .plan export, km.
+        /// Longest distance flown between the waypoints of a .plan export, km; legs are
+        /// made shorter where they must be to stay within 10 m of the flown path and clear of
+        /// what it clears.
         #[arg(long, default_value_t = 1.0)]
         waypoint_spacing_km: f64,
-        /// Flight altitude above home in .plan and .kml exports, m.
+        /// Flight altitude above home (the start) in .plan and .kml exports, m: the .plan
+        /// writes it relative to home, the .kml as an absolute altitude (home altitude plus
+        /// this, above mean sea level), so both put the path at the same height.
         #[arg(long, default_value_t = 100.0)]
         altitude_m: f64,
-        /// Altitude of the home position (the start) above mean sea level in .plan
-        /// exports, m.
+        /// Altitude of the home position (the start) above mean sea level in .plan and
+        /// .kml exports, m.
         #[arg(long, default_value_t = 0.0)]
         home_altitude_m: f64,
         /// Autopilot a .plan export is for (its `firmwareType`).
         #[arg(long, value_enum, default_value = "px4")]
         firmware: FirmwareArg,
+        /// How a .plan mission ends at the arrival point: loiter there (MAV_CMD_NAV_LOITER_UNLIM),
+        /// land there, or return along the flown path and loiter over the start.
+        #[arg(long, value_enum, default_value = "loiter")]
+        mission_end: MissionEndArg,
     },
     /// Make a scenario from other files.
     Import {
@@ -263,6 +271,27 @@ enum FirmwareArg {
     Px4,
     /// ArduPilot (ArduPlane).
     Ardupilot,
+}
+
+/// How a `.plan` mission ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MissionEndArg {
+    /// Loiter at the arrival point.
+    Loiter,
+    /// Land at the arrival point.
+    Land,
+    /// Fly back along the flown path and loiter over the start.
+    Return,
+}
+
+impl From<MissionEndArg> for MissionEnd {
+    fn from(m: MissionEndArg) -> Self {
+        match m {
+            MissionEndArg::Loiter => MissionEnd::Loiter,
+            MissionEndArg::Land => MissionEnd::Land,
+            MissionEndArg::Return => MissionEnd::Return,
+        }
+    }
 }
 
 impl From<FirmwareArg> for Firmware {
@@ -445,6 +474,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             altitude_m,
             home_altitude_m,
             firmware,
+            mission_end,
         } => {
             anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let s = apply_overrides(load(&scenario, &mut inputs)?, &run.common)?;
@@ -456,8 +486,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
             if let Some(p) = &plot {
                 check_plot_extension(p)?;
             }
-            let export_options =
-                ExportOptions { waypoint_spacing_km, altitude_m, home_altitude_m, firmware: firmware.into() };
+            let export_options = ExportOptions {
+                waypoint_spacing_km,
+                altitude_m,
+                home_altitude_m,
+                firmware: firmware.into(),
+                mission_end: mission_end.into(),
+            };
             let formats = exports
                 .iter()
                 .map(|p| {
@@ -495,6 +530,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 staged.push(Staged::bytes(&inputs, path, report::html::html(&s, &result).as_bytes())?);
             }
             let mut export_notes = Vec::new();
+            let mut export_warnings = Vec::new();
             for (path, format) in exports.iter().zip(&formats) {
                 let e = export::export(&s, &result, *format, &export_options)
                     .with_context(|| format!("cannot export {}", path.display()))?;
@@ -502,6 +538,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 for n in e.notes {
                     if !export_notes.contains(&n) {
                         export_notes.push(n);
+                    }
+                }
+                for n in e.warnings {
+                    if !export_warnings.contains(&n) {
+                        export_warnings.push(n);
                     }
                 }
             }
@@ -526,6 +567,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
                 for n in &export_notes {
                     outln!("  export note:   {n}");
+                }
+                for n in &export_warnings {
+                    outln!("  export WARNING: {n}");
                 }
             }
             Ok(ExitCode::SUCCESS)

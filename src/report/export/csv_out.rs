@@ -28,5 +28,5 @@ pub(super) fn write(m: &Mission<'_>) -> Result<Export, ExportError> {
     }
     let bytes = w.into_inner().map_err(|e| err(&e.error()))?;
     let text = String::from_utf8(bytes).map_err(|e| err(&e))?;
-    Ok(Export { text, notes: m.notes() })
+    Ok(Export { text, notes: m.notes(), warnings: Vec::new() })
 }

@@ -1,9 +1,16 @@
 //! GeoJSON (RFC 7946): one FeatureCollection with the flown path, the start, the arrival
 //! circle, the fence and the threats, positions `[lon, lat]`, rings closed and
 //! counter-clockwise (the right-hand rule).
+//!
+//! Every feature has a top-level `id`, its number in the file (1, 2, …; RFC 7946 §3.2).
+//! GDAL takes that as the feature id (FID); without it GDAL promoted the threats' integer
+//! `id` property to the FID, which collided with the sequential FIDs of the other features,
+//! and `ogr2ogr -f GPKG` failed on a UNIQUE constraint. The threats' `id` property (their
+//! index in the scenario) stays, as an ordinary attribute.
 
 use super::{Export, ExportError, Mission, encode};
 use crate::geo::GeoPoint;
+use geojson::feature::Id;
 use geojson::{Feature, FeatureCollection, Geometry, GeometryValue, JsonObject, JsonValue};
 
 fn position(p: GeoPoint) -> Vec<f64> {
@@ -53,7 +60,7 @@ pub(super) fn write(m: &Mission<'_>) -> Result<Export, ExportError> {
         ]),
     ));
     if let Some(f) = &m.fence {
-        features.push(feature(GeometryValue::new_polygon([closed(f)]), props(&[("role", "fence".into())])));
+        features.push(feature(GeometryValue::new_polygon([closed(&f.geo)]), props(&[("role", "fence".into())])));
     }
     for t in &m.threats {
         let mut p = props(&[("role", "threat".into()), ("id", t.id.into()), ("kind", t.kind.into())]);
@@ -74,9 +81,12 @@ pub(super) fn write(m: &Mission<'_>) -> Result<Export, ExportError> {
         if t.moving {
             p.insert("moving".into(), true.into());
         }
-        features.push(feature(GeometryValue::new_polygon([closed(&t.ring)]), p));
+        features.push(feature(GeometryValue::new_polygon([closed(&t.outline.geo)]), p));
+    }
+    for (k, f) in features.iter_mut().enumerate() {
+        f.id = Some(Id::Number((k + 1).into()));
     }
     let collection = FeatureCollection { bbox: None, features, foreign_members: None };
     let text = serde_json::to_string_pretty(&collection).map_err(|e| encode("GeoJSON")(&e))?;
-    Ok(Export { text, notes: m.notes() })
+    Ok(Export { text, notes: m.notes(), warnings: m.outline_warnings() })
 }

@@ -1,5 +1,13 @@
 //! KML 2.2 for Google Earth: the flown path at the export altitude, the start, the arrival
 //! circle, the fence and the threats as filled polygons, coordinates `lon,lat[,alt]`.
+//!
+//! # Altitude
+//! The flown path is a `LineString` with `altitudeMode` `absolute` at `home_altitude_m +
+//! altitude_m` above mean sea level: the same height as the `.plan` mission, which flies
+//! `altitude_m` above home (KML has no mode relative to a home position, and
+//! `relativeToGround` would follow the terrain, which the planner does not know). The path
+//! is not `tessellate`d: that only applies to lines clamped to the ground. The areas are
+//! drawn on the ground (`clampToGround`, tessellated so that their edges follow it).
 
 use super::{Export, ExportError, ExportOptions, Mission, encode};
 use crate::geo::GeoPoint;
@@ -79,13 +87,22 @@ fn document(m: &Mission<'_>, options: &ExportOptions) -> io::Result<Vec<u8>> {
             style(w, "moving", "ffff00ff", "1", Some("33ff00ff"))?;
             style(w, "goal", "ff00c000", "2", Some("3300c000"))?;
             style(w, "fence", "ff000000", "2", Some("00000000"))?;
+            let amsl_m = options.home_altitude_m + options.altitude_m;
             w.create_element("Placemark").write_inner_content(|w| {
                 text(w, "name", "flown path")?;
+                text(
+                    w,
+                    "description",
+                    &format!(
+                        "{} m above home, home {} m above mean sea level: {amsl_m} m above mean sea level \
+                         (altitudeMode absolute), as in the .plan export",
+                        options.altitude_m, options.home_altitude_m
+                    ),
+                )?;
                 text(w, "styleUrl", "#path")?;
                 w.create_element("LineString").write_inner_content(|w| {
-                    text(w, "tessellate", "1")?;
-                    text(w, "altitudeMode", "relativeToGround")?;
-                    text(w, "coordinates", &coords(m.path.iter().map(|p| p.geo), Some(options.altitude_m)))
+                    text(w, "altitudeMode", "absolute")?;
+                    text(w, "coordinates", &coords(m.path.iter().map(|p| p.geo), Some(amsl_m)))
                 })?;
                 Ok(())
             })?;
@@ -97,7 +114,7 @@ fn document(m: &Mission<'_>, options: &ExportOptions) -> io::Result<Vec<u8>> {
             })?;
             polygon(w, "arrival circle", "goal", &format!("radius {:.0} m", m.scenario.goal.radius_m), &m.goal_ring)?;
             if let Some(f) = &m.fence {
-                polygon(w, "fence", "fence", "the UAV must stay inside", f)?;
+                polygon(w, "fence", "fence", "the UAV must stay inside", &f.geo)?;
             }
             w.create_element("Folder").write_inner_content(|w| {
                 text(w, "name", "threats")?;
@@ -111,7 +128,7 @@ fn document(m: &Mission<'_>, options: &ExportOptions) -> io::Result<Vec<u8>> {
                         (false, Some(r)) => format!("{}, radius {r:.0} m", t.kind),
                         _ => t.kind.to_string(),
                     };
-                    polygon(w, &name, if t.moving { "moving" } else { "threat" }, &description, &t.ring)?;
+                    polygon(w, &name, if t.moving { "moving" } else { "threat" }, &description, &t.outline.geo)?;
                 }
                 Ok(())
             })?;
@@ -126,5 +143,5 @@ pub(super) fn write(m: &Mission<'_>, options: &ExportOptions) -> Result<Export, 
     let err = encode("KML");
     let bytes = document(m, options).map_err(|e| err(&e))?;
     let text = String::from_utf8(bytes).map_err(|e| err(&e))?;
-    Ok(Export { text, notes: m.notes() })
+    Ok(Export { text, notes: m.notes(), warnings: m.outline_warnings() })
 }

@@ -4,25 +4,42 @@
 //! Every format is written in WGS84 from the scenario's plane ([`crate::geo::LocalFrame`]);
 //! a km-frame scenario without an origin is placed at [`crate::geo::DEFAULT_ORIGIN`]. Threats
 //! are written where the format has a place for them. Circles and sectors become polygons
-//! where the format has no such shape (GeoJSON, KML; sectors in `.plan`): each arc is
-//! replaced by a **circumscribing** polygon with a vertex every [`ARC_STEP_DEG`] at most, so
-//! the exported area contains the whole threat and exceeds its radius by at most
-//! `1/cos(2.5°) − 1` ≈ 0.1 %. The formats are documented in `docs/formats.md`.
+//! where the format has no such shape (GeoJSON, KML; sectors in `.plan`). Every exported
+//! outline contains its threat as the receiving tool draws it, with long edges densified and
+//! arcs circumscribed, and stays within [`EXPORT_TOLERANCE_M`] of the planner's boundary
+//! (see [`outline`](self) in `outline.rs` for how). The `.plan` mission's waypoints are
+//! chosen so that its straight legs keep to the flown path and clear of what it clears, and
+//! the mission ends as [`MissionEnd`] says ([`mission_plan`]; `waypoints.rs`).
+//!
+//! # Altitude
+//! The planner is 2-D: the exported path flies at [`ExportOptions::altitude_m`] above home
+//! (the start), whose altitude above mean sea level is [`ExportOptions::home_altitude_m`].
+//! The `.plan` writes it relative to home (MAV_FRAME_GLOBAL_RELATIVE_ALT); KML has no
+//! relative-to-home mode, so it writes the same altitude as `absolute` (home altitude plus
+//! altitude above home, above mean sea level). Both files therefore put the path at the same
+//! height. The formats are documented in `docs/formats.md`.
 
 mod csv_out;
+mod edges;
 mod geojson_out;
 mod kml;
+mod outline;
 mod qgc;
+mod waypoints;
+
+pub use outline::{ARC_OVERSHOOT_MAX_M, ARC_STEP_DEG, EDGE_RENDER_TOLERANCE_M, EXPORT_TOLERANCE_M, OUTLINE_OFFSET_M};
+pub use waypoints::{
+    CHECK_STEP_M, EndItems, LANDING_GLIDE_DEG, LEG_TOLERANCE_M, LOITER_RADIUS_TURN_RATIO, LegCheck, LegsReport,
+    MissionPlan, Waypoint,
+};
 
 use crate::geo::{GeoPoint, LocalFrame};
 use crate::geometry::Vec2;
 use crate::report::result::PlanResult;
 use crate::scenario::{Scenario, ThreatSpec};
 use crate::threat::Shape;
+use outline::{Outline, Side, ccw, circle_ring, sector_ring};
 use std::path::Path;
-
-/// Largest angle between two vertices of an exported arc, degrees.
-pub const ARC_STEP_DEG: f64 = 5.0;
 
 /// An export format, chosen by the file extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -83,17 +100,56 @@ impl Firmware {
     }
 }
 
+/// How a `.plan` mission ends after its last waypoint (at the arrival point).
+///
+/// A mission that simply ends leaves the autopilot to its own devices: ArduPlane and PX4
+/// then return to launch in a straight line, which may cross every threat the mission went
+/// round. Each ending is an explicit item instead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MissionEnd {
+    /// Loiter without end (MAV_CMD_NAV_LOITER_UNLIM, 17, which PX4 and ArduPlane both fly
+    /// for a fixed wing) round the arrival point, or over the arrival circle's centre when a
+    /// circle round the arrival point would reach into a threat; radius
+    /// [`LOITER_RADIUS_TURN_RATIO`] times the tightest turn at cruise speed.
+    #[default]
+    Loiter,
+    /// Land at the arrival point: MAV_CMD_DO_LAND_START (189), then MAV_CMD_NAV_LAND (21)
+    /// on the ground at home's elevation. The planner knows no terrain: the crew must check
+    /// the ground and the approach (the last leg).
+    Land,
+    /// Fly back along the flown path (the same waypoints in reverse, so the same checked
+    /// legs), then loiter over the start. The flown path backwards clears what it cleared
+    /// forwards; the turn at the arrival point and the loiter are checked for room.
+    Return,
+}
+
+impl MissionEnd {
+    /// Name as on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            MissionEnd::Loiter => "loiter",
+            MissionEnd::Land => "land",
+            MissionEnd::Return => "return",
+        }
+    }
+}
+
 /// Settings of the exported mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExportOptions {
-    /// Distance between waypoints along the flown path (`.plan`), km.
+    /// Longest distance flown between two waypoints (`.plan`), km; legs are shorter where
+    /// they must be to keep to the flown path (see [`mission_plan`]).
     pub waypoint_spacing_km: f64,
-    /// Flight altitude above the home position (`.plan`, KML), m.
+    /// Flight altitude above the home position (the start), m: relative to home in `.plan`,
+    /// and as an absolute altitude (`home_altitude_m` + this) in KML.
     pub altitude_m: f64,
-    /// Altitude of the home position (the start) above mean sea level (`.plan`), m.
+    /// Altitude of the home position (the start) above mean sea level (`.plan`, KML), m.
     pub home_altitude_m: f64,
     /// Autopilot of a `.plan` export.
     pub firmware: Firmware,
+    /// How a `.plan` mission ends.
+    pub mission_end: MissionEnd,
 }
 
 impl ExportOptions {
@@ -118,7 +174,13 @@ impl ExportOptions {
 
 impl Default for ExportOptions {
     fn default() -> Self {
-        Self { waypoint_spacing_km: 1.0, altitude_m: 100.0, home_altitude_m: 0.0, firmware: Firmware::Px4 }
+        Self {
+            waypoint_spacing_km: 1.0,
+            altitude_m: 100.0,
+            home_altitude_m: 0.0,
+            firmware: Firmware::Px4,
+            mission_end: MissionEnd::Loiter,
+        }
     }
 }
 
@@ -149,6 +211,9 @@ pub struct Export {
     pub text: String,
     /// What the user should know (waypoint count and deviation, what was left out).
     pub notes: Vec<String>,
+    /// What the crew must know before flying it: a rule the mission could not keep, a
+    /// straight return to launch that would cross a threat, a loiter without room.
+    pub warnings: Vec<String>,
 }
 
 /// Encodes `result` (planned for `scenario`) in `format`.
@@ -174,6 +239,24 @@ pub fn export(
     }
 }
 
+/// The `.plan` mission of `result` without encoding it: the waypoints, how the mission
+/// ends, the check of every leg as drawn, and the notes and warnings the export carries.
+///
+/// # Errors
+/// [`ExportError`] when an option is out of range or the result has no samples.
+pub fn mission_plan(
+    scenario: &Scenario,
+    result: &PlanResult,
+    options: &ExportOptions,
+) -> Result<MissionPlan, ExportError> {
+    options.check()?;
+    if result.samples.is_empty() {
+        return Err(ExportError::NoSamples);
+    }
+    let mission = Mission::new(scenario, result);
+    Ok(waypoints::plan(&mission, options.waypoint_spacing_km, options.altitude_m, options.mission_end))
+}
+
 /// One sample of the flown path in both frames.
 #[derive(Debug, Clone, Copy)]
 struct PathPoint {
@@ -196,9 +279,31 @@ struct ThreatOut {
     sector: Option<(f64, f64)>,
     /// Radius for circles and sectors, m.
     radius_m: Option<f64>,
-    /// Counter-clockwise ring, not closed.
-    ring: Vec<GeoPoint>,
+    /// The exported outline (containing the threat as drawn).
+    outline: Outline,
+    /// A static circle's `.plan` fence circle.
+    fence_circle: Option<FenceCircle>,
     moving: bool,
+}
+
+/// A `.plan` fence circle: a geodesic circle round the centre as written, containing the
+/// planner's circle.
+#[derive(Debug, Clone, Copy)]
+struct FenceCircle {
+    /// Centre in the plane, m.
+    center_m: Vec2,
+    /// Geodesic radius as written, m.
+    radius_m: f64,
+    /// Largest plane distance of its boundary from the centre, m.
+    plane_radius_max_m: f64,
+}
+
+impl FenceCircle {
+    fn new(frame: &LocalFrame, center_m: Vec2, threat_radius_m: f64) -> Self {
+        let radius_m = outline::fence_circle_radius_m(frame, center_m, threat_radius_m);
+        let (_, plane_radius_max_m) = outline::geodesic_circle_in_plane_m(frame, center_m, radius_m);
+        Self { center_m, radius_m, plane_radius_max_m }
+    }
 }
 
 /// What every format draws from.
@@ -208,8 +313,8 @@ struct Mission<'a> {
     frame: LocalFrame,
     path: Vec<PathPoint>,
     threats: Vec<ThreatOut>,
-    /// Fence ring, counter-clockwise, not closed.
-    fence: Option<Vec<GeoPoint>>,
+    /// The fence's exported outline (inside the fence as drawn).
+    fence: Option<Outline>,
     goal_ring: Vec<GeoPoint>,
 }
 
@@ -227,59 +332,60 @@ impl<'a> Mission<'a> {
                 heading_deg: s.heading_deg,
             })
             .collect();
-        let geo_ring = |ring: Vec<Vec2>| ring.into_iter().map(|p| frame.to_geo(p)).collect::<Vec<_>>();
         let threats = scenario
             .threats
             .iter()
             .enumerate()
             .map(|(id, t)| {
                 let name = t.name().map(str::to_string);
+                let out = |kind, circle, sector, radius_m, ring: Vec<Vec2>, fence_circle, moving| ThreatOut {
+                    id,
+                    name: name.clone(),
+                    kind,
+                    circle,
+                    sector,
+                    radius_m,
+                    outline: outline::outline(&frame, ring, Side::Outside),
+                    fence_circle,
+                    moving,
+                };
                 match t {
-                    ThreatSpec::Static { shape: Shape::Circle(c), .. } => ThreatOut {
-                        id,
-                        name,
-                        kind: "circle",
-                        circle: Some((frame.to_geo(c.center_m()), c.radius_m())),
-                        sector: None,
-                        radius_m: Some(c.radius_m()),
-                        ring: geo_ring(circle_ring(c.center_m(), c.radius_m())),
-                        moving: false,
-                    },
-                    ThreatSpec::Static { shape: Shape::Sector(s), .. } => ThreatOut {
-                        id,
-                        name,
-                        kind: "sector",
-                        circle: None,
-                        sector: Some((s.axis_rad().to_degrees(), s.span_rad().to_degrees())),
-                        radius_m: Some(s.radius_m()),
-                        ring: geo_ring(sector_ring(s.center_m(), s.radius_m(), s.axis_rad(), s.span_rad())),
-                        moving: false,
-                    },
-                    ThreatSpec::Static { shape: Shape::Polygon(p), .. } => ThreatOut {
-                        id,
-                        name,
-                        kind: "polygon",
-                        circle: None,
-                        sector: None,
-                        radius_m: None,
-                        ring: geo_ring(ccw(p.vertices_m().to_vec())),
-                        moving: false,
-                    },
-                    ThreatSpec::Moving { threat, .. } => ThreatOut {
-                        id,
-                        name,
-                        kind: "moving_circle",
-                        circle: Some((frame.to_geo(threat.center_m), threat.radius_m)),
-                        sector: None,
-                        radius_m: Some(threat.radius_m),
-                        ring: geo_ring(circle_ring(threat.center_m, threat.radius_m)),
-                        moving: true,
-                    },
+                    ThreatSpec::Static { shape: Shape::Circle(c), .. } => out(
+                        "circle",
+                        Some((frame.to_geo(c.center_m()), c.radius_m())),
+                        None,
+                        Some(c.radius_m()),
+                        circle_ring(c.center_m(), c.radius_m()),
+                        Some(FenceCircle::new(&frame, c.center_m(), c.radius_m())),
+                        false,
+                    ),
+                    ThreatSpec::Static { shape: Shape::Sector(s), .. } => out(
+                        "sector",
+                        None,
+                        Some((s.axis_rad().to_degrees(), s.span_rad().to_degrees())),
+                        Some(s.radius_m()),
+                        sector_ring(s.center_m(), s.radius_m(), s.axis_rad(), s.span_rad()),
+                        None,
+                        false,
+                    ),
+                    ThreatSpec::Static { shape: Shape::Polygon(p), .. } => {
+                        out("polygon", None, None, None, ccw(p.vertices_m().to_vec()), None, false)
+                    }
+                    ThreatSpec::Moving { threat, .. } => out(
+                        "moving_circle",
+                        Some((frame.to_geo(threat.center_m), threat.radius_m)),
+                        None,
+                        Some(threat.radius_m),
+                        circle_ring(threat.center_m, threat.radius_m),
+                        None,
+                        true,
+                    ),
                 }
             })
             .collect();
-        let fence = scenario.fence.as_ref().map(|f| geo_ring(ccw(f.vertices_m().to_vec())));
-        let goal_ring = geo_ring(circle_ring(scenario.goal.center_m, scenario.goal.radius_m));
+        let fence = scenario.fence.as_ref().map(|f| outline::outline(&frame, f.vertices_m().to_vec(), Side::Inside));
+        let goal_ring =
+            outline::outline(&frame, circle_ring(scenario.goal.center_m, scenario.goal.radius_m), Side::Outside).geo;
         Self { scenario, result, frame, path, threats, fence, goal_ring }
     }
 
@@ -302,75 +408,28 @@ impl<'a> Mission<'a> {
         }
         notes
     }
-}
 
-/// Points of an arc from `from_rad` over `span_rad` (counter-clockwise), on a radius that
-/// makes the chords tangent to the arc of radius `radius_m`.
-fn arc(center: Vec2, radius_m: f64, from_rad: f64, span_rad: f64) -> Vec<Vec2> {
-    let n = (span_rad.to_degrees() / ARC_STEP_DEG).ceil().max(1.0) as usize;
-    let step = span_rad / n as f64;
-    let r = radius_m / (0.5 * step).cos();
-    (0..=n).map(|k| from_rad + step * k as f64).map(|a| center + Vec2::new(a.cos(), a.sin()) * r).collect()
-}
-
-/// A circumscribing polygon of a circle, counter-clockwise, not closed.
-fn circle_ring(center: Vec2, radius_m: f64) -> Vec<Vec2> {
-    let mut ring = arc(center, radius_m, 0.0, std::f64::consts::TAU);
-    ring.pop();
-    ring
-}
-
-/// A circumscribing polygon of a sector (apex and arc), counter-clockwise, not closed.
-fn sector_ring(apex: Vec2, radius_m: f64, axis_rad: f64, span_rad: f64) -> Vec<Vec2> {
-    if span_rad >= std::f64::consts::TAU - 1e-9 {
-        return circle_ring(apex, radius_m);
-    }
-    let mut ring = vec![apex];
-    ring.extend(arc(apex, radius_m, axis_rad - 0.5 * span_rad, span_rad));
-    ring
-}
-
-/// The ring in counter-clockwise order.
-fn ccw(mut ring: Vec<Vec2>) -> Vec<Vec2> {
-    let n = ring.len();
-    let area: f64 = (0..n).map(|i| ring[i].perp_dot(ring[(i + 1) % n])).sum();
-    if area < 0.0 {
-        ring.reverse();
-    }
-    ring
-}
-
-/// Indices of the samples used as waypoints: the first, then the first sample at least
-/// `spacing_km` of path further on, …, and the last.
-fn waypoint_indices(path: &[PathPoint], spacing_km: f64) -> Vec<usize> {
-    let mut out = vec![0];
-    let mut since = 0.0;
-    for i in 1..path.len() {
-        let (a, b) = (path[i - 1].local_km, path[i].local_km);
-        since += (b[0] - a[0]).hypot(b[1] - a[1]);
-        if since >= spacing_km - 1e-9 || i == path.len() - 1 {
-            out.push(i);
-            since = 0.0;
+    /// Warnings every format with outlines shares: outlines that could not be offset.
+    fn outline_warnings(&self) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .threats
+            .iter()
+            .filter(|t| !t.outline.offset)
+            .map(|t| {
+                format!(
+                    "threat {} is too narrow somewhere to draw its outline {OUTLINE_OFFSET_M} m outside it: it is \
+                     exported as it is, and a tool drawing it may cut up to {:.1} m into it",
+                    t.id, t.outline.render_m
+                )
+            })
+            .collect();
+        if self.fence.as_ref().is_some_and(|f| !f.offset) {
+            out.push(format!(
+                "the fence could not be drawn {OUTLINE_OFFSET_M} m inside itself: it is exported as it is"
+            ));
         }
+        out
     }
-    out
-}
-
-/// Largest distance of a sample from the straight leg between the waypoints around it, m.
-fn waypoint_deviation_m(path: &[PathPoint], idx: &[usize]) -> f64 {
-    let mut worst: f64 = 0.0;
-    for w in idx.windows(2) {
-        let a = Vec2::from(path[w[0]].local_km);
-        let b = Vec2::from(path[w[1]].local_km);
-        for p in &path[w[0]..=w[1]] {
-            let p = Vec2::from(p.local_km);
-            let ab = b - a;
-            let t =
-                if ab.length_squared() > 0.0 { ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
-            worst = worst.max(p.distance(a + ab * t) * 1000.0);
-        }
-    }
-    worst
 }
 
 fn encode(format: &'static str) -> impl Fn(&dyn std::fmt::Display) -> ExportError {
@@ -382,31 +441,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn circumscribed_circle_contains_the_circle() {
-        let ring = circle_ring(Vec2::ZERO, 1000.0);
-        // every edge's distance from the centre is at least the radius
-        for i in 0..ring.len() {
-            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-            let d = (b - a).perp_dot(-a).abs() / (b - a).length();
-            assert!(d >= 1000.0 - 1e-6, "edge {i} at {d}");
-            assert!(a.length() <= 1000.0 * 1.001, "vertex {i} too far");
-        }
-    }
-
-    #[test]
-    fn waypoints_keep_the_ends() {
-        let path: Vec<PathPoint> = (0..11)
-            .map(|k| PathPoint {
-                t_s: f64::from(k),
-                local_km: [f64::from(k) * 0.3, 0.0],
-                geo: GeoPoint::new(0.0, 0.0),
-                speed_kmh: 100.0,
-                heading_deg: 0.0,
-            })
-            .collect();
-        let idx = waypoint_indices(&path, 1.0);
-        assert_eq!(idx.first(), Some(&0));
-        assert_eq!(idx.last(), Some(&10));
-        assert!(waypoint_deviation_m(&path, &idx) < 1e-9);
+    fn mission_end_names_are_the_command_line_values() {
+        let names: Vec<&str> =
+            [MissionEnd::Loiter, MissionEnd::Land, MissionEnd::Return].map(MissionEnd::name).to_vec();
+        assert_eq!(names, ["loiter", "land", "return"]);
+        assert_eq!(MissionEnd::default(), MissionEnd::Loiter);
     }
 }
