@@ -11,7 +11,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 use uavplan::planner::Method;
 use uavplan::report::PlanResult;
-use uavplan::report::export::{ExportFormat, ExportOptions, Firmware, export};
+use uavplan::report::export::{EXPORT_TOLERANCE_M, ExportFormat, ExportOptions, Firmware, MissionEnd, export};
 use uavplan::scenario::{self, Format, Scenario};
 
 const BIN: &str = env!("CARGO_BIN_EXE_uavplan");
@@ -45,6 +45,19 @@ fn run(dir: &Path, args: &[&str]) -> Output {
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Whether `p` lies in the ring (both (lat, lon)), read as GeoJSON and the autopilots' fences
+/// read a polygon: straight edges in longitude and latitude (crossing number).
+fn in_latlon_ring(ring: &[(f64, f64)], p: (f64, f64)) -> bool {
+    let mut c = false;
+    for i in 0..ring.len() {
+        let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+        if (a.1 > p.1) != (b.1 > p.1) && p.0 < a.0 + (p.1 - a.1) * (b.0 - a.0) / (b.1 - a.1) {
+            c = !c;
+        }
+    }
+    c
 }
 
 // --- the projection -------------------------------------------------------------------
@@ -204,28 +217,31 @@ fn check_geojson(text: &str, s: &Scenario, r: &PlanResult, source: Option<&geojs
         let exported = polys(&threats);
         assert_eq!(written.len(), exported.len());
         for (w, e) in written.iter().zip(&exported) {
-            // the same vertices as written (perhaps in the other order), to 1e-7 degrees
-            let mut w: Vec<Vec<f64>> = w[..w.len() - 1].to_vec();
-            let mut e: Vec<Vec<f64>> = e[..e.len() - 1].to_vec();
-            let key = |p: &Vec<f64>| ((p[0] * 1e6).round() as i64, (p[1] * 1e6).round() as i64);
-            w.sort_by_key(key);
-            e.sort_by_key(key);
-            for (a, b) in w.iter().zip(&e) {
-                assert!((a[0] - b[0]).abs() < 1e-7 && (a[1] - b[1]).abs() < 1e-7, "{a:?} vs {b:?}");
+            // every vertex as written lies inside the exported outline (drawn 2 m outside
+            // the threat, its edges densified), and within the stated tolerance of one of
+            // its vertices
+            let ring: Vec<(f64, f64)> = e.iter().map(|p| (p[1], p[0])).collect();
+            for v in &w[..w.len() - 1] {
+                assert!(in_latlon_ring(&ring, (v[1], v[0])), "vertex {v:?} outside its exported outline");
+                let near = ring.iter().map(|q| geodesic_m(*q, (v[1], v[0]))).fold(f64::INFINITY, f64::min);
+                assert!(near <= EXPORT_TOLERANCE_M, "vertex {v:?}: nearest exported vertex {near} m away");
             }
         }
     }
 }
 
 /// Checks a KML export with `quick-xml`'s reader: the KML 2.2 namespace, one placemark per
-/// threat plus the path, start, arrival circle (and fence), and the path's coordinates.
-fn check_kml(text: &str, s: &Scenario, r: &PlanResult, altitude_m: f64) {
+/// threat plus the path, start, arrival circle (and fence), and the path's coordinates at
+/// `amsl_m` above mean sea level (`absolute`, not tessellated: the `.plan`'s height).
+fn check_kml(text: &str, s: &Scenario, r: &PlanResult, amsl_m: f64) {
     use quick_xml::Reader;
     use quick_xml::events::Event;
     let mut reader = Reader::from_str(text);
     let mut placemarks = 0;
     let mut stack: Vec<String> = Vec::new();
     let mut path_coords: Option<String> = None;
+    let mut path_altitude_mode: Option<String> = None;
+    let mut path_tessellate = false;
     let mut namespace = None;
     loop {
         match reader.read_event().expect("well-formed XML") {
@@ -250,12 +266,21 @@ fn check_kml(text: &str, s: &Scenario, r: &PlanResult, altitude_m: f64) {
                 if inside(&["LineString", "coordinates"]) {
                     path_coords = Some(t.decode().expect("text").into_owned());
                 }
+                if inside(&["LineString", "altitudeMode"]) {
+                    path_altitude_mode = Some(t.decode().expect("text").into_owned());
+                }
+                if inside(&["LineString", "tessellate"]) {
+                    path_tessellate = true;
+                }
             }
             Event::Eof => break,
             _ => {}
         }
     }
     assert_eq!(namespace.as_deref(), Some("http://www.opengis.net/kml/2.2"));
+    // an elevated path: absolute altitude above mean sea level, not clamped to the ground
+    assert_eq!(path_altitude_mode.as_deref(), Some("absolute"));
+    assert!(!path_tessellate, "tessellate applies to lines on the ground only");
     assert_eq!(placemarks, s.threats.len() + 3 + usize::from(s.fence.is_some()));
     let coords: Vec<Vec<f64>> = path_coords
         .expect("a LineString")
@@ -266,7 +291,7 @@ fn check_kml(text: &str, s: &Scenario, r: &PlanResult, altitude_m: f64) {
     for (c, smp) in coords.iter().zip(&r.samples) {
         assert_eq!(c.len(), 3);
         assert!((c[0] - smp.lon_deg.expect("lon")).abs() < 1e-9 && (c[1] - smp.lat_deg.expect("lat")).abs() < 1e-9);
-        assert!((c[2] - altitude_m).abs() < 1e-9);
+        assert!((c[2] - amsl_m).abs() < 1e-9);
     }
 }
 
@@ -289,8 +314,19 @@ fn check_plan(text: &str, s: &Scenario, r: &PlanResult, o: &ExportOptions) {
     };
     assert_eq!(m["firmwareType"].as_u64(), Some(autopilot));
     assert_eq!(m["plannedHomePosition"][2].as_f64(), Some(o.home_altitude_m));
-    let items = m["items"].as_array().expect("items");
+    let all_items = m["items"].as_array().expect("items");
+    for (k, it) in all_items.iter().enumerate() {
+        assert_eq!(it["doJumpId"], k + 1);
+    }
+    // the waypoints, then the mission's end: a loiter with a radius (MAV_CMD_NAV_LOITER_UNLIM)
+    let n_wp = all_items.iter().take_while(|it| it["command"] == 16).count();
+    let items = &all_items[..n_wp];
     assert!(items.len() >= 2);
+    let end = &all_items[n_wp..];
+    assert_eq!(end.len(), 1, "one end item");
+    assert_eq!(end[0]["command"], 17, "MAV_CMD_NAV_LOITER_UNLIM");
+    assert_eq!(end[0]["frame"], 3);
+    assert!(end[0]["params"][2].as_f64().expect("radius") > 0.0);
     let mut previous: Option<(f64, f64, usize)> = None;
     // distance flown to each sample, and the longest step between samples, km
     let mut flown_km = vec![0.0];
@@ -325,10 +361,8 @@ fn check_plan(text: &str, s: &Scenario, r: &PlanResult, o: &ExportOptions) {
             let d_km = geodesic_m((prev.0, prev.1), here) / 1000.0;
             let along_km = flown_km[at] - flown_km[prev.2];
             assert!(d_km <= along_km + 2.0 * step_km, "waypoint {k}: {d_km} km apart, {along_km} km flown");
+            // at most the spacing apart (closer where a leg must be, see plan_legs_*)
             assert!(along_km <= o.waypoint_spacing_km + 2.0 * step_km, "waypoint {k}: {along_km} km flown");
-            if k + 1 < items.len() {
-                assert!(along_km >= o.waypoint_spacing_km - 2.0 * step_km, "waypoint {k}: {along_km} km flown");
-            }
         }
         previous = Some((here.0, here.1, at));
     }
@@ -387,10 +421,11 @@ fn check_exports(s: &Scenario, r: &PlanResult, source: Option<&geojson::FeatureC
         altitude_m: 120.0,
         home_altitude_m: 45.0,
         firmware: Firmware::Ardupilot,
+        mission_end: MissionEnd::Loiter,
     };
     let text = |f| export(s, r, f, &o).expect("export").text;
     check_geojson(&text(ExportFormat::GeoJson), s, r, source);
-    check_kml(&text(ExportFormat::Kml), s, r, o.altitude_m);
+    check_kml(&text(ExportFormat::Kml), s, r, o.home_altitude_m + o.altitude_m);
     check_plan(&text(ExportFormat::QgcPlan), s, r, &o);
     check_csv(&text(ExportFormat::Csv), r);
 }
