@@ -1,41 +1,47 @@
-//! The animated view, loaded in headless Chromium: the page's self-check must pass.
+//! The animated view, loaded in headless Chromium: the page's self-check must pass, with
+//! hostile scenario names too, and the canvas must fill the window.
 //!
 //! Chromium is found at `$UAVPLAN_CHROMIUM`, `/usr/bin/chromium` or on the `PATH`. Without it
-//! the test is skipped with a message, unless `UAVPLAN_REQUIRE_CHROMIUM` is set (CI sets it
-//! after installing Debian's `chromium`).
+//! the tests fail when `UAVPLAN_REQUIRE_CHROMIUM` is set (CI sets it after installing
+//! Debian's `chromium`), and otherwise pass with a `SKIPPED` line written straight to the
+//! terminal (not to the test harness's captured output, so that it shows in a plain
+//! `cargo test`).
 
 mod common;
 
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use uavplan::planner::Method;
 use uavplan::report::html::html;
 use uavplan::scenario;
 
-fn chromium() -> Option<PathBuf> {
-    if let Ok(p) = std::env::var("UAVPLAN_CHROMIUM") {
-        return Some(PathBuf::from(p));
+fn chromium(test: &str) -> Option<PathBuf> {
+    let found = if let Ok(p) = std::env::var("UAVPLAN_CHROMIUM") {
+        Some(PathBuf::from(p))
+    } else if Path::new("/usr/bin/chromium").exists() {
+        Some(PathBuf::from("/usr/bin/chromium"))
+    } else {
+        std::env::var_os("PATH")
+            .and_then(|path| std::env::split_paths(&path).map(|d| d.join("chromium")).find(|p| p.exists()))
+    };
+    if found.is_none() {
+        assert!(
+            std::env::var_os("UAVPLAN_REQUIRE_CHROMIUM").is_none(),
+            "{test}: chromium is required (UAVPLAN_REQUIRE_CHROMIUM is set) but not installed"
+        );
+        // straight to the process's stderr: the harness captures only `eprintln!`
+        let _ = writeln!(
+            std::io::stderr().lock(),
+            "SKIPPED {test}: chromium not found (install it, or set UAVPLAN_CHROMIUM); CI runs this test"
+        );
     }
-    let fixed = PathBuf::from("/usr/bin/chromium");
-    if fixed.exists() {
-        return Some(fixed);
-    }
-    std::env::var_os("PATH")?.to_str()?.split(':').map(|d| PathBuf::from(d).join("chromium")).find(|p| p.exists())
+    found
 }
 
-#[test]
-fn animated_view_renders_in_headless_chromium() {
-    let Some(browser) = chromium() else {
-        assert!(std::env::var_os("UAVPLAN_REQUIRE_CHROMIUM").is_none(), "chromium is required but not installed");
-        eprintln!("skipped: chromium not found");
-        return;
-    };
-    let s = scenario::resolve("mixed-1").expect("preset");
-    let r = common::plan(&s, Method::ThroughOut);
-    let dir = tempfile::tempdir().expect("temp dir");
-    let page = dir.path().join("view.html");
-    std::fs::write(&page, html(&s, &r)).expect("write page");
-    let profile = dir.path().join("profile");
+/// The page's DOM after loading it at `size` (width, height) in headless Chromium.
+fn load(browser: &Path, page: &Path, query: &str, size: (u32, u32)) -> String {
+    let profile = page.with_extension("profile");
     let out = Command::new(browser)
         .args([
             "--headless",
@@ -46,17 +52,89 @@ fn animated_view_renders_in_headless_chromium() {
             "--disable-background-networking",
             "--disable-component-update",
             "--disable-sync",
+            &format!("--window-size={},{}", size.0, size.1),
             &format!("--user-data-dir={}", profile.display()),
             "--dump-dom",
-            &format!("file://{}", page.display()),
+            &format!("file://{}{query}", page.display()),
         ])
         .output()
         .expect("run chromium");
-    let dom = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        dom.contains(r#"data-viewer="ok""#),
-        "self-check failed: {}",
-        dom.lines().find(|l| l.contains("<body")).unwrap_or("no body")
-    );
-    assert!(dom.contains(&format!(r#"data-frames="{}""#, r.samples.len())), "the page holds every sample");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The value of `attr` on `<body>`.
+fn body_attr(dom: &str, attr: &str) -> Option<String> {
+    let body = &dom[dom.find("<body")?..];
+    let body = &body[..body.find('>')?];
+    let key = format!("{attr}=\"");
+    let at = body.find(&key)? + key.len();
+    Some(body[at..at + body[at..].find('"')?].to_string())
+}
+
+#[test]
+fn animated_view_renders_in_headless_chromium_and_fills_the_window() {
+    let Some(browser) = chromium("animated_view_renders_in_headless_chromium_and_fills_the_window") else { return };
+    let s = scenario::resolve("mixed-1").expect("preset");
+    let r = common::plan(&s, Method::ThroughOut);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let page = dir.path().join("view.html");
+    std::fs::write(&page, html(&s, &r)).expect("write page");
+    for (size, query) in [((1400, 1000), ""), ((800, 600), "?end")] {
+        let dom = load(&browser, &page, query, size);
+        assert_eq!(body_attr(&dom, "data-viewer").as_deref(), Some("ok"), "self-check failed: {dom:.400}");
+        assert_eq!(body_attr(&dom, "data-frames"), Some(r.samples.len().to_string()), "the page holds every sample");
+        // the canvas takes the window's width less the page's margins
+        let canvas = body_attr(&dom, "data-canvas").expect("canvas size");
+        let (w, h) = canvas.split_once('x').expect("WxH");
+        let (w, h): (u32, u32) = (w.parse().expect("width"), h.parse().expect("height"));
+        assert!(w + 40 >= size.0 && w <= size.0 && h >= 320 && h < size.1, "canvas {canvas} in a {size:?} window");
+        // a trail for every moving threat, and a round scale bar
+        assert_eq!(body_attr(&dom, "data-trails"), Some(r.threat_tracks.len().to_string()));
+        let km: f64 = body_attr(&dom, "data-scale-km").expect("scale bar").parse().expect("km");
+        let mantissa = km / 10f64.powf(km.log10().floor());
+        assert!([1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-9), "scale bar of {km} km");
+    }
+}
+
+#[test]
+fn hostile_scenario_names_leave_the_page_whole() {
+    // issue 18, item 15: a scenario named `<!--<script>` put the HTML parser into a script
+    // escape state that swallowed the viewer's code
+    let Some(browser) = chromium("hostile_scenario_names_leave_the_page_whole") else { return };
+    let s = scenario::resolve("static-1").expect("preset");
+    let mut r = common::plan(&s, Method::Detour);
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (k, name) in [
+        "<!--<script>",
+        "</script><script>document.body.dataset.viewer='pwned'</script>",
+        "<!-- --> ]]> <![CDATA[ &amp; \" ' `${x}`",
+        "__DATA__ __TITLE__",
+        "line\u{2028}separator\u{2029}and \\u003c",
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        r.scenario = name.to_string();
+        let page = dir.path().join(format!("view{k}.html"));
+        std::fs::write(&page, html(&s, &r)).expect("write page");
+        let dom = load(&browser, &page, "", (1000, 800));
+        assert_eq!(body_attr(&dom, "data-viewer").as_deref(), Some("ok"), "{name:?}: {dom:.600}");
+        // the name reached the viewer unchanged, character for character
+        let codes: Vec<String> = name.chars().map(|c| format!("{:x}", u32::from(c))).collect();
+        assert_eq!(body_attr(&dom, "data-scenario-codes"), Some(codes.join(" ")), "{name:?}");
+        assert_eq!(dom.matches("<script").count(), 2, "{name:?}: the page's own two script elements only");
+    }
+    // and through the command line, from a scenario file
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/static-1.toml")).expect("read");
+    let text = text.replace("name = \"static-1\"", "name = \"<!--<script>\"");
+    std::fs::write(dir.path().join("hostile.toml"), text).expect("write");
+    let out = Command::new(env!("CARGO_BIN_EXE_uavplan"))
+        .args(["plan", "hostile.toml", "--method", "detour", "--html", "cli.html"])
+        .current_dir(dir.path())
+        .output()
+        .expect("run uavplan");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let dom = load(&browser, &dir.path().join("cli.html"), "", (1000, 800));
+    assert_eq!(body_attr(&dom, "data-viewer").as_deref(), Some("ok"), "{dom:.600}");
+    assert!(dom.contains("<h3 id=\"title\">&lt;!--&lt;script&gt; — detour</h3>"), "{dom:.600}");
 }
