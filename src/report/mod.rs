@@ -6,6 +6,7 @@ pub mod explain;
 pub mod export;
 pub mod html;
 pub mod plot;
+mod png;
 pub mod result;
 pub mod summary;
 

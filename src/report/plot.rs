@@ -9,12 +9,18 @@
 //! Comparison plots ([`plot_compare`]) draw one panel per scenario with every method's flown
 //! path in its own style over the threats, and end a path that stops short of the arrival
 //! circle in a cross.
+//!
+//! The global route is drawn over the flown path, dashed in its own colour, so that it shows
+//! where the two coincide; a threat's id goes where no outline or path runs through it
+//! ([`label_point`]), on a white ground; legend entries of dashed lines are dashed. PNG text
+//! is drawn by [`crate::report::png`] (plotters' own drops each glyph's bearing).
 
 use crate::geometry::Vec2;
 use crate::report::result::PlanResult;
 use crate::scenario::{Scenario, ThreatSpec};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
@@ -35,12 +41,23 @@ pub enum PlotError {
 
 fn register_font() {
     FONT.call_once(|| {
-        // The bundled DejaVu Sans (assets/fonts, Bitstream Vera licence) makes text layout
-        // independent of the fonts installed on the machine.
-        let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+        // The bundled DejaVu Sans makes text layout independent of the fonts installed on
+        // the machine.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, crate::report::png::FONT_BYTES);
     });
 }
+
+/// Length of a legend entry's line, px.
+const LEGEND_STUB_PX: i32 = 22;
+
+/// A legend entry's line from `(x, y)`: dashed `dash` on, `gap` off (px) like the series it
+/// stands for, or solid for a gap of 0.
+fn legend_line(x: i32, y: i32, dash: u32, gap: u32, style: ShapeStyle) -> LegendLine {
+    let (dash, gap) = if gap == 0 { (LEGEND_STUB_PX as u32 + 1, 1) } else { (dash, gap) };
+    DashedPathElement::new(vec![(x, y), (x + LEGEND_STUB_PX, y)], dash, gap, style)
+}
+
+type LegendLine = DashedPathElement<std::vec::IntoIter<(i32, i32)>, u32>;
 
 fn km(p: Vec2) -> (f64, f64) {
     (p.x / 1000.0, p.y / 1000.0)
@@ -246,7 +263,7 @@ fn draw_scene<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scenario: &Scenario
         ))
         .map_err(draw_err)?
         .label("mission area")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(120, 120, 120)));
+        .legend(|(x, y)| legend_line(x, y, 6, 4, RGBColor(120, 120, 120).stroke_width(1)));
     if let Some(f) = &scenario.fence {
         let mut ring: Vec<(f64, f64)> = f.vertices_m().iter().map(|p| km(*p)).collect();
         ring.extend(ring.first().copied());
@@ -254,11 +271,11 @@ fn draw_scene<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scenario: &Scenario
             .draw_series(std::iter::once(PathElement::new(ring, RGBColor(31, 119, 180).stroke_width(2))))
             .map_err(draw_err)?
             .label("fence")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(31, 119, 180)));
+            .legend(|(x, y)| legend_line(x, y, 0, 0, RGBColor(31, 119, 180).stroke_width(2)));
     }
     // static threats, true to shape
     let mut first_static = true;
-    for (id, t) in scenario.threats.iter().enumerate() {
+    for t in &scenario.threats {
         if let ThreatSpec::Static { shape, .. } = t {
             let ring: Vec<(f64, f64)> = shape.outline().into_iter().map(km).collect();
             chart.draw_series(std::iter::once(Polygon::new(ring.clone(), threat_fill.filled()))).map_err(draw_err)?;
@@ -271,15 +288,6 @@ fn draw_scene<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scenario: &Scenario
                 });
                 first_static = false;
             }
-            let n = ring.len().max(1) as f64;
-            let c = ring.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    format!("{id}"),
-                    c,
-                    ("sans-serif", 13).into_font().color(&threat_edge),
-                )))
-                .map_err(draw_err)?;
         }
     }
     // arrival circle
@@ -291,7 +299,87 @@ fn draw_scene<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scenario: &Scenario
         .draw_series(DashedLineSeries::new(gring, 5, 3, goal_color.stroke_width(2)))
         .map_err(draw_err)?
         .label("arrival circle")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], goal_color.stroke_width(2)));
+        .legend(move |(x, y)| legend_line(x, y, 5, 3, goal_color.stroke_width(2)));
+    Ok(())
+}
+
+/// Where the id of the static threat `shape` goes, km: of the points of an 11 × 11 grid over
+/// its box that lie inside it, the one farthest from every line drawn near it (its own
+/// outline, the other threats', the arrival circle's, and the polylines `avoid`: the paths),
+/// so that no line runs through the label; the centroid of its outline when no grid point
+/// lies inside.
+fn label_point(scenario: &Scenario, shape: &crate::threat::Shape, avoid: &[Vec<(f64, f64)>]) -> (f64, f64) {
+    let others: Vec<&crate::threat::Shape> = scenario
+        .threats
+        .iter()
+        .filter_map(|t| match t {
+            ThreatSpec::Static { shape: o, .. } if o != shape => Some(o),
+            _ => None,
+        })
+        .collect();
+    let goal = &scenario.goal;
+    let paths: Vec<Vec<Vec2>> =
+        avoid.iter().map(|l| l.iter().map(|p| Vec2::new(p.0 * 1000.0, p.1 * 1000.0)).collect()).collect();
+    let clearance = |p: Vec2| {
+        let mut d = -shape.signed_distance_m(p);
+        d = d.min((p.distance(goal.center_m) - goal.radius_m).abs());
+        for o in &others {
+            d = d.min(o.signed_distance_m(p).abs());
+        }
+        for w in paths.iter().flat_map(|l| l.windows(2)) {
+            d = d.min(crate::geometry::point_segment_distance(p, w[0], w[1]));
+        }
+        d
+    };
+    let b = shape.bounding_box();
+    let mut best: Option<(Vec2, f64)> = None;
+    for i in 1..12 {
+        for j in 1..12 {
+            let p = Vec2::new(
+                b.min.x + (b.max.x - b.min.x) * f64::from(i) / 12.0,
+                b.min.y + (b.max.y - b.min.y) * f64::from(j) / 12.0,
+            );
+            if shape.contains(p) {
+                let d = clearance(p);
+                if best.is_none_or(|(_, bd)| d > bd) {
+                    best = Some((p, d));
+                }
+            }
+        }
+    }
+    match best {
+        Some((p, _)) => km(p),
+        None => {
+            let ring: Vec<(f64, f64)> = shape.outline().into_iter().map(km).collect();
+            let n = ring.len().max(1) as f64;
+            ring.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n))
+        }
+    }
+}
+
+/// The static threats' ids, on a white ground at [`label_point`], over everything drawn.
+fn draw_threat_labels<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    scenario: &Scenario,
+    avoid: &[Vec<(f64, f64)>],
+) -> Result<(), PlotError> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let edge = RGBColor(150, 25, 25);
+    for (id, t) in scenario.threats.iter().enumerate() {
+        if let ThreatSpec::Static { shape, .. } = t {
+            let at = label_point(scenario, shape, avoid);
+            let text = format!("{id}");
+            let half = 4 * text.len() as i32 + 3;
+            let font = ("sans-serif", 14).into_font().color(&edge).pos(Pos::new(HPos::Center, VPos::Center));
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at(at)
+                        + Rectangle::new([(-half, -9), (half, 9)], WHITE.mix(0.85).filled())
+                        + Text::new(text, (0, 0), font),
+                ))
+                .map_err(draw_err)?;
+        }
+    }
     Ok(())
 }
 
@@ -306,16 +394,6 @@ fn panel<DB: DrawingBackend>(
 ) -> Result<(), PlotError> {
     let ((x0, x1), (y0, y1)) = extent(scenario, &[result]);
     let mut chart = scene_chart(area, scenario, caption, (x0, x1), (y0, y1))?;
-
-    // global route
-    if !result.route_km.is_empty() {
-        let route: Vec<(f64, f64)> = result.route_km.iter().map(|p| (p[0], p[1])).collect();
-        chart
-            .draw_series(DashedLineSeries::new(route, 4, 4, RGBColor(150, 150, 150).stroke_width(1)))
-            .map_err(draw_err)?
-            .label("global route")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(150, 150, 150)));
-    }
 
     // moving threats: now (solid) and where they will be (dashed)
     let t_now = at_s.unwrap_or(0.0);
@@ -335,8 +413,7 @@ fn panel<DB: DrawingBackend>(
             .draw_series(std::iter::once(PathElement::new(circle_km(now, tr.radius_km), mover_color.stroke_width(2))))
             .map_err(draw_err)?;
         if i == 0 {
-            s.label("moving threat now")
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], mover_color.stroke_width(2)));
+            s.label("moving threat now").legend(move |(x, y)| legend_line(x, y, 0, 0, mover_color.stroke_width(2)));
         }
         let later = track_at(&tr.samples, t_future);
         let s = chart
@@ -344,7 +421,7 @@ fn panel<DB: DrawingBackend>(
             .map_err(draw_err)?;
         if i == 0 {
             s.label("... at the end of the plan")
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], mover_color.mix(0.6)));
+                .legend(move |(x, y)| legend_line(x, y, 4, 3, mover_color.stroke_width(1)));
         }
         chart
             .draw_series(std::iter::once(Text::new(
@@ -362,7 +439,18 @@ fn panel<DB: DrawingBackend>(
         .draw_series(std::iter::once(PathElement::new(flown.clone(), BLACK.stroke_width(2))))
         .map_err(draw_err)?
         .label("flown path")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+        .legend(|(x, y)| legend_line(x, y, 0, 0, BLACK.stroke_width(2)));
+    // the global route over the flown path, dashed in its own colour: it shows where the
+    // two coincide
+    if !result.route_km.is_empty() {
+        let route: Vec<(f64, f64)> = result.route_km.iter().map(|p| (p[0], p[1])).collect();
+        let route_color = RGBColor(0, 140, 210);
+        chart
+            .draw_series(DashedLineSeries::new(route, 8, 6, route_color.stroke_width(2)))
+            .map_err(draw_err)?
+            .label("global route")
+            .legend(move |(x, y)| legend_line(x, y, 8, 6, route_color.stroke_width(2)));
+    }
     if let Some(h) = horizon {
         let mut first = true;
         for seg in &h.segments {
@@ -370,8 +458,7 @@ fn panel<DB: DrawingBackend>(
                 .draw_series(DashedLineSeries::new(bezier_points(seg), 5, 4, BLACK.stroke_width(1)))
                 .map_err(draw_err)?;
             if first {
-                s.label("planned, not yet flown")
-                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.mix(0.6)));
+                s.label("planned, not yet flown").legend(|(x, y)| legend_line(x, y, 5, 4, BLACK.stroke_width(1)));
                 first = false;
             }
         }
@@ -385,6 +472,8 @@ fn panel<DB: DrawingBackend>(
         .map_err(draw_err)?
         .label("start")
         .legend(|(x, y)| TriangleMarker::new((x + 9, y), 6, RGBColor(31, 119, 180).filled()));
+    let route: Vec<(f64, f64)> = result.route_km.iter().map(|p| (p[0], p[1])).collect();
+    draw_threat_labels(&mut chart, scenario, &[flown, route])?;
     if legend {
         chart
             .configure_series_labels()
@@ -441,7 +530,7 @@ pub fn plot(scenario: &Scenario, result: &PlanResult, path: &Path) -> Result<(),
         if multi { (1500u32, (36.0 + 2.0 * 500.0 * aspect) as u32) } else { (900u32, (60.0 + 840.0 * aspect) as u32) };
     match ext.as_deref() {
         Some("svg") => draw(SVGBackend::new(path, size).into_drawing_area(), scenario, result),
-        Some("png") => draw(BitMapBackend::new(path, size).into_drawing_area(), scenario, result),
+        Some("png") => draw(crate::report::png::Backend::new(path, size).into_drawing_area(), scenario, result),
         _ => Err(PlotError::Format(path.display().to_string())),
     }
 }
@@ -496,11 +585,13 @@ fn compare_panel<DB: DrawingBackend>(
             if i == 0 {
                 drawn
                     .label("moving threat at the start, and its track")
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], mover.stroke_width(2)));
+                    .legend(move |(x, y)| legend_line(x, y, 0, 0, mover.stroke_width(2)));
             }
         }
     }
     let mut first_stop = true;
+    let paths: Vec<Vec<(f64, f64)>> =
+        results.iter().map(|r| r.samples.iter().map(|s| (s.x_km, s.y_km)).collect()).collect();
     for r in results {
         let (color, dash, gap) = method_style(&r.method);
         let style = color.stroke_width(2);
@@ -518,13 +609,7 @@ fn compare_panel<DB: DrawingBackend>(
         } else {
             chart.draw_series(DashedLineSeries::new(path.clone(), dash, gap, style)).map_err(draw_err)?
         };
-        drawn.label(label).legend(move |(x, y)| {
-            if gap == 0 {
-                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(2))
-            } else {
-                PathElement::new(vec![(x, y), (x + 9, y)], color.stroke_width(2))
-            }
-        });
+        drawn.label(label).legend(move |(x, y)| legend_line(x, y, dash, gap, color.stroke_width(2)));
         if !r.reached_goal {
             if let Some(end) = path.last() {
                 let s =
@@ -543,6 +628,7 @@ fn compare_panel<DB: DrawingBackend>(
         .map_err(draw_err)?
         .label("start")
         .legend(|(x, y)| TriangleMarker::new((x + 9, y), 6, RGBColor(31, 119, 180).filled()));
+    draw_threat_labels(&mut chart, scenario, &paths)?;
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
@@ -582,7 +668,7 @@ pub fn plot_compare(scenes: &[(&Scenario, &[PlanResult])], path: &Path) -> Resul
     let size = (900 * cols as u32, 900 * rows as u32);
     match ext.as_deref() {
         Some("svg") => draw_compare(SVGBackend::new(path, size).into_drawing_area(), scenes, cols),
-        Some("png") => draw_compare(BitMapBackend::new(path, size).into_drawing_area(), scenes, cols),
+        Some("png") => draw_compare(crate::report::png::Backend::new(path, size).into_drawing_area(), scenes, cols),
         _ => Err(PlotError::Format(path.display().to_string())),
     }
 }
