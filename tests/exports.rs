@@ -7,6 +7,7 @@ mod common;
 
 use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
 use serde_json::Value;
+use std::io::Write;
 use std::process::Command;
 use uavplan::geo::GeoPoint;
 use uavplan::geometry::{Vec2, point_segment_distance};
@@ -560,7 +561,11 @@ fn ogr2ogr() -> Option<&'static str> {
         std::env::var_os("UAVPLAN_REQUIRE_OGR2OGR").is_none(),
         "ogr2ogr is required (UAVPLAN_REQUIRE_OGR2OGR is set) but not installed: apt-get install gdal-bin"
     );
-    eprintln!("SKIPPED geojson_export_converts_to_geopackage_with_gdal: ogr2ogr not found (install gdal-bin)");
+    // straight to the process's stderr: the harness captures only `eprintln!`
+    let _ = writeln!(
+        std::io::stderr().lock(),
+        "SKIPPED geojson_export_converts_to_geopackage_with_gdal: ogr2ogr not found (install gdal-bin); CI runs this test"
+    );
     None
 }
 
@@ -610,4 +615,22 @@ fn cli_chooses_the_mission_end_and_its_help_states_the_altitude_reference() {
     let out = run(&["plan", "highlands", "--export", "x.plan", "--mission-end", "crash"]);
     assert_eq!(out.status.code(), Some(2), "clap's usage error");
     assert!(!dir.path().join("x.plan").exists());
+}
+
+#[test]
+fn without_gdal_the_geopackage_test_skips_loudly_and_fails_where_it_is_required() {
+    let me = std::env::current_exe().expect("this test binary");
+    let test = "geojson_export_converts_to_geopackage_with_gdal";
+    let run = |require: bool| {
+        let mut c = Command::new(&me);
+        c.args([test, "--exact"]).env("PATH", "").env_remove("UAVPLAN_REQUIRE_OGR2OGR");
+        if require {
+            c.env("UAVPLAN_REQUIRE_OGR2OGR", "1");
+        }
+        c.output().expect("run the test binary")
+    };
+    let out = run(false);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && err.contains(&format!("SKIPPED {test}")), "{err}");
+    assert!(!run(true).status.success(), "a required ogr2ogr that is missing must fail the test");
 }

@@ -1,7 +1,8 @@
 //! The animated view, loaded in headless Chromium: the page's self-check must pass, with
 //! hostile scenario names too, and the canvas must fill the window.
 //!
-//! Chromium is found at `$UAVPLAN_CHROMIUM`, `/usr/bin/chromium` or on the `PATH`. Without it
+//! Chromium is found at `$UAVPLAN_CHROMIUM` (set but empty: none), `/usr/bin/chromium` or on
+//! the `PATH`. Without it
 //! the tests fail when `UAVPLAN_REQUIRE_CHROMIUM` is set (CI sets it after installing
 //! Debian's `chromium`), and otherwise pass with a `SKIPPED` line written straight to the
 //! terminal (not to the test harness's captured output, so that it shows in a plain
@@ -18,7 +19,8 @@ use uavplan::scenario;
 
 fn chromium(test: &str) -> Option<PathBuf> {
     let found = if let Ok(p) = std::env::var("UAVPLAN_CHROMIUM") {
-        Some(PathBuf::from(p))
+        // set but empty: run without it
+        (!p.is_empty()).then(|| PathBuf::from(p))
     } else if Path::new("/usr/bin/chromium").exists() {
         Some(PathBuf::from("/usr/bin/chromium"))
     } else {
@@ -137,4 +139,26 @@ fn hostile_scenario_names_leave_the_page_whole() {
     let dom = load(&browser, &dir.path().join("cli.html"), "", (1000, 800));
     assert_eq!(body_attr(&dom, "data-viewer").as_deref(), Some("ok"), "{dom:.600}");
     assert!(dom.contains("<h3 id=\"title\">&lt;!--&lt;script&gt; — detour</h3>"), "{dom:.600}");
+}
+
+#[test]
+fn without_chromium_the_view_tests_skip_loudly_and_fail_where_it_is_required() {
+    // issue 18, item 22: the test passed silently without Chromium. Run this binary's view
+    // test again with Chromium hidden, and read what a plain `cargo test` shows.
+    let me = std::env::current_exe().expect("this test binary");
+    let test = "animated_view_renders_in_headless_chromium_and_fills_the_window";
+    let run = |require: bool| {
+        let mut c = Command::new(&me);
+        c.args([test, "--exact"]).env("UAVPLAN_CHROMIUM", "").env_remove("UAVPLAN_REQUIRE_CHROMIUM");
+        if require {
+            c.env("UAVPLAN_REQUIRE_CHROMIUM", "1");
+        }
+        c.output().expect("run the test binary")
+    };
+    let out = run(false);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains(&format!("SKIPPED {test}: chromium not found")), "the skip is not shown: {err}");
+    let out = run(true);
+    assert!(!out.status.success(), "a required Chromium that is missing must fail the test");
 }
