@@ -56,6 +56,11 @@ const RENDER_SAMPLES: usize = 7;
 /// Edges shorter than this are compared with their chord at the middle only, m.
 const RENDER_SHORT_M: f64 = 20_000.0;
 
+/// Directions at which a circle's scale in the plane is compared with the geodesic's: the
+/// scale varies with direction as `cos 2θ` does, so 72 samples miss its extreme by a
+/// hundred-thousandth of the radius, well inside the offset.
+const CIRCLE_SAMPLES: u32 = 72;
+
 /// Deepest halving of one edge (2^24 pieces: far beyond any edge the scenario limits allow).
 const MAX_SPLIT_DEPTH: u32 = 24;
 
@@ -278,9 +283,9 @@ pub(crate) fn outline(frame: &LocalFrame, ring: Vec<Vec2>, side: Side) -> Outlin
 pub(crate) fn fence_circle_radius_m(frame: &LocalFrame, center: Vec2, radius_m: f64) -> f64 {
     let g = Geodesic::wgs84();
     let c = frame.to_geo(center);
-    (0..360)
+    (0..CIRCLE_SAMPLES)
         .map(|k| {
-            let a = f64::from(k).to_radians();
+            let a = f64::from(k) * std::f64::consts::TAU / f64::from(CIRCLE_SAMPLES);
             let p = frame.to_geo(center + Vec2::new(a.cos(), a.sin()) * (radius_m + OUTLINE_OFFSET_M));
             let s: f64 = g.inverse(c.lat_deg, c.lon_deg, p.lat_deg, p.lon_deg);
             s
@@ -295,8 +300,9 @@ pub(crate) fn geodesic_circle_in_plane_m(frame: &LocalFrame, center: Vec2, radiu
     let c = frame.to_geo(center);
     let mut lo = f64::INFINITY;
     let mut hi: f64 = 0.0;
-    for k in 0..360 {
-        let (lat, lon): (f64, f64) = g.direct(c.lat_deg, c.lon_deg, f64::from(k), radius_m);
+    for k in 0..CIRCLE_SAMPLES {
+        let azi = f64::from(k) * 360.0 / f64::from(CIRCLE_SAMPLES);
+        let (lat, lon): (f64, f64) = g.direct(c.lat_deg, c.lon_deg, azi, radius_m);
         let d = frame.to_local_m(GeoPoint::new(lat, lon)).distance(center);
         lo = lo.min(d);
         hi = hi.max(d);

@@ -64,6 +64,10 @@ const FLATTEN_TOLERANCE_M: f64 = 0.05;
 /// Longest piece of the flattened flown path, m: waypoints sit on its vertices.
 const PIECE_MAX_M: f64 = 25.0;
 
+/// Most points of the flattened flown path (its pieces grow beyond [`PIECE_MAX_M`] on a path
+/// longer than 25 000 km, which no scenario the validator accepts flies).
+const MAX_POINTS: f64 = 1e6;
+
 /// Distance within which a piece of the flown path records its clearance from an area, m.
 /// Beyond it the flown path's clearance is taken as this (a leg within [`LEG_TOLERANCE_M`]
 /// of the path keeps more than enough).
@@ -606,12 +610,16 @@ fn flown_points(m: &Mission<'_>) -> Vec<Vec2> {
     if segments.is_empty() {
         out.extend(m.path.iter().map(|p| Vec2::new(p.local_km[0] * 1000.0, p.local_km[1] * 1000.0)));
     } else {
+        // pieces of at most PIECE_MAX_M, or longer on a path so long that they would number
+        // more than MAX_POINTS
+        let total_m: f64 = segments.iter().map(|s| s.curve.arc_length()).sum();
+        let piece_m = PIECE_MAX_M.max(total_m / MAX_POINTS);
         for s in &segments {
             for p in s.curve.flatten(FLATTEN_TOLERANCE_M) {
                 match out.last().copied() {
                     Some(last) if last.distance(p) <= 1e-9 => {}
                     Some(last) => {
-                        let k = (last.distance(p) / PIECE_MAX_M).ceil().max(1.0) as usize;
+                        let k = (last.distance(p) / piece_m).ceil().max(1.0) as usize;
                         out.extend((1..=k).map(|j| last.lerp(p, j as f64 / k as f64)));
                     }
                     None => out.push(p),
@@ -832,20 +840,24 @@ pub(super) fn plan(m: &Mission<'_>, spacing_km: f64, altitude_m: f64, end: Missi
     if end != MissionEnd::Return && waypoints.len() > 1 {
         let mut exempt = at_end.clone();
         exempt.extend(ck.areas_at(first.position_m));
-        let crossed: Vec<(String, f64)> = ck
+        // the planner's threats the line runs inside, longest first
+        let mut crossed: Vec<(String, f64)> = ck
             .line_enters(last.position_m, first.position_m, &exempt)
             .into_iter()
-            .filter(|(l, _)| l.starts_with("threat "))
+            .filter(|(l, inside)| l.starts_with("threat ") && *inside > 0.0)
             .collect();
+        crossed.sort_by(|a, b| b.1.total_cmp(&a.1));
         if !crossed.is_empty() {
+            const NAMED: usize = 8;
+            let mut what: Vec<String> =
+                crossed.iter().take(NAMED).map(|(l, v)| format!("{l} ({:.1} km inside)", v / 1000.0)).collect();
+            if crossed.len() > NAMED {
+                what.push(format!("{} more", crossed.len() - NAMED));
+            }
             warnings.push(format!(
                 "a straight return to launch from the arrival point would cross {}: the mission does not end \
                  in one, but do not command RTL there (--mission-end return flies back along the flown path)",
-                crossed
-                    .iter()
-                    .map(|(l, v)| format!("{l} ({:.1} km inside)", v / 1000.0))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                what.join(", ")
             ));
         }
     }
