@@ -26,7 +26,11 @@ fn quoted_outputs() -> Vec<(String, Vec<String>, Vec<String>)> {
             let Some(rest) = line.trim().strip_prefix(MARKER) else { continue };
             let args: Vec<String> =
                 rest.strip_suffix("-->").expect("a closed marker").split_whitespace().map(str::to_string).collect();
-            assert!(lines.get(i + 1).is_some_and(|l| l.starts_with("```")), "{}: a block follows the marker", f.display());
+            assert!(
+                lines.get(i + 1).is_some_and(|l| l.starts_with("```")),
+                "{}: a block follows the marker",
+                f.display()
+            );
             let block: Vec<String> = lines[i + 2..]
                 .iter()
                 .take_while(|l| !l.starts_with("```"))
@@ -51,7 +55,8 @@ fn every_quoted_output_in_the_docs_is_what_the_tool_prints() {
     );
     for (file, args, block) in quoted {
         let dir = tempfile::tempdir().expect("temp dir");
-        let out = Command::new(env!("CARGO_BIN_EXE_uavplan")).args(&args).current_dir(dir.path()).output().expect("run");
+        let out =
+            Command::new(env!("CARGO_BIN_EXE_uavplan")).args(&args).current_dir(dir.path()).output().expect("run");
         assert!(out.status.success(), "{file}: uavplan {}: {}", args.join(" "), String::from_utf8_lossy(&out.stderr));
         let stdout = String::from_utf8_lossy(&out.stdout);
         let printed: Vec<&str> = stdout.lines().map(str::trim_end).collect();

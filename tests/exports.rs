@@ -634,3 +634,17 @@ fn without_gdal_the_geopackage_test_skips_loudly_and_fails_where_it_is_required(
     assert!(out.status.success() && err.contains(&format!("SKIPPED {test}")), "{err}");
     assert!(!run(true).status.success(), "a required ogr2ogr that is missing must fail the test");
 }
+
+#[test]
+fn with_json_on_stdout_the_export_warnings_go_to_stderr() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = Command::new(env!("CARGO_BIN_EXE_uavplan"))
+        .args(["plan", "highlands", "--method", "detour", "--json", "--export", "h.plan"])
+        .current_dir(dir.path())
+        .output()
+        .expect("run");
+    assert!(out.status.success());
+    let _: Value = serde_json::from_slice(&out.stdout).expect("stdout is the result JSON alone");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("export WARNING: a straight return to launch"), "{err}");
+}

@@ -551,6 +551,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             if json {
                 outln!("{text}");
+                // stdout holds the JSON: what the crew must know goes to stderr
+                for n in &export_warnings {
+                    use std::io::Write as _;
+                    let _ = writeln!(std::io::stderr().lock(), "export WARNING: {n}");
+                }
             } else {
                 out!("{}", summary::summary(&result));
                 if let Some(p) = &out {

@@ -12,8 +12,8 @@
 //!
 //! The global route is drawn over the flown path, dashed in its own colour, so that it shows
 //! where the two coincide; a threat's id goes where no outline or path runs through it
-//! ([`label_point`]), on a white ground; legend entries of dashed lines are dashed. PNG text
-//! is drawn by [`crate::report::png`] (plotters' own drops each glyph's bearing).
+//! (`label_point`), on a white ground; legend entries of dashed lines are dashed. PNG text
+//! is drawn by `report::png` (plotters' own drops each glyph's bearing).
 
 use crate::geometry::Vec2;
 use crate::report::result::PlanResult;
@@ -357,7 +357,7 @@ fn label_point(scenario: &Scenario, shape: &crate::threat::Shape, avoid: &[Vec<(
     }
 }
 
-/// The static threats' ids, on a white ground at [`label_point`], over everything drawn.
+/// The static threats' ids, on a white ground at `label_point`, over everything drawn.
 fn draw_threat_labels<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     scenario: &Scenario,

@@ -7,7 +7,7 @@
 //! where the format has no such shape (GeoJSON, KML; sectors in `.plan`). Every exported
 //! outline contains its threat as the receiving tool draws it, with long edges densified and
 //! arcs circumscribed, and stays within [`EXPORT_TOLERANCE_M`] of the planner's boundary
-//! (see [`outline`](self) in `outline.rs` for how). The `.plan` mission's waypoints are
+//! (see `outline.rs` for how). The `.plan` mission's waypoints are
 //! chosen so that its straight legs keep to the flown path and clear of what it clears, and
 //! the mission ends as [`MissionEnd`] says ([`mission_plan`]; `waypoints.rs`).
 //!

@@ -5,12 +5,12 @@
 //! `mission` version 2 with `SimpleItem`s, `geoFence` version 2 with polygons and circles
 //! (`inclusion` false for threats, true for the scenario's fence), and an empty
 //! `rallyPoints`. Sectors and polygons are fence polygons, their outlines as in every export
-//! ([`super::outline`]); circles are fence circles whose geodesic radius contains the
+//! (`outline.rs`); circles are fence circles whose geodesic radius contains the
 //! planner's circle; moving threats have no place in a static fence and are left out (the
 //! notes say so).
 //!
 //! Mission items, all in MAV_FRAME_GLOBAL_RELATIVE_ALT (3: altitude above home) unless said:
-//! MAV_CMD_NAV_WAYPOINT (16) at every waypoint ([`super::waypoints`]), then the end
+//! MAV_CMD_NAV_WAYPOINT (16) at every waypoint (`waypoints.rs`), then the end
 //! ([`super::MissionEnd`]): MAV_CMD_NAV_LOITER_UNLIM (17, radius in `param3`, positive:
 //! clockwise); or MAV_CMD_DO_LAND_START (189) and MAV_CMD_NAV_LAND (21, at altitude 0: home's
 //! elevation); or the waypoints back to the start and a loiter there.

@@ -9,15 +9,15 @@
 //!
 //! - (a) stays within [`LEG_TOLERANCE_M`] of the flown path, as a tool draws it: straight in
 //!   latitude and longitude, and as a geodesic (the worse of the two counts);
-//! - (b) enters no static threat, and no exported outline of one ([`super::outline`]), that
+//! - (b) enters no static threat, and no exported outline of one (`outline.rs`), that
 //!   the flown path between the same two waypoints does not enter, and keeps at least the
 //!   clearance that stretch of the flown path keeps from it, less [`LEG_TOLERANCE_M`];
 //! - (c) stays inside the fence and its exported outline where the flown path does.
 //!
 //! `--waypoint-spacing-km` is the longest distance flown between two waypoints: from each
-//! waypoint the next is the farthest point within it whose leg passes [`check_leg`], found by
+//! waypoint the next is the farthest point within it whose leg passes `Checker::check_leg`, found by
 //! halving where the longest leg fails (near a threat, in a turn). Every chosen leg is then
-//! checked once more, independently of how it was chosen ([`verify_legs`]): points every
+//! checked once more, independently of how it was chosen (`Checker::verify_legs`): points every
 //! [`CHECK_STEP_M`] along both drawings of the leg, tested against the planner's shapes, the
 //! exported outlines in latitude and longitude as a tool reads them, the fence circles as
 //! geodesic circles, and the flown path. Whatever does not hold is reported as a warning.
@@ -25,7 +25,7 @@
 //! # Altitude
 //! Each [`Waypoint`] carries its own altitude. Today every waypoint flies at the export
 //! altitude above home; when altitude becomes a planned dimension, waypoints will carry the
-//! planned altitude and [`check_leg`] gains a terrain term (the leg's clearance above the
+//! planned altitude and `Checker::check_leg` gains a terrain term (the leg's clearance above the
 //! terrain between its two altitudes), next to the horizontal ones.
 //!
 //! # The mission's end
@@ -44,7 +44,7 @@ use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
 /// path's clearance from a threat a leg may give up, m.
 pub const LEG_TOLERANCE_M: f64 = 10.0;
 
-/// Spacing of the points at which [`verify_legs`] tests each leg, m.
+/// Spacing of the points at which the final check tests each leg, m.
 pub const CHECK_STEP_M: f64 = 5.0;
 
 /// Radius of the final loiter as a multiple of the tightest turn at cruise speed.
