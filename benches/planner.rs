@@ -30,7 +30,7 @@ fn mid_mission(
         let plan = pilot.plan(state, t, &[], &previous);
         let first = plan.segments[0];
         t = first.t1_s();
-        state = VehicleState { position_m: first.curve.p2, velocity_mps: first.velocity(1.0) };
+        state = VehicleState::at(first.curve.p2, first.velocity(1.0), first.z_m[2], first.climb_rate_mps(1.0));
         previous = plan.segments[1..].to_vec();
     }
     (pilot, state, t, previous)

@@ -112,6 +112,8 @@ pub fn scenario_file(s: &Scene) -> ScenarioFile {
             Threat::Circle { c, r } => ThreatFile::Circle {
                 center_km: [coord(c.0, side), coord(c.1, side)],
                 radius_km: frac(*r, -1.0, 0.5 * side),
+                floor_m: None,
+                ceiling_m: None,
                 name: None,
             },
             Threat::Sector { c, r, axis, span } => ThreatFile::Sector {
@@ -119,10 +121,14 @@ pub fn scenario_file(s: &Scene) -> ScenarioFile {
                 radius_km: frac(*r, -1.0, 0.5 * side),
                 axis_deg: f64::from(*axis) / 50.0,
                 span_deg: f64::from(*span) / 150.0,
+                floor_m: None,
+                ceiling_m: None,
                 name: None,
             },
             Threat::Polygon { vs } => ThreatFile::Polygon {
                 vertices_km: vs.iter().take(12).map(|p| [coord(p.0, side), coord(p.1, side)]).collect(),
+                floor_m: None,
+                ceiling_m: None,
                 name: None,
             },
             Threat::Moving { c, r, v, manoeuvre } => ThreatFile::MovingCircle {
@@ -148,10 +154,12 @@ pub fn scenario_file(s: &Scene) -> ScenarioFile {
             max_km: Some([side + frac(e, 0.0, 0.3 * side), side + frac(n, 0.0, 0.3 * side)]),
             vertices_km: None,
         }),
+        terrain: None,
         start: StartFile {
             position_km: [frac(s.start.0, 0.0, side), frac(s.start.1, 0.0, side)],
             heading_deg: f64::from(s.heading) / 50.0,
             speed_kmh: vmin + frac(s.speed, -5.0, vmax - vmin + 5.0),
+            altitude_m: None,
         },
         goal: GoalFile {
             center_km: [coord(s.goal.0, side), coord(s.goal.1, side)],
@@ -162,6 +170,9 @@ pub fn scenario_file(s: &Scene) -> ScenarioFile {
             accel_mps2: [f64::from(s.accel.0) / 10.0, f64::from(s.accel.1) / 10.0],
             max_bank_deg: frac(s.bank, 0.0, 85.0),
             sensing_range_km: None,
+            climb_mps: None,
+            min_clearance_m: None,
+            ceiling_m: None,
         },
         threats,
         threat_motion: s.manoeuvre_default.then_some(MotionFile::RandomManoeuvre {

@@ -122,6 +122,12 @@ impl Airspace {
         self.volumes.iter().filter(|(_, v)| v.contains(p, z_m)).count()
     }
 
+    /// Spacing of the best-coverage grid, m.
+    #[must_use]
+    pub fn coverage_step_m(&self) -> f64 {
+        self.coverage.step_m()
+    }
+
     /// The best coverage at `p` (see the module's documentation): the least number of volumes
     /// over the flyable altitudes, read from a grid at the nearest node.
     #[must_use]

@@ -196,7 +196,13 @@ pub fn scaling_scene(
         if rng.random_bool(0.6) {
             let r: f64 = rng.random_range(3.0..10.0);
             if clear(x, y, r) {
-                list.push(ThreatFile::Circle { center_km: [x, y], radius_km: r, name: None });
+                list.push(ThreatFile::Circle {
+                    center_km: [x, y],
+                    radius_km: r,
+                    floor_m: None,
+                    ceiling_m: None,
+                    name: None,
+                });
             }
         } else {
             let r: f64 = rng.random_range(5.0..15.0);
@@ -206,6 +212,8 @@ pub fn scaling_scene(
                     radius_km: r,
                     axis_deg: rng.random_range(0.0..360.0),
                     span_deg: rng.random_range(40.0..200.0),
+                    floor_m: None,
+                    ceiling_m: None,
                     name: None,
                 });
             }
@@ -219,13 +227,17 @@ pub fn scaling_scene(
             max_km: [mission_km + 10.0, 0.25 * mission_km + 10.0],
         },
         fence: None,
-        start: StartFile { position_km: [0.0, 0.0], heading_deg: 0.0, speed_kmh: 125.0 },
+        terrain: None,
+        start: StartFile { position_km: [0.0, 0.0], heading_deg: 0.0, speed_kmh: 125.0, altitude_m: None },
         goal: GoalFile { center_km: [mission_km, 0.0], radius_km: 5.0 },
         vehicle: VehicleFile {
             speed_kmh: [100.0, 150.0],
             accel_mps2: [-5.0, 5.0],
             max_bank_deg: 30.0,
             sensing_range_km: None,
+            climb_mps: None,
+            min_clearance_m: None,
+            ceiling_m: None,
         },
         threats: list,
         threat_motion: None,

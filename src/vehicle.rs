@@ -64,20 +64,58 @@ impl VehicleLimits {
     }
 }
 
+/// Vertical limits of the vehicle and of the airspace it may use, SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerticalLimits {
+    /// Largest climb rate, m/s (> 0).
+    pub climb_max_mps: f64,
+    /// Largest descent rate, m/s (≤ 0: a descent is a negative vertical speed).
+    pub descent_max_mps: f64,
+    /// Least height above the terrain anywhere on the path, m.
+    pub min_clearance_m: f64,
+    /// Highest altitude, m above mean sea level.
+    pub ceiling_m: f64,
+}
+
+impl Default for VerticalLimits {
+    /// The documented defaults: ±5 m/s, 100 m above the ground, 5000 m.
+    fn default() -> Self {
+        Self { climb_max_mps: 5.0, descent_max_mps: -5.0, min_clearance_m: 100.0, ceiling_m: 5_000.0 }
+    }
+}
+
 /// Position and velocity of the UAV (paper eqs. 1–2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VehicleState {
-    /// Position, m.
+    /// Position in the plane, m.
     pub position_m: Vec2,
-    /// Velocity, m/s.
+    /// Velocity in the plane, m/s.
     pub velocity_mps: Vec2,
+    /// Altitude, m above mean sea level.
+    pub altitude_m: f64,
+    /// Vertical speed, m/s (positive up).
+    pub climb_mps: f64,
 }
 
 impl VehicleState {
-    /// State from position, heading (rad, 0 = east, counter-clockwise) and speed (m/s).
+    /// Level state from position, heading (rad, 0 = east, counter-clockwise) and speed (m/s),
+    /// at altitude 0.
     #[must_use]
     pub fn new(position_m: Vec2, heading_rad: f64, speed_mps: f64) -> Self {
-        Self { position_m, velocity_mps: speed_mps * heading_unit(heading_rad) }
+        Self { position_m, velocity_mps: speed_mps * heading_unit(heading_rad), altitude_m: 0.0, climb_mps: 0.0 }
+    }
+
+    /// State in the plane at `position_m` with `velocity_mps`, at `altitude_m` climbing at
+    /// `climb_mps`.
+    #[must_use]
+    pub fn at(position_m: Vec2, velocity_mps: Vec2, altitude_m: f64, climb_mps: f64) -> Self {
+        Self { position_m, velocity_mps, altitude_m, climb_mps }
+    }
+
+    /// The same state at another altitude and vertical speed.
+    #[must_use]
+    pub fn with_altitude(self, altitude_m: f64, climb_mps: f64) -> Self {
+        Self { altitude_m, climb_mps, ..self }
     }
 
     /// Speed, m/s.

@@ -153,7 +153,7 @@ fn threat_ids_sit_inside_their_threats_clear_of_every_outline() {
         .enumerate()
         .filter_map(|(k, t)| match t {
             ThreatSpec::Static { shape, .. } => Some((k, shape)),
-            ThreatSpec::Moving { .. } => None,
+            ThreatSpec::Moving { .. } | ThreatSpec::Radar { .. } => None,
         })
         .collect();
     // about a label's half height on this plot: 9 px at some 6.6 px per km

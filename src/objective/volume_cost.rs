@@ -281,7 +281,7 @@ mod tests {
                     ceiling_m: 4_000.0,
                 },
                 Volume::column(Shape::Circle(Circle::new(Vec2::new(-12_000.0, 15_000.0), 4_000.0))),
-                Volume::Radar(Box::new(RadarMask::sea_level(
+                Volume::Radar(std::sync::Arc::new(RadarMask::sea_level(
                     Radar::new(Vec2::new(30_000.0, -40_000.0), 25.0, 0.0, 40_000.0, 2f64.to_radians(), 0.0, 10_000.0)
                         .expect("valid"),
                 ))),

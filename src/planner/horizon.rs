@@ -29,8 +29,14 @@ struct Candidate {
 }
 
 impl Candidate {
+    /// Within the vehicle's limits and clear of the ground: what a flown plan must be.
     fn vehicle_ok(&self) -> bool {
-        self.violations.vehicle <= FEASIBILITY_TOL
+        self.violations.vehicle <= FEASIBILITY_TOL && self.violations.terrain <= FEASIBILITY_TOL
+    }
+
+    /// How far the plan is from flyable (vehicle limits and ground together).
+    fn unflyable(&self) -> f64 {
+        self.violations.vehicle.max(self.violations.terrain)
     }
 
     fn clearance_ok(&self) -> bool {
@@ -58,8 +64,8 @@ impl Candidate {
             return a > b;
         }
         // neither can be flown: the one closer to flyable
-        if !a.0 && (self.violations.vehicle - other.violations.vehicle).abs() > 1e-9 {
-            return self.violations.vehicle < other.violations.vehicle;
+        if !a.0 && (self.unflyable() - other.unflyable()).abs() > 1e-9 {
+            return self.unflyable() < other.unflyable();
         }
         if !a.1 && (self.near.max(0.0) - other.near.max(0.0)).abs() > 1e-6 {
             return self.near < other.near;
@@ -130,7 +136,10 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
             .filter_map(|(k, x)| {
                 let f = problem.objective(x, None);
                 let v = problem.violations(x);
-                let ok = v.vehicle <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL && v.keep_out <= KEEP_OUT_TOL;
+                let ok = v.vehicle <= FEASIBILITY_TOL
+                    && v.terrain <= FEASIBILITY_TOL
+                    && v.clearance <= FEASIBILITY_TOL
+                    && v.keep_out <= KEEP_OUT_TOL;
                 (ok && f < bar).then_some((f, k))
             })
             .collect();
@@ -213,7 +222,7 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         let out = solver::solve(&restored, &b.x, settings);
         evaluations += out.evaluations;
         let v = restored.violations(&out.x);
-        if v.vehicle <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL {
+        if v.vehicle <= FEASIBILITY_TOL && v.terrain <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL {
             best = Some(candidate(out.x, out.objective));
         }
     }

@@ -15,6 +15,7 @@ pub mod greedy;
 pub mod horizon;
 pub mod through_out;
 pub mod velocity_obstacle;
+mod vertical;
 
 use crate::scenario::Scenario;
 use crate::sim::{self, SimConfig, SimRecord};

@@ -11,10 +11,11 @@
 use super::global::{self, Route, RouteProblem};
 use super::horizon;
 use super::velocity_obstacle::{AbsoluteCone, closest_approach, risk};
-use crate::geometry::{Aabb, TimedBezier, Vec2};
+use super::vertical::Altitude;
+use crate::geometry::{Aabb, TimedBezier, Vec2, Vec3};
 use crate::objective::chain::ChainFrame;
 use crate::objective::terms::ChordCost;
-use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal};
+use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3};
 use crate::scenario::Scenario;
 use crate::sim::{HorizonPlan, Pilot};
 use crate::solver::SolverSettings;
@@ -69,6 +70,8 @@ struct Guidance {
     points: Vec<Vec2>,
     s_m: Vec<f64>,
     remaining_m: Vec<f64>,
+    /// Altitude of each point, where altitude is planned (its remaining cost is then 3-D).
+    z_m: Option<Vec<f64>>,
 }
 
 impl Guidance {
@@ -87,7 +90,20 @@ impl Guidance {
         for i in (0..points.len().saturating_sub(1)).rev() {
             remaining_m[i] = remaining_m[i + 1] + field.segment_cost_m(points[i], points[i + 1], exposure_weight);
         }
-        Self { route, points, s_m, remaining_m }
+        Self { route, points, s_m, remaining_m, z_m: None }
+    }
+
+    /// The altitude the route flies at `p` (projected onto it from `from_s_m` on).
+    fn altitude_near(&self, p: Vec2, from_s_m: f64) -> Option<f64> {
+        let z = self.z_m.as_ref()?;
+        let s = self.route.project(p, from_s_m);
+        let k = self.s_m.partition_point(|v| *v < s).min(z.len().saturating_sub(1));
+        if k == 0 {
+            return z.first().copied();
+        }
+        let (s0, s1) = (self.s_m[k - 1], self.s_m[k]);
+        let f = if s1 > s0 { ((s - s0) / (s1 - s0)).clamp(0.0, 1.0) } else { 1.0 };
+        Some(z[k - 1] + f * (z[k] - z[k - 1]))
     }
 }
 
@@ -247,6 +263,8 @@ pub struct ThroughOut<'a> {
     deadline: Option<Instant>,
     /// Whether the last plan was the tracked route rather than an SQP solution.
     tracked_last: bool,
+    /// Where altitude is planned.
+    altitude: Option<Altitude>,
 }
 
 impl<'a> ThroughOut<'a> {
@@ -261,7 +279,9 @@ impl<'a> ThroughOut<'a> {
     /// horizons without guidance, flying by the straight distance to the arrival circle.
     #[must_use]
     pub fn with_deadline(scenario: &'a Scenario, deadline: Option<Instant>) -> Self {
-        let field = scenario.static_field();
+        // with altitude planned, every footprint (radars as their range) gives graph nodes
+        let altitude = Altitude::new(scenario);
+        let field = if altitude.is_some() { scenario.column_field() } else { scenario.static_field() };
         let p = &scenario.planner;
         let segment_length_m = p.cruise_speed_mps * p.segment_time_s;
         let mut notes = Vec::new();
@@ -286,12 +306,13 @@ impl<'a> ThroughOut<'a> {
             solver: SolverSettings { max_evaluations: 120, ftol_rel: 1e-7, xtol_abs: 1e-5 },
             deadline,
             tracked_last: false,
+            altitude,
         };
         // from inside the arrival circle there is nothing to plan (and no route to search)
         if scenario.goal.contains(scenario.start.position_m) {
             me.notes.push("the start lies inside the arrival circle: the mission is complete before it starts".into());
         } else if p.global_guidance {
-            me.reroute(scenario.start.position_m);
+            me.reroute(scenario.start.position_m, scenario.start.altitude_m);
         }
         me
     }
@@ -312,16 +333,26 @@ impl<'a> ThroughOut<'a> {
         RouteProblem::for_scenario(self.scenario, &self.field, self.scenario.planner.exposure_weight, from)
     }
 
-    fn reroute(&mut self, from: Vec2) {
+    fn reroute(&mut self, from: Vec2, from_altitude_m: f64) {
         let problem = self.route_problem(from);
         match global::plan_route_until(&problem, self.deadline) {
             Ok(route) => {
-                self.guidance = Some(Guidance::new(
+                let mut g = Guidance::new(
                     route,
                     &self.field,
                     self.scenario.planner.exposure_weight,
                     0.5 * self.segment_length_m,
-                ));
+                );
+                if let Some(alt) = &self.altitude {
+                    let (z, remaining, feasible) = alt.route_altitudes(&g.route, &g.points, from_altitude_m);
+                    g.z_m = Some(z);
+                    g.remaining_m = remaining;
+                    let note = "no altitude profile of the global route keeps within the climb limits over the ground; the horizons climb as they can";
+                    if !feasible && !self.notes.iter().any(|n| n == note) {
+                        self.notes.push(note.into());
+                    }
+                }
+                self.guidance = Some(g);
                 self.progress_s = 0.0;
             }
             Err(why) => {
@@ -347,26 +378,38 @@ impl<'a> ThroughOut<'a> {
         let Some(g) = guide else {
             return Terminal::GoalDistance { center_m: goal.center_m, radius_m: goal.radius_m };
         };
+        let (window, direct) = self.window(g, p0, len);
+        let points = window.iter().map(|&i| g.points[i]).collect();
+        let remaining_m = window.iter().map(|&i| g.remaining_m[i]).collect();
+        Terminal::Route { points, remaining_m, direct }
+    }
+
+    /// The route points of the cost-to-go window ahead of `p0` (at least the last one), and
+    /// whether the window reaches the route's end.
+    fn window(&self, g: &Guidance, p0: Vec2, len: f64) -> (Vec<usize>, bool) {
         let n = self.scenario.planner.horizon_segments as f64;
         let s_now = g.route.project(p0, (self.progress_s - self.segment_length_m).max(0.0));
         let s_end = s_now + (n + 2.0) * len;
-        let mut points = Vec::new();
-        let mut remaining_m = Vec::new();
-        for (i, s) in g.s_m.iter().enumerate() {
-            if *s > s_now && *s <= s_end {
-                points.push(g.points[i]);
-                remaining_m.push(g.remaining_m[i]);
-            }
-        }
+        let mut window: Vec<usize> = (0..g.s_m.len()).filter(|&i| g.s_m[i] > s_now && g.s_m[i] <= s_end).collect();
         let last = g.points.len().saturating_sub(1);
-        let direct = points.is_empty() || g.s_m.get(last).is_some_and(|s| *s <= s_end);
-        if points.is_empty() {
-            if let (Some(q), Some(r)) = (g.points.last(), g.remaining_m.last()) {
-                points.push(*q);
-                remaining_m.push(*r);
-            }
+        let direct = window.is_empty() || g.s_m.get(last).is_some_and(|s| *s <= s_end);
+        if window.is_empty() && !g.points.is_empty() {
+            window.push(last);
         }
-        Terminal::Route { points, remaining_m, direct }
+        (window, direct)
+    }
+
+    /// The 3-D cost-to-go over the same window (straight at the present altitude to the
+    /// arrival circle without a route).
+    fn terminal3(&self, guide: Option<&Guidance>, p0: Vec2, z0: f64, len: f64) -> Terminal3 {
+        let Some((g, z)) = guide.and_then(|g| g.z_m.as_ref().map(|z| (g, z))) else {
+            return Terminal3 { points: Vec::new(), remaining_m: Vec::new(), direct: true };
+        };
+        let _ = z0;
+        let (window, direct) = self.window(g, p0, len);
+        let points = window.iter().map(|&i| Vec3::new(g.points[i].x, g.points[i].y, z[i])).collect();
+        let remaining_m = window.iter().map(|&i| g.remaining_m[i]).collect();
+        Terminal3 { points, remaining_m, direct }
     }
 }
 
@@ -503,7 +546,7 @@ impl Pilot for ThroughOut<'_> {
             let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
             let off = g.route.point_at(s_now).distance(p0);
             if off > (2.0 * len).max(3_000.0) {
-                self.reroute(p0);
+                self.reroute(p0, state.altitude_m);
             } else {
                 self.progress_s = self.progress_s.max(s_now);
             }
@@ -515,7 +558,7 @@ impl Pilot for ThroughOut<'_> {
             segments: n,
             length_scale_m: len,
             time_scale_s: t_nom,
-            vertical: None,
+            vertical: self.altitude.as_ref().map(|a| a.frame(&state, t_nom)),
         };
         let dur_bounds = ((0.05 * t_nom).max(5.0), 2.0 * t_nom);
 
@@ -632,8 +675,45 @@ impl Pilot for ThroughOut<'_> {
                 region = region.including(*q);
             }
         }
-        let cost = local_cost(&self.field, s, region);
-        let keep_out = self.keep_out(p0, region, len);
+        // with altitude planned, the horizon's cost, cost-to-go and evasion are 3-D; the
+        // plane's cost then only knows the arrival circle
+        let (cost, terminal, keep_out, vertical) = match &self.altitude {
+            None => (local_cost(&self.field, s, region), terminal, self.keep_out(p0, region, len), None),
+            Some(alt) => {
+                let t3 = self.terminal3(self.guidance.as_ref(), p0, state.altitude_m, len);
+                let mut window = vec![Vec3::new(p0.x, p0.y, state.altitude_m)];
+                window.extend(t3.points.iter().copied());
+                let spec = alt.spec(
+                    alt.local_cost(&region),
+                    t3,
+                    alt.keep_out(p0, state.altitude_m, &region, &window),
+                    dur_bounds.1 * l.speed_max_mps,
+                );
+                let goal_only = ChordCost::new(Vec::new(), p.exposure_weight, s.goal);
+                (
+                    goal_only,
+                    Terminal::GoalDistance { center_m: s.goal.center_m, radius_m: s.goal.radius_m },
+                    Vec::new(),
+                    Some(spec),
+                )
+            }
+        };
+        // the starts' altitudes: the route's, within the climb rates and over the ground
+        let route_altitude = |q: Vec2| {
+            self.guidance
+                .as_ref()
+                .and_then(|g| g.altitude_near(q, (self.progress_s - len).max(0.0)))
+                .unwrap_or(state.altitude_m)
+        };
+        let fallback = match &self.altitude {
+            Some(alt) => {
+                for x in &mut starts {
+                    *x = alt.with_altitudes(&frame, x, &state, route_altitude);
+                }
+                alt.with_altitudes(&frame, &fallback, &state, route_altitude)
+            }
+            None => fallback,
+        };
 
         // moving threats: clearance constraints for those that can come near, eq. 16 when risky
         let horizon_s = n as f64 * dur_bounds.1;
@@ -710,9 +790,12 @@ impl Pilot for ThroughOut<'_> {
                 duration_preference_m: 0.01 * len,
                 duration_bounds_s: dur_bounds,
             },
-            vertical: None,
+            vertical,
         };
-        starts.extend(escapes);
+        match &self.altitude {
+            Some(alt) => starts.extend(escapes.iter().map(|x| alt.with_altitudes(&frame, x, &state, route_altitude))),
+            None => starts.extend(escapes),
+        }
 
         // Route tracking: the route's corners rounded into a flyable chain from the present
         // state. Where SQP lands in a worse local optimum (sharp corners near a covered
@@ -720,7 +803,8 @@ impl Pilot for ThroughOut<'_> {
         // plan, judged by the same mission cost-to-go.
         let judge = (spec.cost.clone(), spec.terminal.clone());
         let evade = ChordCost::new(spec.keep_out.clone(), 1.0, s.goal);
-        let tracked = if known.is_empty() { self.track_route(state, t_s) } else { None };
+        // (in the plane: the tracker rounds the route's corners in the plane only)
+        let tracked = if known.is_empty() && self.altitude.is_none() { self.track_route(state, t_s) } else { None };
         // While the route is being tracked and can be tracked on, SQP has that flyable plan to
         // beat: a solve that cannot within a shorter budget seldom does with a longer one, and
         // the other starts, there to find a better basin than the previous plan's, would only
@@ -746,7 +830,7 @@ impl Pilot for ThroughOut<'_> {
             if cost_track < cost_solved - TRACK_PREFERENCE_M - TRACK_PREFERENCE_RATIO * cost_solved.abs() {
                 self.tracked_last = true;
                 return HorizonPlan {
-                    segments: track,
+                    segments: track.into_iter().map(|sg| sg.level_at(state.altitude_m)).collect(),
                     evaluations: solved.evaluations,
                     feasible: true,
                     fallback: false,
@@ -757,6 +841,12 @@ impl Pilot for ThroughOut<'_> {
         self.tracked_last = false;
         if known.is_empty() {
             solved.replan_after_s = hold_until(&solved.segments, t_s, t_nom);
+        }
+        if self.altitude.is_none() {
+            // planned in the plane: flown level at the present altitude
+            for sg in &mut solved.segments {
+                *sg = sg.level_at(state.altitude_m);
+            }
         }
         solved
     }

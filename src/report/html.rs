@@ -56,6 +56,15 @@ pub fn html(scenario: &Scenario, result: &PlanResult) -> String {
                 "id": id,
                 "ring": shape.outline().iter().map(|p| [r3(p.x / 1000.0), r3(p.y / 1000.0)]).collect::<Vec<_>>(),
             })),
+            // a radar's range: where it may see the UAV
+            ThreatSpec::Radar { radar, .. } => Some(json!({
+                "id": id,
+                "ring": crate::threat::Circle::new(radar.center_m(), radar.range_m())
+                    .outline(180)
+                    .iter()
+                    .map(|p| [r3(p.x / 1000.0), r3(p.y / 1000.0)])
+                    .collect::<Vec<_>>(),
+            })),
             ThreatSpec::Moving { .. } => None,
         })
         .collect();

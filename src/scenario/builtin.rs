@@ -3,8 +3,8 @@
 //! Each preset is a scenario file under `scenarios/`, compiled in with `include_str!`, so
 //! `uavplan scenario show <name>` prints exactly the file a user would start from.
 
-use super::Scenario;
-use super::load::{Format, ScenarioError, from_str};
+use super::load::{Format, ScenarioError, from_str_in};
+use super::{Scenario, TerrainSource};
 
 /// A built-in scenario.
 #[derive(Debug, Clone, Copy)]
@@ -23,7 +23,7 @@ impl Preset {
     /// # Errors
     /// Never for the shipped presets (a test checks every one).
     pub fn load(&self) -> Result<Scenario, ScenarioError> {
-        from_str(self.source, Format::Toml)
+        from_str_in(self.source, Format::Toml, &TerrainSource::Embedded)
     }
 }
 
@@ -38,6 +38,18 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "crescent-gap", source: include_str!("../../scenarios/crescent-gap.toml"), paper_time_s: None },
     Preset { name: "ring-gap", source: include_str!("../../scenarios/ring-gap.toml"), paper_time_s: None },
     Preset { name: "highlands", source: include_str!("../../scenarios/highlands.toml"), paper_time_s: None },
+    Preset { name: "ridge-pass", source: include_str!("../../scenarios/ridge-pass.toml"), paper_time_s: None },
+];
+
+/// The presets' DEMs, by the file name their scenarios give (synthetic terrain, see
+/// [`crate::terrain::synth`]).
+pub const TERRAIN_FILES: &[(&str, &[u8])] = &[
+    ("terrain/ridge-pass.tif", include_bytes!("../../scenarios/terrain/ridge-pass.tif")),
+    ("terrain/low-ceiling.tif", include_bytes!("../../scenarios/terrain/low-ceiling.tif")),
+    ("terrain/high-floor.tif", include_bytes!("../../scenarios/terrain/high-floor.tif")),
+    ("terrain/terrain-movers.tif", include_bytes!("../../scenarios/terrain/terrain-movers.tif")),
+    ("terrain/radar-valley.tif", include_bytes!("../../scenarios/terrain/radar-valley.tif")),
+    ("terrain/radar-exposed.tif", include_bytes!("../../scenarios/terrain/radar-exposed.tif")),
 ];
 
 /// The preset called `name`.

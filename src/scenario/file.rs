@@ -22,6 +22,10 @@ pub struct ScenarioFile {
     /// Optional hard boundary the UAV must stay inside.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fence: Option<FenceFile>,
+    /// Optional digital elevation model of the ground; with it, altitude is planned over
+    /// the terrain.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainFile>,
     /// Initial state.
     pub start: StartFile,
     /// Mission (arrival) area.
@@ -67,6 +71,15 @@ pub struct FenceFile {
     pub vertices_km: Option<Vec<[f64; 2]>>,
 }
 
+/// The ground under the mission.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainFile {
+    /// A GeoTIFF (`.tif`) or SRTM (`.hgt`) DEM, relative to the scenario file; heights in
+    /// metres above mean sea level.
+    pub file: String,
+}
+
 /// Initial state of the UAV.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -78,6 +91,10 @@ pub struct StartFile {
     pub heading_deg: f64,
     /// Airspeed, km/h.
     pub speed_kmh: f64,
+    /// Altitude, m above mean sea level. Default: `vehicle.min_clearance_m` above the
+    /// ground at the start (above sea level without terrain).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_m: Option<f64>,
 }
 
 /// Mission area: the mission ends when the UAV enters this circle.
@@ -105,6 +122,16 @@ pub struct VehicleFile {
     /// Range within which moving threats are sensed, km.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensing_range_km: Option<f64>,
+    /// Vertical speed range `[largest descent (≤ 0), largest climb (> 0)]`, m/s. Default
+    /// `[-5, 5]`.
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "point::exact_opt")]
+    pub climb_mps: Option<[f64; 2]>,
+    /// Least height above the terrain anywhere on the path, m. Default 100.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_clearance_m: Option<f64>,
+    /// Highest altitude, m above mean sea level. Default 5000.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ceiling_m: Option<f64>,
 }
 
 fn default_bank_deg() -> f64 {
@@ -120,12 +147,18 @@ fn default_bank_deg() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", try_from = "raw::ThreatRaw")]
 pub enum ThreatFile {
-    /// Disc.
+    /// Disc (a vertical cylinder between `floor_m` and `ceiling_m`).
     Circle {
         /// Centre, km.
         center_km: [f64; 2],
         /// Radius, km.
         radius_km: f64,
+        /// Lowest altitude covered, m above mean sea level (default: the whole column).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        floor_m: Option<f64>,
+        /// Highest altitude covered, m above mean sea level (default: the whole column).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        ceiling_m: Option<f64>,
         /// Optional label.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
@@ -140,14 +173,48 @@ pub enum ThreatFile {
         axis_deg: f64,
         /// Full opening angle, degrees, in `(0, 360]`.
         span_deg: f64,
+        /// Lowest altitude covered, m above mean sea level (default: the whole column).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        floor_m: Option<f64>,
+        /// Highest altitude covered, m above mean sea level (default: the whole column).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        ceiling_m: Option<f64>,
         /// Optional label.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
     },
-    /// Simple polygon (convex or not).
+    /// Simple polygon (convex or not): a prism between `floor_m` and `ceiling_m`.
     Polygon {
         /// Vertices, km, in order; the ring closes itself.
         vertices_km: Vec<[f64; 2]>,
+        /// Lowest altitude covered, m above mean sea level (default: the whole column).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        floor_m: Option<f64>,
+        /// Highest altitude covered, m above mean sea level (default: the whole column).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        ceiling_m: Option<f64>,
+        /// Optional label.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+    },
+    /// A ground radar: exposed where it has line of sight within its range
+    /// (`crate::threat::Radar`).
+    Radar {
+        /// Site, km.
+        center_km: [f64; 2],
+        /// Antenna height above the ground at the site, m.
+        antenna_agl_m: f64,
+        /// Slant range, km.
+        range_km: f64,
+        /// Lowest elevation angle seen, degrees (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        min_elevation_deg: Option<f64>,
+        /// Lowest altitude seen, m above mean sea level (default: no floor).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        floor_m: Option<f64>,
+        /// Highest altitude seen, m above mean sea level (default: no ceiling).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        ceiling_m: Option<f64>,
         /// Optional label.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
@@ -325,6 +392,7 @@ mod raw {
         Sector,
         Polygon,
         MovingCircle,
+        Radar,
     }
 
     /// Every key of every threat kind.
@@ -347,6 +415,16 @@ mod raw {
         #[serde(default)]
         manoeuvre: Option<MotionFile>,
         #[serde(default)]
+        floor_m: Option<f64>,
+        #[serde(default)]
+        ceiling_m: Option<f64>,
+        #[serde(default)]
+        antenna_agl_m: Option<f64>,
+        #[serde(default)]
+        range_km: Option<f64>,
+        #[serde(default)]
+        min_elevation_deg: Option<f64>,
+        #[serde(default)]
         name: Option<String>,
     }
 
@@ -365,6 +443,11 @@ mod raw {
         key(r.vertices_km.is_some(), "vertices_km");
         key(r.velocity_mps.is_some(), "velocity_mps");
         key(r.manoeuvre.is_some(), "manoeuvre");
+        key(r.floor_m.is_some(), "floor_m");
+        key(r.ceiling_m.is_some(), "ceiling_m");
+        key(r.antenna_agl_m.is_some(), "antenna_agl_m");
+        key(r.range_km.is_some(), "range_km");
+        key(r.min_elevation_deg.is_some(), "min_elevation_deg");
         out
     }
 
@@ -388,26 +471,51 @@ mod raw {
             let keys = given(&r);
             match r.kind {
                 ThreatKind::Circle => {
-                    only("circle", &keys, &["center_km", "radius_km"])?;
+                    only("circle", &keys, &["center_km", "radius_km", "floor_m", "ceiling_m"])?;
                     Ok(ThreatFile::Circle {
                         center_km: need(r.center_km, "center_km")?,
                         radius_km: need(r.radius_km, "radius_km")?,
+                        floor_m: r.floor_m,
+                        ceiling_m: r.ceiling_m,
                         name: r.name,
                     })
                 }
                 ThreatKind::Sector => {
-                    only("sector", &keys, &["center_km", "radius_km", "axis_deg", "span_deg"])?;
+                    only("sector", &keys, &["center_km", "radius_km", "axis_deg", "span_deg", "floor_m", "ceiling_m"])?;
                     Ok(ThreatFile::Sector {
                         center_km: need(r.center_km, "center_km")?,
                         radius_km: need(r.radius_km, "radius_km")?,
                         axis_deg: need(r.axis_deg, "axis_deg")?,
                         span_deg: need(r.span_deg, "span_deg")?,
+                        floor_m: r.floor_m,
+                        ceiling_m: r.ceiling_m,
                         name: r.name,
                     })
                 }
                 ThreatKind::Polygon => {
-                    only("polygon", &keys, &["vertices_km"])?;
-                    Ok(ThreatFile::Polygon { vertices_km: need(r.vertices_km, "vertices_km")?, name: r.name })
+                    only("polygon", &keys, &["vertices_km", "floor_m", "ceiling_m"])?;
+                    Ok(ThreatFile::Polygon {
+                        vertices_km: need(r.vertices_km, "vertices_km")?,
+                        floor_m: r.floor_m,
+                        ceiling_m: r.ceiling_m,
+                        name: r.name,
+                    })
+                }
+                ThreatKind::Radar => {
+                    only(
+                        "radar",
+                        &keys,
+                        &["center_km", "antenna_agl_m", "range_km", "min_elevation_deg", "floor_m", "ceiling_m"],
+                    )?;
+                    Ok(ThreatFile::Radar {
+                        center_km: need(r.center_km, "center_km")?,
+                        antenna_agl_m: need(r.antenna_agl_m, "antenna_agl_m")?,
+                        range_km: need(r.range_km, "range_km")?,
+                        min_elevation_deg: r.min_elevation_deg,
+                        floor_m: r.floor_m,
+                        ceiling_m: r.ceiling_m,
+                        name: r.name,
+                    })
                 }
                 ThreatKind::MovingCircle => {
                     only("moving_circle", &keys, &["center_km", "radius_km", "velocity_mps", "manoeuvre"])?;

@@ -279,7 +279,7 @@ pub fn geojson_scenario(text: &str, settings: &ImportSettings) -> Result<String,
         threats,
     };
     let value = serde_json::to_value(&out).map_err(|e| ImportError::Parse(e.to_string()))?;
-    match from_geographic(value, Format::Json, None) {
+    match from_geographic(value, Format::Json, None, &super::TerrainSource::Dir(std::path::PathBuf::from("."))) {
         Ok(_) => {}
         Err(ScenarioError::Invalid(problems)) => {
             return Err(ImportError::Invalid(

@@ -5,6 +5,7 @@
 //! instead of stopping at the first.
 
 use super::file::{FenceFile, MotionFile, PlannerFile, ScenarioFile, ThreatFile};
+use super::vertical::{self, TerrainSource};
 use super::{Fence, Goal, PlannerSettings, Scenario, ThreatSpec, builtin, geo};
 use crate::geo::{GeoPoint, LocalFrame};
 use crate::geometry::{Aabb, Vec2};
@@ -12,7 +13,7 @@ use crate::threat::{Circle, MotionModel, MovingCircle, Polygon, Sector, Shape};
 use crate::units::{deg_to_rad, km_to_m, kmh_to_mps};
 use crate::vehicle::{VehicleLimits, VehicleState};
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Most threats a scenario may hold.
 pub const MAX_THREATS: usize = 50_000;
@@ -143,6 +144,11 @@ pub enum Format {
 /// # Errors
 /// [`ScenarioError::Empty`], [`ScenarioError::Parse`] or [`ScenarioError::Invalid`].
 pub fn from_str(text: &str, format: Format) -> Result<Scenario, ScenarioError> {
+    from_str_in(text, format, &TerrainSource::Dir(PathBuf::from(".")))
+}
+
+/// As [`from_str`], with the DEM looked for in `source`.
+pub(crate) fn from_str_in(text: &str, format: Format, source: &TerrainSource) -> Result<Scenario, ScenarioError> {
     // editors on Windows start UTF-8 files with a byte-order mark; neither parser accepts it
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if text.trim().is_empty() {
@@ -155,14 +161,17 @@ pub fn from_str(text: &str, format: Format) -> Result<Scenario, ScenarioError> {
             Format::Toml => toml::from_str::<serde_json::Value>(text).ok(),
         };
         if let Some(value) = value.filter(geo::is_geographic) {
-            return from_geographic(value, format, None);
+            return from_geographic(value, format, None, source);
         }
     }
     let file = match format {
         Format::Json => parse_json(text)?,
         Format::Toml => parse_toml(text)?,
     };
-    from_file(file)
+    let mut s = validate(file)?;
+    s.terrain_source = source.clone();
+    vertical::attach(&mut s)?;
+    Ok(s)
 }
 
 /// Validates a document that names an origin or gives positions in lat/lon: projects it into
@@ -174,6 +183,7 @@ pub(crate) fn from_geographic(
     doc: serde_json::Value,
     format: Format,
     origin_override: Option<GeoPoint>,
+    source: &TerrainSource,
 ) -> Result<Scenario, ScenarioError> {
     let (local, frame) = geo::to_local(&doc, origin_override).map_err(ScenarioError::Invalid)?;
     let file: ScenarioFile = serde_path_to_error::deserialize(local).map_err(|e| ScenarioError::Parse {
@@ -186,9 +196,11 @@ pub(crate) fn from_geographic(
         line: None,
         column: None,
     })?;
-    let mut s = from_file(file)?;
+    let mut s = validate(file)?;
     s.frame = frame;
     s.source = Some(doc);
+    s.terrain_source = source.clone();
+    vertical::attach(&mut s)?;
     Ok(s)
 }
 
@@ -307,7 +319,10 @@ pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
         _ if text.trim_start().starts_with(['{', '[']) => Format::Json,
         _ => Format::Toml,
     };
-    from_str(&text, format)
+    // a DEM is named relative to the scenario file
+    let dir = path.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    let dir = if dir.as_os_str().is_empty() { PathBuf::from(".") } else { dir };
+    from_str_in(&text, format, &TerrainSource::Dir(dir))
 }
 
 /// A preset by name, or else a file by path.
@@ -327,16 +342,16 @@ pub fn resolve(name_or_path: &str) -> Result<Scenario, ScenarioError> {
 
 /// Collects problems while walking a file.
 #[derive(Default)]
-struct Check {
-    problems: Vec<FieldProblem>,
+pub(super) struct Check {
+    pub(super) problems: Vec<FieldProblem>,
 }
 
 impl Check {
-    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
+    pub(super) fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
         self.problems.push(FieldProblem { path: path.into(), message: message.into() });
     }
 
-    fn finite(&mut self, path: &str, v: f64) -> bool {
+    pub(super) fn finite(&mut self, path: &str, v: f64) -> bool {
         if v.is_finite() {
             true
         } else {
@@ -346,14 +361,14 @@ impl Check {
     }
 
     /// A pair of finite numbers (e.g. a velocity).
-    fn pair(&mut self, path: &str, p: [f64; 2]) -> bool {
+    pub(super) fn pair(&mut self, path: &str, p: [f64; 2]) -> bool {
         let a = self.finite(&format!("{path}[0]"), p[0]);
         let b = self.finite(&format!("{path}[1]"), p[1]);
         a && b
     }
 
     /// A position, km: finite and within [`MAX_COORDINATE_KM`] of the origin on each axis.
-    fn point(&mut self, path: &str, p: [f64; 2]) -> bool {
+    pub(super) fn point(&mut self, path: &str, p: [f64; 2]) -> bool {
         let mut ok = true;
         for (k, v) in p.iter().enumerate() {
             ok &= self.within(&format!("{path}[{k}]"), *v, -MAX_COORDINATE_KM, MAX_COORDINATE_KM);
@@ -362,7 +377,7 @@ impl Check {
     }
 
     /// A radius, km: in `(0, MAX_RADIUS_KM]`.
-    fn radius(&mut self, path: &str, v: f64) -> bool {
+    pub(super) fn radius(&mut self, path: &str, v: f64) -> bool {
         if !self.positive(path, v) {
             return false;
         }
@@ -373,7 +388,7 @@ impl Check {
         true
     }
 
-    fn positive(&mut self, path: &str, v: f64) -> bool {
+    pub(super) fn positive(&mut self, path: &str, v: f64) -> bool {
         if !self.finite(path, v) {
             return false;
         }
@@ -385,7 +400,7 @@ impl Check {
         }
     }
 
-    fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64) -> bool {
+    pub(super) fn within(&mut self, path: &str, v: f64, lo: f64, hi: f64) -> bool {
         if !self.finite(path, v) {
             return false;
         }
@@ -399,7 +414,7 @@ impl Check {
 }
 
 /// A number as a reader wants to see it in a message: `-5`, `0.25`, `1e300` (not 301 digits).
-fn num(v: f64) -> String {
+pub(super) fn num(v: f64) -> String {
     if v != 0.0 && v.is_finite() && !(1e-6..1e9).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
 }
 
@@ -412,6 +427,13 @@ fn v2(p: [f64; 2]) -> Vec2 {
 /// # Errors
 /// [`ScenarioError::Invalid`] listing every problem found.
 pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
+    let mut s = validate(file)?;
+    vertical::attach(&mut s)?;
+    Ok(s)
+}
+
+/// Validates a km-frame file, without its terrain (see [`vertical::attach`]).
+fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     let mut ck = Check::default();
 
     if file.name.trim().is_empty() {
@@ -574,6 +596,7 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
 
     // Planner.
     let planner = check_planner(&mut ck, &file.planner, start.speed_mps(), &vehicle, vehicle_ok);
+    let vertical_limits = vertical::check_limits(&mut ck, &file, vehicle.speed_min_mps);
 
     if !ck.problems.is_empty() {
         return Err(ScenarioError::Invalid(ck.problems));
@@ -590,6 +613,10 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         threats,
         threat_motion,
         planner,
+        vertical: vertical_limits,
+        terrain: None,
+        airspace: None,
+        terrain_source: TerrainSource::Dir(PathBuf::from(".")),
         file,
         frame: LocalFrame::default_origin(),
         source: None,
@@ -684,21 +711,25 @@ fn check_motion(ck: &mut Check, path: &str, m: &MotionFile) -> MotionModel {
 fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: MotionModel) -> Option<ThreatSpec> {
     let before = ck.problems.len();
     let spec = match t {
-        ThreatFile::Circle { center_km, radius_km, name } => {
+        ThreatFile::Circle { center_km, radius_km, floor_m, ceiling_m, name } => {
             ck.point(&format!("{path}.center_km"), *center_km);
             ck.radius(&format!("{path}.radius_km"), *radius_km);
+            let (floor_m, ceiling_m) = vertical::check_extent(ck, path, *floor_m, *ceiling_m);
             ThreatSpec::Static {
                 name: name.clone(),
                 shape: Shape::Circle(Circle::new(v2(*center_km), km_to_m(*radius_km))),
+                floor_m,
+                ceiling_m,
             }
         }
-        ThreatFile::Sector { center_km, radius_km, axis_deg, span_deg, name } => {
+        ThreatFile::Sector { center_km, radius_km, axis_deg, span_deg, floor_m, ceiling_m, name } => {
             ck.point(&format!("{path}.center_km"), *center_km);
             ck.radius(&format!("{path}.radius_km"), *radius_km);
             ck.within(&format!("{path}.axis_deg"), *axis_deg, -MAX_ANGLE_DEG, MAX_ANGLE_DEG);
             if ck.finite(&format!("{path}.span_deg"), *span_deg) && !(*span_deg > 0.0 && *span_deg <= 360.0) {
                 ck.fail(format!("{path}.span_deg"), format!("must be in (0, 360], got {}", num(*span_deg)));
             }
+            let (floor_m, ceiling_m) = vertical::check_extent(ck, path, *floor_m, *ceiling_m);
             ThreatSpec::Static {
                 name: name.clone(),
                 shape: Shape::Sector(Sector::new(
@@ -707,9 +738,11 @@ fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: Moti
                     deg_to_rad(*axis_deg),
                     deg_to_rad(*span_deg),
                 )),
+                floor_m,
+                ceiling_m,
             }
         }
-        ThreatFile::Polygon { vertices_km, name } => {
+        ThreatFile::Polygon { vertices_km, floor_m, ceiling_m, name } => {
             let vpath = format!("{path}.vertices_km");
             let mut pts: Vec<[f64; 2]> = vertices_km.clone();
             if pts.len() > 1 && pts.first() == pts.last() {
@@ -731,10 +764,26 @@ fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: Moti
                     }
                 }
             }
+            let (floor_m, ceiling_m) = vertical::check_extent(ck, path, *floor_m, *ceiling_m);
             ThreatSpec::Static {
                 name: name.clone(),
                 shape: Shape::Polygon(Polygon::new(pts.iter().map(|p| v2(*p)).collect())),
+                floor_m,
+                ceiling_m,
             }
+        }
+        ThreatFile::Radar { center_km, antenna_agl_m, range_km, min_elevation_deg, floor_m, ceiling_m, name } => {
+            return vertical::check_radar(
+                ck,
+                path,
+                *center_km,
+                *antenna_agl_m,
+                *range_km,
+                *min_elevation_deg,
+                *floor_m,
+                *ceiling_m,
+                name.clone(),
+            );
         }
         ThreatFile::MovingCircle { center_km, radius_km, velocity_mps, manoeuvre, name } => {
             ck.point(&format!("{path}.center_km"), *center_km);

@@ -8,10 +8,12 @@ mod file;
 mod geo;
 mod import;
 mod load;
+mod vertical;
 
 pub use builtin::{PRESETS, Preset, preset, preset_names};
 pub use file::{
-    AreaFile, FenceFile, GoalFile, MotionFile, PlannerFile, ScenarioFile, StartFile, ThreatFile, VehicleFile,
+    AreaFile, FenceFile, GoalFile, MotionFile, PlannerFile, ScenarioFile, StartFile, TerrainFile, ThreatFile,
+    VehicleFile,
 };
 pub use import::{AREA_MARGIN_FRACTION, AREA_MARGIN_MIN_KM, ImportError, ImportSettings, geojson_scenario};
 pub use load::{
@@ -20,10 +22,14 @@ pub use load::{
     from_str, read_text, resolve,
 };
 
+use crate::airspace::Airspace;
 use crate::geo::{GeoPoint, LocalFrame, OriginSource};
 use crate::geometry::{Aabb, Vec2};
-use crate::threat::{MotionModel, MovingCircle, Shape, ThreatField};
-use crate::vehicle::{VehicleLimits, VehicleState};
+use crate::terrain::Terrain;
+use crate::threat::{Circle, MotionModel, MovingCircle, Radar, Shape, ThreatField};
+use crate::vehicle::{VehicleLimits, VehicleState, VerticalLimits};
+use std::sync::Arc;
+pub(crate) use vertical::TerrainSource;
 
 /// The arrival circle: the mission ends when the UAV enters it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,12 +116,23 @@ impl Fence {
 /// One threat of the scenario, in file order.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ThreatSpec {
-    /// A static threat area.
+    /// A static threat area, between a floor and a ceiling.
     Static {
         /// Optional label.
         name: Option<String>,
         /// Its shape.
         shape: Shape,
+        /// Lowest altitude covered, m above mean sea level (`−∞`: from the ground).
+        floor_m: f64,
+        /// Highest altitude covered, m above mean sea level (`+∞`: the whole column).
+        ceiling_m: f64,
+    },
+    /// A ground radar.
+    Radar {
+        /// Optional label.
+        name: Option<String>,
+        /// The radar (its antenna above the ground at its site).
+        radar: Radar,
     },
     /// A moving threat.
     Moving {
@@ -131,7 +148,9 @@ impl ThreatSpec {
     #[must_use]
     pub fn name(&self) -> Option<&str> {
         match self {
-            ThreatSpec::Static { name, .. } | ThreatSpec::Moving { name, .. } => name.as_deref(),
+            ThreatSpec::Static { name, .. } | ThreatSpec::Moving { name, .. } | ThreatSpec::Radar { name, .. } => {
+                name.as_deref()
+            }
         }
     }
 }
@@ -225,6 +244,15 @@ pub struct Scenario {
     pub threat_motion: MotionModel,
     /// Planner settings.
     pub planner: PlannerSettings,
+    /// Vertical limits: climb and descent rates, clearance above the ground, ceiling.
+    pub vertical: VerticalLimits,
+    /// The ground, when the scenario has a DEM.
+    pub terrain: Option<Terrain>,
+    /// Where altitude is planned (terrain, a threat with a floor or a ceiling, or a radar):
+    /// the airspace the planner reads.
+    airspace: Option<Arc<Airspace>>,
+    /// Where the DEM file is looked for.
+    pub(crate) terrain_source: TerrainSource,
     file: ScenarioFile,
     /// The local plane and its geographic origin.
     pub(crate) frame: LocalFrame,
@@ -270,12 +298,16 @@ impl Scenario {
     /// As loading: a position too far from the new origin is refused.
     pub fn with_origin(self, origin: GeoPoint) -> Result<Scenario, ScenarioError> {
         match &self.source {
-            Some(doc) => load::from_geographic(doc.clone(), Format::Json, Some(origin)),
-            None => Ok(Scenario { frame: LocalFrame::new(origin, OriginSource::Option), ..self }),
+            Some(doc) => load::from_geographic(doc.clone(), Format::Json, Some(origin), &self.terrain_source),
+            None => {
+                let mut s = Scenario { frame: LocalFrame::new(origin, OriginSource::Option), ..self };
+                vertical::attach(&mut s)?;
+                Ok(s)
+            }
         }
     }
 
-    /// The static threats, indexed for fast queries.
+    /// The static threats' footprints, indexed for fast queries (radars left out).
     #[must_use]
     pub fn static_field(&self) -> ThreatField {
         ThreatField::new(
@@ -284,10 +316,97 @@ impl Scenario {
                 .enumerate()
                 .filter_map(|(i, t)| match t {
                     ThreatSpec::Static { shape, .. } => Some((i, shape.clone())),
+                    ThreatSpec::Moving { .. } | ThreatSpec::Radar { .. } => None,
+                })
+                .collect(),
+        )
+    }
+
+    /// Every static threat as a whole column: the footprints, and each radar as the disc of
+    /// its range. The methods that plan in the plane see the threats so.
+    #[must_use]
+    pub fn column_field(&self) -> ThreatField {
+        ThreatField::new(
+            self.threats
+                .iter()
+                .enumerate()
+                .filter_map(|(i, t)| match t {
+                    ThreatSpec::Static { shape, .. } => Some((i, shape.clone())),
+                    ThreatSpec::Radar { radar, .. } => {
+                        Some((i, Shape::Circle(Circle::new(radar.center_m(), radar.range_m()))))
+                    }
                     ThreatSpec::Moving { .. } => None,
                 })
                 .collect(),
         )
+    }
+
+    /// Whether altitude is planned: the scenario has terrain, a threat with a floor or a
+    /// ceiling, or a radar. Without any, a plan is flown level at the start's altitude, as
+    /// in the plane.
+    #[must_use]
+    pub fn plans_altitude(&self) -> bool {
+        self.airspace.is_some()
+    }
+
+    /// The airspace the planner reads, where altitude is planned.
+    #[must_use]
+    pub fn airspace(&self) -> Option<&Arc<Airspace>> {
+        self.airspace.as_ref()
+    }
+
+    /// The altitude at the start, m above mean sea level.
+    #[must_use]
+    pub fn start_altitude_m(&self) -> f64 {
+        self.start.altitude_m
+    }
+
+    /// The region the global route is searched over: the area, the start and the arrival
+    /// circle, with a margin of 15 % of the larger side, within the fence.
+    #[must_use]
+    pub fn search_region(&self, from_m: Vec2) -> Aabb {
+        let core = self.area.including(from_m).union(Aabb::around(self.goal.center_m, self.goal.radius_m));
+        let margin = 0.15 * core.size().max_element();
+        let region = core.inflated(margin);
+        match &self.fence {
+            Some(f) => {
+                let fb = f.bounding_box();
+                Aabb { min: region.min.max(fb.min), max: region.max.min(fb.max) }
+            }
+            None => region,
+        }
+    }
+
+    /// The same scenario with every threat as a whole column (floors and ceilings dropped,
+    /// each radar the disc of its range), over the same terrain: the plan a 3-D plan must not
+    /// be worse than.
+    ///
+    /// # Errors
+    /// As loading (the airspace is built anew).
+    pub fn as_full_column(&self) -> Result<Scenario, ScenarioError> {
+        let mut s = self.clone();
+        s.threats = self
+            .threats
+            .iter()
+            .map(|t| match t {
+                ThreatSpec::Static { name, shape, .. } => ThreatSpec::Static {
+                    name: name.clone(),
+                    shape: shape.clone(),
+                    floor_m: f64::NEG_INFINITY,
+                    ceiling_m: f64::INFINITY,
+                },
+                ThreatSpec::Radar { name, radar } => ThreatSpec::Static {
+                    name: name.clone(),
+                    shape: Shape::Circle(Circle::new(radar.center_m(), radar.range_m())),
+                    floor_m: f64::NEG_INFINITY,
+                    ceiling_m: f64::INFINITY,
+                },
+                other => other.clone(),
+            })
+            .collect();
+        s.airspace = None;
+        vertical::build_airspace(&mut s)?;
+        Ok(s)
     }
 
     /// The moving threats with their ids.
@@ -298,7 +417,7 @@ impl Scenario {
             .enumerate()
             .filter_map(|(i, t)| match t {
                 ThreatSpec::Moving { threat, .. } => Some((i, *threat)),
-                ThreatSpec::Static { .. } => None,
+                ThreatSpec::Static { .. } | ThreatSpec::Radar { .. } => None,
             })
             .collect()
     }

@@ -280,6 +280,14 @@ fn plan_position(plan: &[TimedBezier], t_s: f64) -> Option<(Vec2, Vec2)> {
     Some((seg.curve.point(u), seg.velocity(u)))
 }
 
+/// Altitude and vertical speed of `plan` at `t_s` (0 for an empty plan).
+fn plan_altitude(plan: &[TimedBezier], t_s: f64) -> (f64, f64) {
+    plan.iter().find(|s| t_s <= s.t1_s() + 1e-9).or(plan.last()).map_or((0.0, 0.0), |seg| {
+        let u = seg.param_at(t_s);
+        (seg.altitude_m(u), seg.climb_rate_mps(u))
+    })
+}
+
 /// The first time in `(t0_s, t1_s]` at which `plan` is inside the arrival circle, if any.
 ///
 /// Looking only at the end of the tick misses a small arrival circle crossed within one
@@ -534,7 +542,8 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
             k += 1;
             break;
         }
-        state = VehicleState { position_m: p_next, velocity_mps: v_next };
+        let (z_next, vz_next) = plan_altitude(&plan, t_next);
+        state = VehicleState::at(p_next, v_next, z_next, vz_next);
         separation(p_next, &tracks, &mut record.collisions);
         k += steps;
         if k % track_every == 0 {

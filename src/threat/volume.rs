@@ -38,7 +38,7 @@ pub enum Volume {
         ceiling_m: f64,
     },
     /// A radar, through the planner's masking surface.
-    Radar(Box<RadarMask>),
+    Radar(std::sync::Arc<RadarMask>),
 }
 
 /// Largest step along a chord between tests of a radar's surface, m.
@@ -297,7 +297,7 @@ mod tests {
     #[test]
     fn a_radar_over_sea_level_sees_a_high_chord_and_not_a_low_one_beyond_its_horizon() {
         let r = Radar::new(Vec2::ZERO, 20.0, 0.0, 120_000.0, -0.5, -1e9, 1e9).expect("valid");
-        let v = Volume::Radar(Box::new(RadarMask::sea_level(r)));
+        let v = Volume::Radar(std::sync::Arc::new(RadarMask::sea_level(r)));
         // at 60 km, 100 m up: beyond the horizon (18.4 + 41.2 = 59.7 km)... just
         let low = inside(&v, Vec3::new(60_000.0, -5_000.0, 100.0), Vec3::new(60_000.0, 5_000.0, 100.0));
         assert!(low.is_empty(), "{low:?}");

@@ -114,7 +114,7 @@ impl Trajectory {
     /// State at the end, as a vehicle state; `None` when empty.
     #[must_use]
     pub fn end_state(&self) -> Option<VehicleState> {
-        self.segments.last().map(|s| VehicleState { position_m: s.curve.p2, velocity_mps: s.velocity(1.0) })
+        self.segments.last().map(|s| VehicleState::at(s.curve.p2, s.velocity(1.0), s.z_m[2], s.climb_rate_mps(1.0)))
     }
 
     /// Drops everything after `t_s`, splitting the segment flown at `t_s`.

@@ -37,7 +37,8 @@ pub fn area_of(t: &ThreatFile) -> Option<Area> {
             }
             Some(Area::Polygon(pts))
         }
-        ThreatFile::MovingCircle { .. } => None,
+        // a radar is checked by its line of sight, not as an area
+        ThreatFile::MovingCircle { .. } | ThreatFile::Radar { .. } => None,
     }
 }
 

@@ -36,12 +36,20 @@ pub fn random_scene_file(seed: u64) -> (ScenarioFile, Cover) {
     for _ in 0..rng.random_range(1..=5) {
         let c = [round(rng.random_range(10.0..90.0)), round(rng.random_range(10.0..90.0))];
         let t = match rng.random_range(0..3) {
-            0 => ThreatFile::Circle { center_km: c, radius_km: round(rng.random_range(3.0..15.0)), name: None },
+            0 => ThreatFile::Circle {
+                center_km: c,
+                radius_km: round(rng.random_range(3.0..15.0)),
+                floor_m: None,
+                ceiling_m: None,
+                name: None,
+            },
             1 => ThreatFile::Sector {
                 center_km: c,
                 radius_km: round(rng.random_range(10.0..30.0)),
                 axis_deg: round(rng.random_range(-180.0..180.0)),
                 span_deg: round(rng.random_range(30.0..180.0)),
+                floor_m: None,
+                ceiling_m: None,
                 name: None,
             },
             _ => {
@@ -55,7 +63,7 @@ pub fn random_scene_file(seed: u64) -> (ScenarioFile, Cover) {
                         [round(c[0] + r * a.cos()), round(c[1] + r * a.sin())]
                     })
                     .collect();
-                ThreatFile::Polygon { vertices_km, name: None }
+                ThreatFile::Polygon { vertices_km, floor_m: None, ceiling_m: None, name: None }
             }
         };
         threats.push(t);
@@ -76,6 +84,8 @@ pub fn random_scene_file(seed: u64) -> (ScenarioFile, Cover) {
         Cover::Disc => threats.push(ThreatFile::Circle {
             center_km: goal.center_km,
             radius_km: round(gr + rng.random_range(2.0..8.0)),
+            floor_m: None,
+            ceiling_m: None,
             name: None,
         }),
         Cover::Ring => {
@@ -86,6 +96,8 @@ pub fn random_scene_file(seed: u64) -> (ScenarioFile, Cover) {
                 threats.push(ThreatFile::Circle {
                     center_km: [round(gx + gr * a.cos()), round(gy + gr * a.sin())],
                     radius_km: round(1.5 * gr),
+                    floor_m: None,
+                    ceiling_m: None,
                     name: None,
                 });
             }
@@ -96,10 +108,12 @@ pub fn random_scene_file(seed: u64) -> (ScenarioFile, Cover) {
         description: Some(format!("random scene from seed {seed}")),
         area: AreaFile { min_km: [0.0, 0.0], max_km: [100.0, 100.0] },
         fence: None,
+        terrain: None,
         start: StartFile {
             position_km: [round(rng.random_range(0.0..30.0)), round(rng.random_range(0.0..30.0))],
             heading_deg: round(rng.random_range(-180.0..180.0)),
             speed_kmh: round(rng.random_range(100.0..150.0)),
+            altitude_m: None,
         },
         goal,
         vehicle: VehicleFile {
@@ -107,6 +121,9 @@ pub fn random_scene_file(seed: u64) -> (ScenarioFile, Cover) {
             accel_mps2: [-5.0, 5.0],
             max_bank_deg: 30.0,
             sensing_range_km: None,
+            climb_mps: None,
+            min_clearance_m: None,
+            ceiling_m: None,
         },
         threats,
         threat_motion: None,

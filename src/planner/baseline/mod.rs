@@ -594,7 +594,7 @@ mod tests {
         let a = TimedBezier::new(QuadBezier::line(Vec2::ZERO, Vec2::new(100.0, 0.0)), 0.0, 10.0);
         let b = TimedBezier::new(QuadBezier::line(Vec2::new(100.0, 0.0), Vec2::new(200.0, 0.0)), 10.0, 10.0);
         let mut p = Scripted::new(vec![a, b]);
-        let s = VehicleState { position_m: Vec2::ZERO, velocity_mps: Vec2::new(10.0, 0.0) };
+        let s = VehicleState::at(Vec2::ZERO, Vec2::new(10.0, 0.0), 0.0, 0.0);
         let h = p.plan(s, 5.0, &[], &[]);
         assert_eq!(h.segments.len(), 2);
         assert!((h.segments[0].curve.p0 - Vec2::new(50.0, 0.0)).length() < 1e-9);

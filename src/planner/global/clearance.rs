@@ -267,6 +267,7 @@ mod tests {
             fence: None,
             start_m: Vec2::ZERO,
             region: Aabb::from_corners(Vec2::new(-5_000.0, -10_000.0), Vec2::new(25_000.0, 10_000.0)),
+            airspace: None,
         }
     }
 

@@ -23,6 +23,7 @@ pub mod graph;
 pub mod profile;
 pub mod refine;
 
+use crate::airspace::Airspace;
 use crate::geometry::{Aabb, Vec2};
 use crate::scenario::{Fence, Goal, Scenario};
 use crate::threat::ThreatField;
@@ -55,6 +56,11 @@ pub struct RouteProblem<'a> {
     pub start_m: Vec2,
     /// Region searched, m.
     pub region: Aabb,
+    /// Where altitude is planned: exposure is then weighed by the airspace's best coverage
+    /// (the fewest volumes over any flyable altitude), sampled along each edge, and ground
+    /// that no altitude clears is impassable. `field` then holds every threat's footprint,
+    /// for the graph's boundary nodes.
+    pub airspace: Option<&'a Airspace>,
 }
 
 impl<'a> RouteProblem<'a> {
@@ -69,7 +75,8 @@ impl<'a> RouteProblem<'a> {
             goal: scenario.goal,
             fence,
             start_m,
-            region: Self::default_region(scenario.area, start_m, scenario.goal, fence),
+            region: scenario.search_region(start_m),
+            airspace: scenario.airspace().map(AsRef::as_ref),
         }
     }
 
@@ -82,6 +89,9 @@ impl<'a> RouteProblem<'a> {
                 return f64::INFINITY;
             }
         }
+        if let Some(air) = self.airspace {
+            return self.coverage_cost(air, a, b);
+        }
         let inside = self.field.inside_length_m(a, b);
         if self.exposure_weight.is_infinite() {
             return if inside > 0.0 { f64::INFINITY } else { a.distance(b) };
@@ -89,25 +99,31 @@ impl<'a> RouteProblem<'a> {
         a.distance(b) + self.exposure_weight * inside
     }
 
+    /// Cost of `a`–`b` where altitude is planned: its length plus λ times the best
+    /// coverage averaged over samples at most half a coverage cell apart (each at the middle
+    /// of its stretch); infinite over ground no altitude clears.
+    fn coverage_cost(&self, air: &Airspace, a: Vec2, b: Vec2) -> f64 {
+        let len = a.distance(b);
+        let n = ((len / (0.5 * air.coverage_step_m())).ceil() as usize).max(1);
+        let mut sum = 0.0;
+        for k in 0..n {
+            let c = air.best_coverage(a.lerp(b, (k as f64 + 0.5) / n as f64));
+            if !c.is_finite() {
+                return f64::INFINITY;
+            }
+            sum += c;
+        }
+        let exposure = len * sum / n as f64;
+        if self.exposure_weight.is_infinite() {
+            return if exposure > 0.0 { f64::INFINITY } else { len };
+        }
+        len + self.exposure_weight * exposure
+    }
+
     /// Exact cost of a polyline, m.
     #[must_use]
     pub fn polyline_cost(&self, points: &[Vec2]) -> f64 {
         points.windows(2).map(|w| self.edge_cost(w[0], w[1])).sum()
-    }
-
-    /// Default region: the area, the start and the arrival circle, with a margin.
-    #[must_use]
-    pub fn default_region(area: Aabb, start_m: Vec2, goal: Goal, fence: Option<&Fence>) -> Aabb {
-        let core = area.including(start_m).union(Aabb::around(goal.center_m, goal.radius_m));
-        let margin = 0.15 * core.size().max_element();
-        let region = core.inflated(margin);
-        match fence {
-            Some(f) => {
-                let fb = f.bounding_box();
-                Aabb { min: region.min.max(fb.min), max: region.max.min(fb.max) }
-            }
-            None => region,
-        }
     }
 }
 
@@ -198,6 +214,12 @@ pub fn plan_route(problem: &RouteProblem<'_>) -> Option<Route> {
 pub fn plan_route_until(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Result<Route, SearchFailure> {
     let path = graph::search_until(problem, deadline)?;
     let refined = refine::refine_until(problem, path, graph::grid_spacing_m(&problem.region), deadline);
-    let cleared = clearance::keep_clear(problem, refined, clearance::ROUTE_CLEARANCE_M);
+    // in the plane, off the boundaries of the threats the route does not cross; with
+    // altitude the route may pass over or under them, and its profile keeps the margins
+    let cleared = if problem.airspace.is_some() {
+        refined
+    } else {
+        clearance::keep_clear(problem, refined, clearance::ROUTE_CLEARANCE_M)
+    };
     Ok(Route::new(problem, cleared))
 }

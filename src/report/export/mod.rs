@@ -371,6 +371,16 @@ impl<'a> Mission<'a> {
                     ThreatSpec::Static { shape: Shape::Polygon(p), .. } => {
                         out("polygon", None, None, None, ccw(p.vertices_m().to_vec()), None, false)
                     }
+                    // a radar as the disc of its range, where it may see the UAV; no geofence
+                    ThreatSpec::Radar { radar, .. } => out(
+                        "radar",
+                        Some((frame.to_geo(radar.center_m()), radar.range_m())),
+                        None,
+                        Some(radar.range_m()),
+                        circle_ring(radar.center_m(), radar.range_m()),
+                        None,
+                        false,
+                    ),
                     ThreatSpec::Moving { threat, .. } => out(
                         "moving_circle",
                         Some((frame.to_geo(threat.center_m), threat.radius_m)),

@@ -1,0 +1,232 @@
+//! Through-out where altitude is planned: the route's altitudes, and the 3-D parts of each
+//! horizon (its cost over the threat volumes, its cost-to-go along the 3-D route, the
+//! volumes it evades, the altitudes of its starts).
+//!
+//! The global route is searched in the plane with exposure weighed by the airspace's best
+//! coverage ([`crate::airspace`]), so it goes over a threat whose ceiling is low, under one
+//! whose floor is high, through a pass rather than over ground no altitude clears, and behind
+//! the terrain that hides a radar; the cheapest climb-limited altitude profile along it
+//! ([`super::global::profile`]) gives it its altitudes. Each horizon then plans its segments
+//! in three dimensions against that route's cost-to-go.
+
+use super::global::Route;
+use super::global::profile::{self, ProfileLimits};
+use crate::airspace::{Airspace, ENVELOPE_RADIUS_M};
+use crate::geometry::{Aabb, Vec2, Vec3};
+use crate::objective::chain::{ChainFrame, VerticalFrame};
+use crate::objective::volume_cost::VolumeCost;
+use crate::objective::{Terminal3, VerticalSpec};
+use crate::scenario::Scenario;
+use crate::threat::{Intervals, Volume};
+use crate::vehicle::{VehicleState, VerticalLimits};
+use std::sync::Arc;
+
+/// Largest vertical acceleration a plan asks for, m/s² (a tenth of g): gentle enough for an
+/// autopilot's altitude loop to follow.
+pub const VERTICAL_ACCEL_MPS2: f64 = 1.0;
+/// Height the horizons keep above the lowest safe altitude (the terrain envelope plus the
+/// vehicle's clearance), m: room for the aircraft's own altitude tracking.
+pub const TERRAIN_MARGIN_M: f64 = 20.0;
+/// Share of the climb and descent rates a start's altitudes use.
+const START_GRADIENT_SHARE: f64 = 0.8;
+
+/// The 3-D side of a Through-out run.
+#[derive(Debug)]
+pub(super) struct Altitude {
+    airspace: Arc<Airspace>,
+    /// Every volume of the scene, for the route's remaining costs.
+    cost: VolumeCost,
+    limits: VerticalLimits,
+    exposure_weight: f64,
+    cruise_mps: f64,
+}
+
+impl Altitude {
+    /// Where `scenario` plans altitude.
+    pub fn new(scenario: &Scenario) -> Option<Self> {
+        let airspace = Arc::clone(scenario.airspace()?);
+        let volumes = airspace.volumes().iter().map(|(_, v)| v.clone()).collect();
+        let cost = VolumeCost::new(volumes, scenario.planner.exposure_weight, scenario.goal);
+        Some(Self {
+            airspace,
+            cost,
+            limits: scenario.vertical,
+            exposure_weight: scenario.planner.exposure_weight,
+            cruise_mps: scenario.planner.cruise_speed_mps,
+        })
+    }
+
+    /// The altitudes of the route's densified points `dense` (on the route, in order), from
+    /// its cheapest climb-limited profile starting at `z0_m`; the remaining 3-D cost from
+    /// each; and whether a profile within the limits exists (else the lowest safe altitudes,
+    /// which a horizon climbs to as it can).
+    pub fn route_altitudes(&self, route: &Route, dense: &[Vec2], z0_m: f64) -> (Vec<f64>, Vec<f64>, bool) {
+        let limits = ProfileLimits {
+            start_m: z0_m,
+            climb_gradient: self.limits.climb_max_mps / self.cruise_mps,
+            descent_gradient: -self.limits.descent_max_mps.min(-0.01) / self.cruise_mps,
+            exposure_weight: self.exposure_weight,
+        };
+        let profile = profile::profile(&self.airspace, &route.points, &limits);
+        let feasible = profile.is_some();
+        let z: Vec<f64> = match profile {
+            Some(p) => altitudes_along(&p, dense),
+            None => dense
+                .iter()
+                .map(|q| (self.airspace.lowest_safe_m(*q).0 + TERRAIN_MARGIN_M).min(self.limits.ceiling_m))
+                .map(|z| if z.is_finite() { z } else { self.limits.ceiling_m })
+                .collect(),
+        };
+        let mut remaining = vec![0.0; dense.len()];
+        for i in (0..dense.len().saturating_sub(1)).rev() {
+            let (a, b) = (at(dense[i], z[i]), at(dense[i + 1], z[i + 1]));
+            remaining[i] = remaining[i + 1] + self.cost.chord(a, b, None);
+        }
+        (z, remaining, feasible)
+    }
+
+    /// The cost over the volumes near `region`.
+    pub fn local_cost(&self, region: &Aabb) -> VolumeCost {
+        let near: Vec<Volume> = self
+            .airspace
+            .volumes()
+            .iter()
+            .filter(|(_, v)| v.footprint_box().intersects(region))
+            .map(|(_, v)| v.clone())
+            .collect();
+        VolumeCost::new(near, self.exposure_weight, self.cost.goal())
+    }
+
+    /// Prisms near `region` to evade: those the UAV at `p0`, `z0` is not inside and the
+    /// route's `window` (3-D) does not enter.
+    pub fn keep_out(&self, p0: Vec2, z0: f64, region: &Aabb, window: &[Vec3]) -> Vec<Volume> {
+        let mut scratch = Intervals::new();
+        let mut inside = Vec::new();
+        self.airspace
+            .volumes()
+            .iter()
+            .filter(|(_, v)| matches!(v, Volume::Prism { .. }) && v.footprint_box().intersects(region))
+            .filter(|(_, v)| !v.contains(p0, z0))
+            .filter(|(_, v)| {
+                window.windows(2).all(|w| {
+                    inside.clear();
+                    v.inside(w[0], w[1], &mut scratch, &mut inside);
+                    inside.iter().all(|iv| (iv.t1 - iv.t0) * w[0].distance(w[1]) <= 1.0)
+                })
+            })
+            .map(|(_, v)| v.clone())
+            .collect()
+    }
+
+    /// The chain's altitude frame for a horizon from `state` with nominal segment time `t_nom`.
+    pub fn frame(&self, state: &VehicleState, t_nom: f64) -> VerticalFrame {
+        VerticalFrame {
+            z0_m: state.altitude_m,
+            vz0_mps: state.climb_mps,
+            scale_m: (self.limits.climb_max_mps * t_nom).max(50.0),
+        }
+    }
+
+    /// The 3-D parts of a horizon.
+    pub fn spec(
+        &self,
+        cost: VolumeCost,
+        terminal: Terminal3,
+        keep_out: Vec<Volume>,
+        longest_segment_m: f64,
+    ) -> VerticalSpec {
+        VerticalSpec {
+            cost,
+            terminal,
+            keep_out,
+            airspace: Arc::clone(&self.airspace),
+            climb_mps: (self.limits.descent_max_mps, self.limits.climb_max_mps),
+            vertical_accel_max_mps2: VERTICAL_ACCEL_MPS2,
+            terrain_samples: (longest_segment_m / ENVELOPE_RADIUS_M).ceil() as usize,
+            terrain_margin_m: TERRAIN_MARGIN_M,
+        }
+    }
+
+    /// `x` (a start of `frame`'s program, its altitudes unset) with altitudes for its
+    /// segment ends: `wanted(p)` at each end where the climb and descent rates allow from the
+    /// previous one, and never below the lowest safe altitude where a climb reaches it.
+    pub fn with_altitudes(
+        &self,
+        frame: &ChainFrame,
+        x: &[f64],
+        state: &VehicleState,
+        wanted: impl Fn(Vec2) -> f64,
+    ) -> Vec<f64> {
+        let n = frame.segments;
+        let mut ends = Vec::with_capacity(n);
+        let mut durs = Vec::with_capacity(n);
+        for i in 0..n {
+            let v = ChainFrame::var(i);
+            ends.push(frame.p0_m + frame.length_scale_m * Vec2::new(x[v], x[v + 1]));
+            durs.push(frame.time_scale_s * x[v + 2]);
+        }
+        let mut z = Vec::with_capacity(n);
+        let mut prev = state.altitude_m;
+        for (e, t) in ends.iter().zip(&durs) {
+            let up = prev + START_GRADIENT_SHARE * self.limits.climb_max_mps * t;
+            let down = prev + START_GRADIENT_SHARE * self.limits.descent_max_mps * t;
+            let safe = self.airspace.lowest_safe_m(*e).0 + TERRAIN_MARGIN_M;
+            let target = wanted(*e).max(if safe.is_finite() { safe } else { up });
+            let zi = target.clamp(down, up).min(self.limits.ceiling_m);
+            z.push(zi);
+            prev = zi;
+        }
+        frame.encode3(&ends, &z, &durs)
+    }
+}
+
+/// A point of the plane at an altitude.
+fn at(p: Vec2, z: f64) -> Vec3 {
+    Vec3::new(p.x, p.y, z)
+}
+
+/// The altitudes of the plane points `dense` (in order along the same route as `profile`),
+/// interpolated along the profile by distance flown in the plane.
+fn altitudes_along(profile: &[Vec3], dense: &[Vec2]) -> Vec<f64> {
+    let mut s_profile = Vec::with_capacity(profile.len());
+    let mut acc = 0.0;
+    for (i, p) in profile.iter().enumerate() {
+        if i > 0 {
+            acc += profile[i - 1].truncate().distance(p.truncate());
+        }
+        s_profile.push(acc);
+    }
+    let mut out = Vec::with_capacity(dense.len());
+    let mut acc = 0.0;
+    let mut k = 0;
+    for (i, q) in dense.iter().enumerate() {
+        if i > 0 {
+            acc += dense[i - 1].distance(*q);
+        }
+        while k + 1 < profile.len() && s_profile[k + 1] < acc {
+            k += 1;
+        }
+        let z = if k + 1 < profile.len() {
+            let (s0, s1) = (s_profile[k], s_profile[k + 1]);
+            let f = if s1 > s0 { ((acc - s0) / (s1 - s0)).clamp(0.0, 1.0) } else { 0.0 };
+            profile[k].z + f * (profile[k + 1].z - profile[k].z)
+        } else {
+            profile.last().map_or(0.0, |p| p.z)
+        };
+        out.push(z);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn altitudes_follow_the_profile_by_distance_flown() {
+        let profile = [Vec3::new(0.0, 0.0, 100.0), Vec3::new(1_000.0, 0.0, 300.0), Vec3::new(3_000.0, 0.0, 300.0)];
+        let dense = [Vec2::ZERO, Vec2::new(500.0, 0.0), Vec2::new(2_000.0, 0.0), Vec2::new(3_000.0, 0.0)];
+        let z = altitudes_along(&profile, &dense);
+        assert_eq!(z, vec![100.0, 200.0, 300.0, 300.0]);
+    }
+}
