@@ -17,6 +17,8 @@ use crate::vehicle::VehicleState;
 
 /// Decision interval, s.
 pub const STEP_S: f64 = 1.0;
+/// How far ahead the greedy pilot looks at the ground, s.
+const LOOKAHEAD_S: f64 = 120.0;
 /// How far ahead collision cones are considered, s.
 pub const HORIZON_S: f64 = 600.0;
 /// Look-ahead along the route for the desired heading, m.
@@ -34,7 +36,7 @@ impl<'a> GreedyVo<'a> {
     /// Controller for `scenario`, following the global route around static threats.
     #[must_use]
     pub fn new(scenario: &'a Scenario) -> Self {
-        let field = scenario.static_field();
+        let field = scenario.column_field();
         let problem =
             RouteProblem::for_scenario(scenario, &field, scenario.planner.exposure_weight, scenario.start.position_m);
         let route = plan_route(&problem);
@@ -95,8 +97,18 @@ impl Pilot for GreedyVo<'_> {
         let p0 = state.position_m;
         let p1 = p0 + 0.5 * STEP_S * v0;
         let p2 = p1 + 0.5 * STEP_S * v1;
+        let step = TimedBezier::new(QuadBezier::new(p0, p1, p2), t_s, STEP_S);
+        // its altitude: over the ground of the next minutes straight on, kept for this step
+        let ahead = TimedBezier::new(QuadBezier::line(p2, p2 + LOOKAHEAD_S * v1), t_s + STEP_S, LOOKAHEAD_S);
+        let (profiled, _) =
+            super::vertical::give_altitude(self.scenario, vec![step, ahead], state.altitude_m, state.climb_mps);
+        let segment = profiled
+            .first()
+            .copied()
+            .filter(|s| (s.t1_s() - step.t1_s()).abs() < 1e-9)
+            .unwrap_or(step.level_at(state.altitude_m));
         HorizonPlan {
-            segments: vec![TimedBezier::new(QuadBezier::new(p0, p1, p2), t_s, STEP_S)],
+            segments: vec![segment],
             evaluations: 0,
             feasible: best.is_some_and(|b| b.0),
             fallback: false,

@@ -169,11 +169,14 @@ fn fly_baseline(
     // would only repeat its plan (tracks, separation and collisions are still recorded)
     config.check_interval_s = f64::INFINITY;
     config.risk_replan_s = f64::INFINITY;
-    let mut pilot = baseline::Scripted::new(path.segments);
+    // planned in the plane: flown level, or over the terrain at the lowest safe profile
+    let start = scenario.start;
+    let (segments, cut) = vertical::give_altitude(scenario, path.segments, start.altitude_m, start.climb_mps);
+    let mut pilot = baseline::Scripted::new(segments);
     let mut record = sim::run(scenario, &mut pilot, &config, started);
-    if !path.reached_goal {
+    if !path.reached_goal || cut.is_some() {
         record.reached_goal = false;
-        record.reason = path.reason.or(record.reason);
+        record.reason = cut.or(path.reason).or(record.reason);
     }
     record.planning_time = started.elapsed();
     let length_m = path.polyline_m.windows(2).map(|w| w[0].distance(w[1])).sum();

@@ -180,6 +180,55 @@ impl Altitude {
     }
 }
 
+/// Gives a path planned in the plane (a baseline's, or the greedy pilot's) its altitude:
+/// level at the start's altitude in a scenario without altitude planned, else the lowest
+/// climb-limited profile over the ground ([`crate::trajectory::altitude`]). Where the ground
+/// rises faster than the vehicle can climb, the path is cut before it, with why.
+pub(super) fn give_altitude(
+    scenario: &Scenario,
+    chain: Vec<crate::geometry::TimedBezier>,
+    z0_m: f64,
+    vz0_mps: f64,
+) -> (Vec<crate::geometry::TimedBezier>, Option<String>) {
+    use crate::trajectory::altitude::{ProfileLimits as Limits, fly_profile};
+    let Some(air) = scenario.airspace() else {
+        return (chain.into_iter().map(|s| s.level_at(z0_m)).collect(), None);
+    };
+    let limits = Limits {
+        climb_mps: scenario.vertical.climb_max_mps,
+        descent_mps: scenario.vertical.descent_max_mps,
+        vertical_accel_mps2: VERTICAL_ACCEL_MPS2,
+        ceiling_m: scenario.vertical.ceiling_m,
+        spacing_m: ENVELOPE_RADIUS_M,
+    };
+    let lowest = |p: Vec2| air.lowest_safe_m(p).0 + TERRAIN_MARGIN_M;
+    let out = fly_profile(&chain, z0_m, vz0_mps, &limits, lowest);
+    if out.shortfall_m <= 0.0 {
+        return (out.segments, None);
+    }
+    // cut before the first piece that runs below the lowest safe altitude
+    let bad = out.segments.iter().position(|s| {
+        (0..=8).any(|k| {
+            let u = f64::from(k) / 8.0;
+            s.altitude_m(u) < air.lowest_safe_m(s.curve.point(u)).0
+        })
+    });
+    let mut segments = out.segments;
+    let reason =
+        "the ground ahead rises faster than the vehicle can climb over it at this heading; the path stops before it"
+            .to_string();
+    if let Some(i) = bad {
+        let cut = (segments[i].t0_s - 1.0).max(segments.first().map_or(0.0, |s| s.t0_s));
+        segments.retain(|s| s.t0_s < cut);
+        if let Some(last) = segments.last_mut() {
+            if last.t1_s() > cut {
+                *last = last.split_at_time(cut).0;
+            }
+        }
+    }
+    (segments, Some(reason))
+}
+
 /// A point of the plane at an altitude.
 fn at(p: Vec2, z: f64) -> Vec3 {
     Vec3::new(p.x, p.y, z)

@@ -60,6 +60,21 @@ pub struct MetricsOut {
     pub turn_rate_ratio_max: f64,
     /// Largest velocity jump at a segment join, m/s (0 for C1).
     pub join_velocity_error_mps: f64,
+    /// Least height above the terrain over the path, m (with terrain).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_clearance_m: Option<f64>,
+    /// Fastest climb, m/s (where altitude is planned).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub climb_max_mps: Option<f64>,
+    /// Fastest descent, m/s, negative (where altitude is planned).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub descent_max_mps: Option<f64>,
+    /// Lowest altitude flown, m above mean sea level (where altitude is planned).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_min_m: Option<f64>,
+    /// Highest altitude flown, m above mean sea level (where altitude is planned).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_max_m: Option<f64>,
 }
 
 /// One flown segment: a quadratic Bézier flown from `t0_s` to `t1_s`.
@@ -76,11 +91,23 @@ pub struct SegmentOut {
     pub t0_s: f64,
     /// End time, s.
     pub t1_s: f64,
+    /// Altitudes of the three control points, m above mean sea level: the segment is the
+    /// quadratic Bézier through `(p0, z0)`, `(p1, z1)`, `(p2, z2)` (absent in files of
+    /// tools that plan in the plane: level).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z_m: Option<[f64; 3]>,
 }
 
 impl SegmentOut {
     fn from_timed(s: &TimedBezier) -> Self {
-        Self { p0_km: km(s.curve.p0), p1_km: km(s.curve.p1), p2_km: km(s.curve.p2), t0_s: s.t0_s, t1_s: s.t1_s() }
+        Self {
+            p0_km: km(s.curve.p0),
+            p1_km: km(s.curve.p1),
+            p2_km: km(s.curve.p2),
+            t0_s: s.t0_s,
+            t1_s: s.t1_s(),
+            z_m: Some(s.z_m),
+        }
     }
 }
 
@@ -104,6 +131,15 @@ pub struct SampleOut {
     /// Longitude of the sample, degrees.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lon_deg: Option<f64>,
+    /// Altitude, m above mean sea level.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_m: Option<f64>,
+    /// Vertical speed, m/s (positive up).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub climb_mps: Option<f64>,
+    /// Height of the terrain under the sample, m above mean sea level (with terrain).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground_m: Option<f64>,
 }
 
 /// The geographic origin of the result's plane: where its (0, 0) km lies.
@@ -133,6 +169,22 @@ pub struct CrossingOut {
     pub exposure_km: f64,
     /// Deepest penetration, km.
     pub max_depth: f64,
+}
+
+/// What a radar saw of the path, by length flown within its range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadarSightOut {
+    /// Threat id: index in the scenario's `threats`.
+    pub threat: usize,
+    /// Length seen, km (the radar's exposure).
+    pub seen_km: f64,
+    /// Length hidden by the terrain, km.
+    pub masked_km: f64,
+    /// Length below the radar's horizon, km.
+    pub below_horizon_km: f64,
+    /// Length below its lowest elevation or outside its altitude band, km.
+    pub outside_km: f64,
 }
 
 /// A position of a moving threat.
@@ -220,6 +272,9 @@ pub struct PlanResult {
     /// The global route that guided the horizons, km.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub route_km: Vec<PointKm>,
+    /// What each radar saw of the path.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub radar_sight: Vec<RadarSightOut>,
     /// Remarks (e.g. a start inside a threat).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
@@ -263,6 +318,11 @@ impl MetricsOut {
             accel_lateral_max_mps2: k.accel_lateral_max_mps2,
             turn_rate_ratio_max: k.turn_rate_ratio_max,
             join_velocity_error_mps: k.join_velocity_error_mps,
+            min_clearance_m: m.vertical.and_then(|v| v.min_clearance_m),
+            climb_max_mps: m.vertical.map(|v| v.climb_max_mps),
+            descent_max_mps: m.vertical.map(|v| v.descent_max_mps),
+            altitude_min_m: m.vertical.map(|v| v.altitude_min_m),
+            altitude_max_m: m.vertical.map(|v| v.altitude_max_m),
         }
     }
 }
@@ -280,26 +340,34 @@ impl PlanResult {
         let m = metrics::evaluate(scenario, &plan.record);
         let traj = &plan.record.trajectory;
         let frame = scenario.frame();
-        let sample = |t_s: f64, position_m: Vec2, velocity_mps: Vec2| {
+        let sample = |t_s: f64, position_m: Vec2, velocity_mps: Vec2, altitude_m: f64, climb_mps: f64| {
             let geo = frame.to_geo(position_m);
+            // airspeed: along the path in three dimensions
+            let speed = velocity_mps.length().hypot(climb_mps);
             SampleOut {
                 t_s,
                 x_km: m_to_km(position_m.x),
                 y_km: m_to_km(position_m.y),
-                speed_kmh: mps_to_kmh(velocity_mps.length()),
+                speed_kmh: mps_to_kmh(speed),
                 heading_deg: rad_to_deg(velocity_mps.y.atan2(velocity_mps.x)),
                 lat_deg: Some(geo.lat_deg),
                 lon_deg: Some(geo.lon_deg),
+                altitude_m: Some(altitude_m),
+                climb_mps: Some(climb_mps),
+                ground_m: scenario.terrain.as_ref().and_then(|t| t.height_m(position_m)),
             }
         };
-        let mut samples: Vec<SampleOut> =
-            traj.sample(options.sample_s).into_iter().map(|p| sample(p.t_s, p.position_m, p.velocity_mps)).collect();
+        let mut samples: Vec<SampleOut> = traj
+            .sample(options.sample_s)
+            .into_iter()
+            .map(|p| sample(p.t_s, p.position_m, p.velocity_mps, p.altitude_m, p.climb_mps))
+            .collect();
         if samples.is_empty() {
             // Nothing was flown (the start is in the arrival circle, or the budget ran out
             // before the first horizon): the path is the start state alone, so that the
             // result still says where the UAV is and `verify` can check it.
             let s = scenario.start;
-            samples.push(sample(0.0, s.position_m, s.velocity_mps));
+            samples.push(sample(0.0, s.position_m, s.velocity_mps, s.altitude_m, s.climb_mps));
         }
         Self {
             format_version: FORMAT_VERSION,
@@ -354,6 +422,17 @@ impl PlanResult {
                 })
                 .collect(),
             route_km: plan.route.as_ref().map(|r| r.points.iter().map(|p| km(*p)).collect()).unwrap_or_default(),
+            radar_sight: m
+                .radars
+                .iter()
+                .map(|r| RadarSightOut {
+                    threat: r.threat,
+                    seen_km: m_to_km(r.seen_m),
+                    masked_km: m_to_km(r.masked_m),
+                    below_horizon_km: m_to_km(r.below_horizon_m),
+                    outside_km: m_to_km(r.outside_m),
+                })
+                .collect(),
             notes: plan.notes.clone(),
             origin: Some(OriginOut {
                 lat_deg: frame.origin().lat_deg,
@@ -375,10 +454,14 @@ impl SegmentOut {
     #[must_use]
     pub fn to_timed(&self) -> TimedBezier {
         let v = |p: PointKm| Vec2::new(p[0] * 1000.0, p[1] * 1000.0);
-        TimedBezier::new(
+        let seg = TimedBezier::new(
             crate::geometry::QuadBezier::new(v(self.p0_km), v(self.p1_km), v(self.p2_km)),
             self.t0_s,
             self.t1_s - self.t0_s,
-        )
+        );
+        match self.z_m {
+            Some(z) => seg.with_altitude(z),
+            None => seg,
+        }
     }
 }

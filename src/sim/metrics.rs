@@ -77,6 +77,10 @@ pub struct Metrics {
     pub collisions: usize,
     /// Smallest distance to a moving threat's edge, m (negative inside).
     pub min_separation_m: Option<f64>,
+    /// Vertical extremes and clearance, where altitude is planned.
+    pub vertical: Option<vertical::VerticalMetrics>,
+    /// What each radar saw of the path.
+    pub radars: Vec<vertical::RadarSight>,
 }
 
 /// Flattened trajectory: `(time, position)` vertices.
@@ -191,6 +195,9 @@ pub fn kinematics(scenario: &Scenario, trajectory: &Trajectory) -> Kinematics {
 /// All metrics of a run.
 #[must_use]
 pub fn evaluate(scenario: &Scenario, record: &SimRecord) -> Metrics {
+    if scenario.plans_altitude() {
+        return vertical::evaluate(scenario, record);
+    }
     let field = scenario.static_field();
     let traj = &record.trajectory;
     let poly = flatten(traj, FLATTEN_TOLERANCE_M);
@@ -208,5 +215,333 @@ pub fn evaluate(scenario: &Scenario, record: &SimRecord) -> Metrics {
         kinematics: kinematics(scenario, traj),
         collisions: record.collisions.len(),
         min_separation_m: record.min_separation_m,
+        vertical: None,
+        radars: Vec::new(),
+    }
+}
+
+/// The flown path in three dimensions: metrics where altitude is planned.
+pub mod vertical {
+    use super::{Crossing, DEPTH_SPACING_M, FLATTEN_TOLERANCE_M, Metrics, kinematics};
+    use crate::geometry::Vec3;
+    use crate::scenario::{Scenario, ThreatSpec};
+    use crate::sim::SimRecord;
+    use crate::terrain::Terrain;
+    use crate::threat::{Intervals, Radar, Visibility, Volume};
+    use crate::trajectory::Trajectory;
+
+    /// Spacing of the checks of the ground under the path, m.
+    pub const CLEARANCE_SPACING_M: f64 = 20.0;
+    /// Spacing of the line-of-sight tests along the path, m (a change of visibility between
+    /// two is found to [`SIGHT_TOLERANCE_M`] by bisection).
+    pub const SIGHT_SPACING_M: f64 = 25.0;
+    /// How exactly the ends of a radar's exposure are found along the path, m.
+    pub const SIGHT_TOLERANCE_M: f64 = 0.5;
+
+    /// Vertical extremes of the path.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct VerticalMetrics {
+        /// Least height above the terrain over the path, m (`None` without terrain).
+        pub min_clearance_m: Option<f64>,
+        /// Fastest climb, m/s.
+        pub climb_max_mps: f64,
+        /// Fastest descent, m/s (negative down).
+        pub descent_max_mps: f64,
+        /// Lowest altitude flown, m.
+        pub altitude_min_m: f64,
+        /// Highest altitude flown, m.
+        pub altitude_max_m: f64,
+    }
+
+    /// What a radar saw of the path, by 3-D length flown within its range.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct RadarSight {
+        /// Threat id.
+        pub threat: usize,
+        /// Seen, m.
+        pub seen_m: f64,
+        /// Hidden by the terrain, m.
+        pub masked_m: f64,
+        /// Below the radar's horizon (the Earth's bulge), m.
+        pub below_horizon_m: f64,
+        /// Below its lowest elevation or outside its altitude band, m.
+        pub outside_m: f64,
+    }
+
+    /// The flown path as 3-D chords within [`FLATTEN_TOLERANCE_M`] of the curve, in the
+    /// plane and in altitude: `(time, point)` vertices.
+    #[must_use]
+    pub fn flatten3(trajectory: &Trajectory, tolerance_m: f64) -> Vec<(f64, Vec3)> {
+        let mut out: Vec<(f64, Vec3)> = Vec::new();
+        for seg in trajectory.segments() {
+            let bend = seg.curve.second_deriv().length();
+            let z = seg.z_m;
+            let bend_z = (2.0 * (z[2] - 2.0 * z[1] + z[0])).abs();
+            let n = ((bend.max(bend_z) / (8.0 * tolerance_m.max(1e-9))).sqrt().ceil() as usize).clamp(1, 4096);
+            for j in 0..=n {
+                if j == 0 && !out.is_empty() {
+                    continue;
+                }
+                let u = j as f64 / n as f64;
+                let p = seg.curve.point(u);
+                out.push((seg.t0_s + seg.duration_s * u, Vec3::new(p.x, p.y, seg.altitude_m(u))));
+            }
+        }
+        out
+    }
+
+    /// Depth of a point inside a prism: the least way out, sideways, down or up.
+    fn prism_depth(v: &Volume, p: Vec3) -> f64 {
+        match v {
+            Volume::Prism { shape, floor_m, ceiling_m } => {
+                shape.depth_m(p.truncate()).min(p.z - floor_m).min(ceiling_m - p.z).max(0.0)
+            }
+            Volume::Radar(_) => 0.0,
+        }
+    }
+
+    /// Stretches of a 3-D polyline inside each prism.
+    fn prism_crossings(volumes: &[(usize, Volume)], poly: &[(f64, Vec3)]) -> Vec<Crossing> {
+        let mut out = Vec::new();
+        let mut scratch = Intervals::new();
+        let mut inside = Vec::new();
+        for (id, v) in volumes {
+            if !matches!(v, Volume::Prism { .. }) {
+                continue;
+            }
+            let bbox = v.footprint_box();
+            let mut open: Option<Crossing> = None;
+            for w in poly.windows(2) {
+                let ((ta, a), (tb, b)) = (w[0], w[1]);
+                inside.clear();
+                if bbox.intersects(&crate::geometry::Aabb::from_corners(a.truncate(), b.truncate())) {
+                    v.inside(a, b, &mut scratch, &mut inside);
+                }
+                let len = a.distance(b);
+                for iv in &inside {
+                    let enter = ta + iv.t0 * (tb - ta);
+                    let exit = ta + iv.t1 * (tb - ta);
+                    let piece_m = (iv.t1 - iv.t0) * len;
+                    let n = ((piece_m / DEPTH_SPACING_M).ceil() as usize).clamp(8, 20_000);
+                    let depth = (0..=n)
+                        .map(|q| prism_depth(v, a.lerp(b, iv.t0 + (iv.t1 - iv.t0) * q as f64 / n as f64)))
+                        .fold(0.0f64, f64::max);
+                    match &mut open {
+                        Some(c) if iv.t0 <= 1e-12 && (c.exit_t_s - enter).abs() <= 1e-6 => {
+                            c.exit_t_s = exit;
+                            c.exposure_m += piece_m;
+                            c.max_depth_m = c.max_depth_m.max(depth);
+                        }
+                        _ => {
+                            out.extend(open.take());
+                            open = Some(Crossing {
+                                threat: *id,
+                                enter_t_s: enter,
+                                exit_t_s: exit,
+                                exposure_m: piece_m,
+                                max_depth_m: depth,
+                            });
+                        }
+                    }
+                }
+            }
+            out.extend(open);
+        }
+        out
+    }
+
+    /// The line-of-sight march's step for `terrain`, m: half a pixel, at most 30 m.
+    #[must_use]
+    pub fn sight_step_m(terrain: Option<&Terrain>) -> f64 {
+        terrain.map_or(30.0, |t| (0.5 * t.meters_per_pixel()).clamp(2.0, 30.0))
+    }
+
+    /// What `radar` sees of the polyline, by its exact line of sight over `terrain`: the
+    /// stretches it sees (as crossings) and the lengths by why it does not.
+    fn radar_sight(
+        id: usize,
+        radar: &Radar,
+        terrain: Option<&Terrain>,
+        poly: &[(f64, Vec3)],
+    ) -> (Vec<Crossing>, RadarSight) {
+        let step = sight_step_m(terrain);
+        let mut buf = Vec::new();
+        let mut sight = RadarSight { threat: id, seen_m: 0.0, masked_m: 0.0, below_horizon_m: 0.0, outside_m: 0.0 };
+        let mut vis = |p: Vec3| radar.visibility(p.truncate(), p.z, terrain, step, &mut buf);
+        let mut out: Vec<Crossing> = Vec::new();
+        let mut open: Option<Crossing> = None;
+        let reach = radar.range_m();
+        for w in poly.windows(2) {
+            let ((ta, a), (tb, b)) = (w[0], w[1]);
+            let len = a.distance(b);
+            // a chord wholly beyond the range in the plane is out of range
+            let near = crate::geometry::point_segment_distance(radar.center_m(), a.truncate(), b.truncate());
+            if near > reach || len <= 0.0 {
+                continue;
+            }
+            let n = ((len / SIGHT_SPACING_M).ceil() as usize).max(1);
+            let mut u0 = 0.0;
+            let mut v0 = vis(a);
+            for k in 1..=n {
+                let u1 = k as f64 / n as f64;
+                let v1 = vis(a.lerp(b, u1));
+                // the change of visibility between two samples, by bisection
+                let cut = if v1 == v0 {
+                    u1
+                } else {
+                    let (mut lo, mut hi) = (u0, u1);
+                    while (hi - lo) * len > SIGHT_TOLERANCE_M {
+                        let mid = 0.5 * (lo + hi);
+                        if vis(a.lerp(b, mid)) == v0 {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    0.5 * (lo + hi)
+                };
+                let piece = (cut - u0) * len;
+                match v0 {
+                    Visibility::Seen => {
+                        let (t0, t1) = (ta + u0 * (tb - ta), ta + cut * (tb - ta));
+                        sight.seen_m += piece;
+                        match &mut open {
+                            Some(c) if (c.exit_t_s - t0).abs() <= 1e-6 => {
+                                c.exit_t_s = t1;
+                                c.exposure_m += piece;
+                            }
+                            _ => {
+                                out.extend(open.take());
+                                open = Some(Crossing {
+                                    threat: id,
+                                    enter_t_s: t0,
+                                    exit_t_s: t1,
+                                    exposure_m: piece,
+                                    max_depth_m: 0.0,
+                                });
+                            }
+                        }
+                    }
+                    Visibility::Masked => sight.masked_m += piece,
+                    Visibility::BelowHorizon => sight.below_horizon_m += piece,
+                    Visibility::BelowElevation | Visibility::OutsideBand => sight.outside_m += piece,
+                    Visibility::OutOfRange => {}
+                }
+                // the rest of the step, after the change
+                if cut < u1 {
+                    let rest = (u1 - cut) * len;
+                    if v1 == Visibility::Seen {
+                        let (t0, t1) = (ta + cut * (tb - ta), ta + u1 * (tb - ta));
+                        sight.seen_m += rest;
+                        out.extend(open.take());
+                        open = Some(Crossing {
+                            threat: id,
+                            enter_t_s: t0,
+                            exit_t_s: t1,
+                            exposure_m: rest,
+                            max_depth_m: 0.0,
+                        });
+                    } else {
+                        match v1 {
+                            Visibility::Masked => sight.masked_m += rest,
+                            Visibility::BelowHorizon => sight.below_horizon_m += rest,
+                            Visibility::BelowElevation | Visibility::OutsideBand => sight.outside_m += rest,
+                            _ => {}
+                        }
+                        out.extend(open.take());
+                    }
+                }
+                u0 = u1;
+                v0 = v1;
+            }
+        }
+        out.extend(open);
+        (out, sight)
+    }
+
+    /// Vertical extremes of the path and its least clearance over `terrain`.
+    fn vertical_metrics(scenario: &Scenario, trajectory: &Trajectory, poly: &[(f64, Vec3)]) -> VerticalMetrics {
+        let mut m = VerticalMetrics {
+            min_clearance_m: None,
+            climb_max_mps: 0.0,
+            descent_max_mps: 0.0,
+            altitude_min_m: scenario.start.altitude_m,
+            altitude_max_m: scenario.start.altitude_m,
+        };
+        for s in trajectory.segments() {
+            for u in [0.0, 1.0] {
+                let vz = s.climb_rate_mps(u);
+                m.climb_max_mps = m.climb_max_mps.max(vz);
+                m.descent_max_mps = m.descent_max_mps.min(vz);
+            }
+            // altitude extremes: the ends, and the vertex of the parabola inside
+            let z = s.z_m;
+            let (az, cz) = (2.0 * (z[1] - z[0]), 2.0 * (z[2] - 2.0 * z[1] + z[0]));
+            let mut us = vec![0.0, 1.0];
+            if cz != 0.0 && (-az / cz) > 0.0 && (-az / cz) < 1.0 {
+                us.push(-az / cz);
+            }
+            for u in us {
+                m.altitude_min_m = m.altitude_min_m.min(s.altitude_m(u));
+                m.altitude_max_m = m.altitude_max_m.max(s.altitude_m(u));
+            }
+        }
+        if let Some(t) = &scenario.terrain {
+            let mut least = f64::INFINITY;
+            let mut ground = Vec::new();
+            for w in poly.windows(2) {
+                let (a, b) = (w[0].1, w[1].1);
+                let n = ((a.truncate().distance(b.truncate()) / CLEARANCE_SPACING_M).ceil() as usize).max(1);
+                t.profile_m(a.truncate(), b.truncate(), n, &mut ground);
+                for (k, g) in ground.iter().enumerate() {
+                    let z = a.z + (b.z - a.z) * k as f64 / n as f64;
+                    if g.is_finite() {
+                        least = least.min(z - g);
+                    }
+                }
+            }
+            if poly.len() == 1 {
+                if let Some(g) = t.height_m(poly[0].1.truncate()) {
+                    least = poly[0].1.z - g;
+                }
+            }
+            m.min_clearance_m = least.is_finite().then_some(least);
+        }
+        m
+    }
+
+    /// All metrics of a run where altitude is planned: 3-D length, exposure inside prisms by
+    /// 3-D clipping and to radars by their exact line of sight, the vertical extremes and the
+    /// clearance over the terrain.
+    #[must_use]
+    pub fn evaluate(scenario: &Scenario, record: &SimRecord) -> Metrics {
+        let traj = &record.trajectory;
+        let poly = flatten3(traj, FLATTEN_TOLERANCE_M);
+        let volumes: Vec<(usize, Volume)> = scenario.airspace().map(|a| a.volumes().to_vec()).unwrap_or_default();
+        let mut crossings = prism_crossings(&volumes, &poly);
+        let mut radars = Vec::new();
+        for (id, t) in scenario.threats.iter().enumerate() {
+            if let ThreatSpec::Radar { radar, .. } = t {
+                let (c, sight) = radar_sight(id, radar, scenario.terrain.as_ref(), &poly);
+                crossings.extend(c);
+                radars.push(sight);
+            }
+        }
+        crossings.sort_by(|a, b| a.enter_t_s.total_cmp(&b.enter_t_s));
+        let exposure_m = crossings.iter().fold(0.0, |acc, c| acc + c.exposure_m);
+        let length_m = traj.length3_m();
+        Metrics {
+            length_m,
+            exposure_m,
+            max_depth_m: crossings.iter().map(|c| c.max_depth_m).fold(0.0, f64::max),
+            flight_time_s: traj.end_time_s() - traj.start_time_s(),
+            cost_m: length_m + scenario.planner.exposure_weight * exposure_m,
+            crossings,
+            kinematics: kinematics(scenario, traj),
+            collisions: record.collisions.len(),
+            min_separation_m: record.min_separation_m,
+            vertical: Some(vertical_metrics(scenario, traj, &poly)),
+            radars,
+        }
     }
 }

@@ -18,8 +18,12 @@ pub struct TrajectoryPoint {
     pub t_s: f64,
     /// Position, m.
     pub position_m: Vec2,
-    /// Velocity, m/s.
+    /// Velocity in the plane, m/s.
     pub velocity_mps: Vec2,
+    /// Altitude, m above mean sea level.
+    pub altitude_m: f64,
+    /// Vertical speed, m/s (positive up).
+    pub climb_mps: f64,
 }
 
 impl Trajectory {
@@ -71,6 +75,12 @@ impl Trajectory {
         self.segments.iter().fold(0.0, |acc, s| acc + s.curve.arc_length())
     }
 
+    /// Total arc length in three dimensions, m (the plane's length for a level path).
+    #[must_use]
+    pub fn length3_m(&self) -> f64 {
+        self.segments.iter().fold(0.0, |acc, s| acc + arc_length3(s))
+    }
+
     /// Index of the segment flown at `t_s` (clamped to the ends).
     fn segment_index(&self, t_s: f64) -> usize {
         match self.segments.binary_search_by(|s| s.t0_s.total_cmp(&t_s)) {
@@ -93,6 +103,8 @@ impl Trajectory {
             t_s: t_s.clamp(self.start_time_s(), self.end_time_s()),
             position_m: seg.curve.point(u),
             velocity_mps: seg.velocity(u),
+            altitude_m: seg.altitude_m(u),
+            climb_mps: seg.climb_rate_mps(u),
         })
     }
 
@@ -140,6 +152,24 @@ impl Trajectory {
             (dv.max(v), dp.max(p))
         })
     }
+}
+
+/// Arc length of a segment in three dimensions, m (composite Gauss–Legendre, as the plane's).
+fn arc_length3(s: &TimedBezier) -> f64 {
+    if s.is_level() {
+        return s.curve.arc_length();
+    }
+    const PIECES: usize = 64;
+    // |B'| in 3-D is the square root of a quadratic in u: Simpson's rule per piece is exact
+    // to far below a millimetre at this many pieces
+    let speed = |u: f64| s.curve.deriv(u).length().hypot(s.climb_rate_mps(u) * s.duration_s);
+    let h = 1.0 / PIECES as f64;
+    (0..PIECES)
+        .map(|k| {
+            let (a, b) = (k as f64 * h, (k + 1) as f64 * h);
+            h / 6.0 * (speed(a) + 4.0 * speed(0.5 * (a + b)) + speed(b))
+        })
+        .sum()
 }
 
 #[cfg(test)]

@@ -17,7 +17,7 @@ use crate::units::m_to_km;
 /// Plans `scenario` by Cross Gaps.
 #[must_use]
 pub fn plan(scenario: &Scenario) -> BaselinePath {
-    let field = scenario.static_field();
+    let field = scenario.column_field();
     let (clearance, _) = clearance_m(scenario);
     let why = |scene: &Scene<'_>, field: &ThreatField| -> String {
         let lead = "no threat-free way reaches the arrival circle";

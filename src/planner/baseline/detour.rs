@@ -91,7 +91,7 @@ pub(crate) fn obstacles(pieces: Vec<Obstacle>, start: crate::geometry::Vec2) -> 
 /// Plans `scenario` by Detour.
 #[must_use]
 pub fn plan(scenario: &Scenario) -> BaselinePath {
-    let field = scenario.static_field();
+    let field = scenario.column_field();
     let (clearance, _) = clearance_m(scenario);
     let hulls = obstacles(inflated_pieces(&field, clearance), scenario.start.position_m);
     let why = |scene: &Scene<'_>, _field: &ThreatField| -> String {

@@ -198,7 +198,7 @@ struct Rejection {
 
 impl<'a> Planner<'a> {
     fn new(scenario: &'a Scenario, obstacles: Vec<Obstacle>, radius_m: f64) -> Self {
-        let field = scenario.static_field();
+        let field = scenario.column_field();
         let scene = Scene { obstacles, fence: scenario.fence.as_ref(), goal: scenario.goal };
         let graph = Graph::build(&scene);
         let start = scenario.start.position_m;
