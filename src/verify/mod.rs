@@ -19,6 +19,7 @@
 //! boundary, rather than against one number.
 
 mod shapes;
+pub mod vertical;
 
 use crate::report::result::PlanResult;
 use crate::scenario::{ScenarioFile, ThreatFile};
