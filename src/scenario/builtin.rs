@@ -39,6 +39,11 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "ring-gap", source: include_str!("../../scenarios/ring-gap.toml"), paper_time_s: None },
     Preset { name: "highlands", source: include_str!("../../scenarios/highlands.toml"), paper_time_s: None },
     Preset { name: "ridge-pass", source: include_str!("../../scenarios/ridge-pass.toml"), paper_time_s: None },
+    Preset { name: "low-ceiling", source: include_str!("../../scenarios/low-ceiling.toml"), paper_time_s: None },
+    Preset { name: "high-floor", source: include_str!("../../scenarios/high-floor.toml"), paper_time_s: None },
+    Preset { name: "radar-valley", source: include_str!("../../scenarios/radar-valley.toml"), paper_time_s: None },
+    Preset { name: "radar-horizon", source: include_str!("../../scenarios/radar-horizon.toml"), paper_time_s: None },
+    Preset { name: "radar-exposed", source: include_str!("../../scenarios/radar-exposed.toml"), paper_time_s: None },
 ];
 
 /// The presets' DEMs, by the file name their scenarios give (synthetic terrain, see

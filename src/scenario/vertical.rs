@@ -28,6 +28,8 @@ pub enum TerrainSource {
 
 /// Grid step of the planner's radar surfaces, m.
 pub const RADAR_MASK_STEP_M: f64 = 150.0;
+/// A radar's lowest elevation when the file gives none: no limit, degrees.
+pub const NO_ELEVATION_LIMIT_DEG: f64 = -89.0;
 /// Highest ceiling, threat floor or ceiling accepted, m above mean sea level.
 pub const MAX_ALTITUDE_M: f64 = 30_000.0;
 /// Lowest altitude accepted, m (the shores of the Dead Sea lie 430 m below sea level).
@@ -117,8 +119,13 @@ pub(super) fn check_radar(
     let center_ok = ck.point(&format!("{path}.center_km"), center_km);
     ck.within(&format!("{path}.antenna_agl_m"), antenna_agl_m, 0.0, 1_000.0);
     ck.within(&format!("{path}.range_km"), range_km, 0.001, 1_000.0);
-    let elevation = min_elevation_deg.unwrap_or(0.0);
-    ck.within(&format!("{path}.min_elevation_deg"), elevation, -10.0, 80.0);
+    // without a limit the radar looks down as far as its line of sight goes: the horizon and
+    // the terrain decide (a limit of 0° would hide everything below the antenna's horizontal
+    // plane, which lies above the radar horizon everywhere)
+    let elevation = min_elevation_deg.unwrap_or(NO_ELEVATION_LIMIT_DEG);
+    if let Some(e) = min_elevation_deg {
+        ck.within(&format!("{path}.min_elevation_deg"), e, -10.0, 80.0);
+    }
     let (floor, ceiling) = check_extent(ck, path, floor_m, ceiling_m);
     if ck.problems.len() > before || !center_ok {
         return None;

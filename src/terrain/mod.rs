@@ -143,8 +143,9 @@ const WARP_STEP_MIN_M: f64 = 50.0;
 
 /// The plane-to-pixel map on a lattice, exact at its nodes and bilinear between them (as
 /// GDAL's approximate transformer): within [`WARP_TOLERANCE_PX`] of the exact map, checked
-/// at every cell's centre.
-struct Warp {
+/// at every cell's centre. [`Terrain::plane_map`] gives one for a region.
+#[derive(Debug, Clone)]
+pub struct Warp {
     origin_m: Vec2,
     step_m: f64,
     nx: usize,
@@ -153,7 +154,10 @@ struct Warp {
 }
 
 impl Warp {
-    fn pixel(&self, p: Vec2) -> (f64, f64) {
+    /// Pixel-centre coordinates of the plane point `p` (within the map's tolerance inside
+    /// its region).
+    #[must_use]
+    pub fn pixel(&self, p: Vec2) -> (f64, f64) {
         let q = (p - self.origin_m) / self.step_m;
         let i = (q.x.floor().max(0.0) as usize).min(self.nx - 2);
         let j = (q.y.floor().max(0.0) as usize).min(self.ny - 2);
@@ -237,6 +241,22 @@ impl Terrain {
         self.for_each_along(a, b, samples, |c, r| {
             out.push((self.dem.bilinear(c, r).unwrap_or(f64::NAN), slopes.bound(c, r)));
         });
+    }
+
+    /// The plane-to-pixel map over `region` (exact at a lattice, bilinear between, within
+    /// [`WARP_TOLERANCE_PX`]): for many queries in one region, a bilinear lookup each
+    /// instead of a geodesic and a projection.
+    #[must_use]
+    pub fn plane_map(&self, region: &Aabb) -> Warp {
+        self.warp(region)
+    }
+
+    /// The ground at the plane point `p` through `map` (see [`Terrain::plane_map`]) and a
+    /// bound of its slope there from `slopes`; `NaN` and `+∞` where unknown.
+    #[must_use]
+    pub fn height_with_slope(&self, map: &Warp, p: Vec2, slopes: &SlopeBlocks) -> (f64, f64) {
+        let (c, r) = map.pixel(p);
+        (self.dem.bilinear(c, r).unwrap_or(f64::NAN), slopes.bound(c, r))
     }
 
     /// Calls `f` with the pixel coordinates of `samples + 1` evenly spaced points of `a`–`b`.

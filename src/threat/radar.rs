@@ -265,6 +265,7 @@ impl RadarMask {
         let kr2 = 2.0 * EFFECTIVE_EARTH_RADIUS_M;
         let region = crate::geometry::Aabb::around(c, range + 2.0 * s);
         let slopes = terrain.slope_blocks(&region);
+        let map = terrain.plane_map(&region);
         // rays: half a step apart at full range; samples: every half step
         let ray_spacing = 0.5 * s;
         let rays = ((std::f64::consts::TAU * range / ray_spacing).ceil() as usize).max(16);
@@ -274,36 +275,36 @@ impl RadarMask {
         // how far a line of sight between two rays strays from the nearer one, with the
         // plane-to-pixel map's error
         let stray_m = 0.5 * ray_spacing + 0.05 * terrain.meters_per_pixel();
+        // rays and nodes are independent of each other: both cores work on them
+        use rayon::prelude::*;
         let mut slope = vec![f32::NEG_INFINITY; rays * steps];
-        let mut profile = Vec::with_capacity(steps);
-        for k in 0..rays {
+        slope.par_chunks_mut(steps).enumerate().for_each(|(k, ray)| {
             let dir = Vec2::new((k as f64 * dtheta).cos(), (k as f64 * dtheta).sin());
-            let end = c + (steps - 1) as f64 * dx * dir;
-            terrain.profile_with_slope_m(c, end, steps - 1, &slopes, &mut profile);
             let mut run = f64::NEG_INFINITY;
-            for (j, &(g, bound)) in profile.iter().enumerate().skip(1) {
+            for (j, out) in ray.iter_mut().enumerate().skip(1) {
                 let x = j as f64 * dx;
+                let (g, bound) = terrain.height_with_slope(&map, c + x * dir, &slopes);
                 let low = g - bound * stray_m;
                 if low.is_finite() {
                     run = run.max((low - za - x * x / kr2) / x);
                 }
-                slope[k * steps + j] = round_down(run);
+                *out = round_down(run);
             }
-        }
+        });
         let a_at = |k: usize, j: usize| f64::from(slope[(k % rays) * steps + j.min(steps - 1)]);
         let (origin, nx, ny) = HeightGrid::layout(&region, s);
         let reach = s * std::f64::consts::SQRT_2;
         let tan_e = radar.min_elevation_rad.tan();
-        let mut values = Vec::with_capacity(nx * ny);
-        for j in 0..ny {
-            for i in 0..nx {
+        let mut values = vec![0.0; nx * ny];
+        values.par_chunks_mut(nx).enumerate().for_each(|(j, row)| {
+            for (i, out) in row.iter_mut().enumerate() {
                 let p = origin + s * Vec2::new(i as f64, j as f64);
                 let off = p - c;
                 let d = off.length();
                 let (d_lo, d_hi) = (d - reach, d + reach);
                 if d_lo <= 2.0 * s {
                     // next to the site: take it as seen at any altitude
-                    values.push(f64::NEG_INFINITY);
+                    *out = f64::NEG_INFINITY;
                     continue;
                 }
                 // rays through the node's neighbourhood, and the nearest one beyond each side
@@ -319,9 +320,9 @@ impl RadarMask {
                 // least over [d_lo, d_hi] of z_a + d²/(2kR) + d·A, a convex quadratic
                 let sight = if a.is_finite() { min_quadratic(za, 1.0 / kr2, a, d_lo, d_hi) } else { f64::NEG_INFINITY };
                 let elevation = min_quadratic(za, 1.0 / kr2, tan_e, d_lo, d_hi);
-                values.push(sight.max(elevation) - MASK_MARGIN_M);
+                *out = sight.max(elevation) - MASK_MARGIN_M;
             }
-        }
+        });
         Self { radar, grid: Some(HeightGrid::new(origin, s, nx, ny, values, f64::NEG_INFINITY)) }
     }
 
