@@ -48,7 +48,10 @@ pub fn explain(scenario: &Scenario, metrics: &Metrics) -> Option<String> {
     if metrics.crossings.is_empty() {
         return None;
     }
-    let field = scenario.static_field();
+    // with altitude planned, the way around is searched with every footprint (radars as
+    // their range) and the airspace's best coverage, so over and under count as around
+    let field = if scenario.plans_altitude() { scenario.column_field() } else { scenario.static_field() };
+    let radars = radar_remarks(metrics);
     let mut entered: Vec<usize> = metrics.crossings.iter().map(|c| c.threat).collect();
     entered.sort_unstable();
     entered.dedup();
@@ -58,10 +61,9 @@ pub fn explain(scenario: &Scenario, metrics: &Metrics) -> Option<String> {
         id_list(&entered),
         m_to_km(metrics.exposure_m)
     );
-    let start_inside: Vec<usize> =
-        (0..field.len()).filter(|&k| field.shape(k).contains(scenario.start.position_m)).map(|k| field.id(k)).collect();
+    let start_inside = threats_at_start(scenario, &field);
     if !start_inside.is_empty() {
-        return Some(format!("{lead}: it starts inside threat {} and must leave it", id_list(&start_inside)));
+        return Some(format!("{lead}: it starts inside threat {} and must leave it{radars}", id_list(&start_inside)));
     }
     let problem = RouteProblem::for_scenario(scenario, &field, f64::INFINITY, scenario.start.position_m);
     // the search for a way around gets the run's planning-time budget again, so that a
@@ -74,7 +76,7 @@ pub fn explain(scenario: &Scenario, metrics: &Metrics) -> Option<String> {
                 Some(ids) => format!("the arrival circle is covered by threats {}", id_list(&ids)),
                 None => "threats wall the arrival circle off".to_string(),
             };
-            return Some(format!("{lead}: no zero-exposure route to the arrival circle exists ({why})"));
+            return Some(format!("{lead}: no zero-exposure route to the arrival circle exists ({why}){radars}"));
         }
         Err(SearchFailure::OutOfTime) => {
             return Some(format!(
@@ -88,13 +90,65 @@ pub fn explain(scenario: &Scenario, metrics: &Metrics) -> Option<String> {
     let w = scenario.planner.exposure_weight;
     if c < l0 {
         Some(format!(
-            "{lead}: the best way around is {l0:.1} km; crossing saves {:.1} km of flight for {:.1} km of exposure cost at exposure weight {w} (cost {c:.1} < {l0:.1})",
+            "{lead}: the best way around is {l0:.1} km; crossing saves {:.1} km of flight for {:.1} km of exposure cost at exposure weight {w} (cost {c:.1} < {l0:.1}){radars}",
             l0 - l,
             w * m_to_km(metrics.exposure_m)
         ))
     } else {
         Some(format!(
-            "{lead}, although a way around of {l0:.1} km costs less than this path's {c:.1} at exposure weight {w}"
+            "{lead}, although a way around of {l0:.1} km costs less than this path's {c:.1} at exposure weight {w}{radars}"
         ))
     }
+}
+
+/// Threats the UAV starts in: footprints in the plane; with altitude planned, the volumes
+/// holding the start at its altitude (a radar: where its line of sight reaches the start).
+fn threats_at_start(scenario: &Scenario, field: &ThreatField) -> Vec<usize> {
+    let p = scenario.start.position_m;
+    let Some(air) = scenario.airspace() else {
+        return (0..field.len()).filter(|&k| field.shape(k).contains(p)).map(|k| field.id(k)).collect();
+    };
+    let z = scenario.start.altitude_m;
+    let mut buf = Vec::new();
+    air.volumes()
+        .iter()
+        .filter(|(id, v)| match (v, &scenario.threats[*id]) {
+            (_, crate::scenario::ThreatSpec::Radar { radar, .. }) => {
+                let step = crate::sim::metrics::vertical::sight_step_m(scenario.terrain.as_ref());
+                radar.visibility(p, z, scenario.terrain.as_ref(), step, &mut buf) == crate::threat::Visibility::Seen
+            }
+            (v, _) => v.contains(p, z),
+        })
+        .map(|(id, _)| *id)
+        .collect()
+}
+
+/// What each radar saw of the path and why it saw no more: `"; radar 2 sees it for 4.8 km
+/// and not for 52.7 km (below its horizon 52.7 km)"`, or nothing without radars.
+fn radar_remarks(metrics: &Metrics) -> String {
+    let mut out = String::new();
+    for r in &metrics.radars {
+        let hidden = r.masked_m + r.below_horizon_m + r.outside_m;
+        if r.seen_m + hidden <= 0.0 {
+            continue;
+        }
+        let mut why = Vec::new();
+        for (len, what) in [
+            (r.masked_m, "masked by terrain"),
+            (r.below_horizon_m, "below its horizon"),
+            (r.outside_m, "below its lowest elevation or outside its altitude band"),
+        ] {
+            if len > 0.0 {
+                why.push(format!("{what} {:.2} km", m_to_km(len)));
+            }
+        }
+        out.push_str(&format!(
+            "; radar {} sees it for {:.2} km of its range and not for {:.2} km ({})",
+            r.threat,
+            m_to_km(r.seen_m),
+            m_to_km(hidden),
+            if why.is_empty() { "—".to_string() } else { why.join(", ") }
+        ));
+    }
+    out
 }
