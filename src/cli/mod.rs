@@ -1,22 +1,35 @@
 //! Command-line interface: parse, load and validate, call the library, write outputs.
+//!
+//! Nothing here prints with `print!` or `eprint!`: standard output goes through
+//! [`stdout::print`], which turns a failed write into an error (exit status 1) and ignores
+//! only a closed pipe; the lints below keep it so.
 
-/// `print!` that ignores a closed stdout (e.g. `uavplan … | head`) instead of panicking.
+#![deny(clippy::print_stdout, clippy::print_stderr)]
+
+/// `print!` through [`stdout::print`]: evaluates to a `Result`, an error for any failed write
+/// but a broken pipe.
 macro_rules! out {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = write!(std::io::stdout().lock(), $($arg)*);
-    }};
+    ($($arg:tt)*) => {
+        crate::cli::stdout::print(format_args!($($arg)*))
+    };
 }
 
-/// `println!` that ignores a closed stdout.
+/// `println!` through [`stdout::print`].
 macro_rules! outln {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
-    }};
+    ($($arg:tt)*) => {
+        crate::cli::stdout::print(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `eprintln!` that cannot panic ([`stdout::eprint`]).
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        crate::cli::stdout::eprint(format_args!("{}\n", format_args!($($arg)*)))
+    };
 }
 
 mod output;
+mod stdout;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -282,11 +295,24 @@ enum FormatArg {
 
 /// Runs the tool; errors are printed with their causes and give exit code 1.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // help, version and usage errors: clap's own exit status (0, or 2 for a usage error),
+    // but a help text that cannot be written is an error like any other output
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            return match e.print() {
+                Err(io) if io.kind() != std::io::ErrorKind::BrokenPipe => {
+                    errln!("error: cannot write to standard output: {io}");
+                    ExitCode::FAILURE
+                }
+                _ => ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1)),
+            };
+        }
+    };
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            errln!("error: {e:#}");
             ExitCode::FAILURE
         }
     }
@@ -509,23 +535,23 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 output.commit()?;
             }
             if json {
-                outln!("{text}");
+                outln!("{text}")?;
             } else {
-                out!("{}", summary::summary(&result));
+                out!("{}", summary::summary(&result))?;
                 if let Some(p) = &out {
-                    outln!("  result:        {}", p.display());
+                    outln!("  result:        {}", p.display())?;
                 }
                 if let Some(p) = &plot {
-                    outln!("  plot:          {}", p.display());
+                    outln!("  plot:          {}", p.display())?;
                 }
                 if let Some(p) = &html {
-                    outln!("  view:          {}", p.display());
+                    outln!("  view:          {}", p.display())?;
                 }
                 for (p, f) in exports.iter().zip(&formats) {
-                    outln!("  export:        {} ({})", p.display(), f.name());
+                    outln!("  export:        {} ({})", p.display(), f.name())?;
                 }
                 for n in &export_notes {
-                    outln!("  export note:   {n}");
+                    outln!("  export note:   {n}")?;
                 }
             }
             Ok(ExitCode::SUCCESS)
@@ -543,7 +569,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             for s in &loaded {
                 let results = Method::ALL.iter().map(|m| plan_result(s, *m, &common, sample_s)).collect();
                 let c = Comparison { scenario: s.name.clone(), results };
-                out!("{}", compare::table(&c));
+                out!("{}", compare::table(&c))?;
                 comparisons.push(c);
             }
             if let Some(path) = &json {
@@ -551,7 +577,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     CompareFile { format_version: compare::COMPARE_FORMAT_VERSION, comparisons: comparisons.clone() };
                 let text = serde_json::to_string_pretty(&file).context("cannot encode the results")?;
                 write_atomic(&inputs, path, text.as_bytes())?;
-                outln!("results: {}", path.display());
+                outln!("results: {}", path.display())?;
             }
             if let Some(path) = &plot {
                 let scenes: Vec<(&Scenario, &[PlanResult])> =
@@ -559,7 +585,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 write_atomic_with(&inputs, path, |tmp| {
                     report::plot_compare(&scenes, tmp).with_context(|| format!("cannot draw {}", path.display()))
                 })?;
-                outln!("plot:    {}", path.display());
+                outln!("plot:    {}", path.display())?;
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -591,18 +617,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 m.accel_range_mps2.0,
                 m.accel_range_mps2.1,
                 100.0 * m.turn_ratio_max
-            );
+            )?;
             if let Some(sep) = m.min_separation_km {
-                outln!("  closest approach to a moving threat's edge: {sep:.3} km");
+                outln!("  closest approach to a moving threat's edge: {sep:.3} km")?;
             }
             if rep.ok() {
-                outln!("  all checks hold");
+                outln!("  all checks hold")?;
                 Ok(ExitCode::SUCCESS)
             } else {
                 for v in &rep.violations {
-                    outln!("  VIOLATION {v}");
+                    outln!("  VIOLATION {v}")?;
                 }
-                outln!("  {} violation(s)", rep.violations.len());
+                outln!("  {} violation(s)", rep.violations.len())?;
                 Ok(ExitCode::FAILURE)
             }
         }
@@ -627,7 +653,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let report = uavplan::montecarlo::run(&s, &cfg, &|| bar.inc(1));
             bar.finish_and_clear();
             let stats = montecarlo_stats(&report);
-            out!("{}", montecarlo_text(&s.name, method, motion_name, &cfg, &stats));
+            out!("{}", montecarlo_text(&s.name, method, motion_name, &cfg, &stats))?;
             if let Some(p) = &json {
                 let doc = serde_json::json!({
                     "scenario": s.name,
@@ -640,7 +666,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     "variants": report.runs,
                 });
                 write_atomic(&inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
-                outln!("  json:                 {}", p.display());
+                outln!("  json:                 {}", p.display())?;
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -661,7 +687,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 "horizon max",
                 "evals/h",
                 "peak MB"
-            );
+            )?;
             for r in &rows {
                 outln!(
                     "{:<13} {:>8} {:>10.1} {:>9} {:>8} {:>11.3} {:>11.3} {:>10.1} {:>8}",
@@ -674,11 +700,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     r.horizon_max_ms,
                     r.evaluations_per_horizon,
                     r.peak_mb.map_or("-".into(), |m| format!("{m:.1}"))
-                );
+                )?;
             }
             let mut sweeps = Vec::new();
             if scaling {
-                outln!("\nscaling: random circles and sectors, one per 2500 km², mission along y = 0");
+                outln!("\nscaling: random circles and sectors, one per 2500 km², mission along y = 0")?;
                 outln!(
                     "{:>8} {:>12} {:>11} {:>10} {:>9} {:>11} {:>8}",
                     "threats",
@@ -688,7 +714,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     "horizons",
                     "horizon ms",
                     "reached"
-                );
+                )?;
                 let mut cases: Vec<(usize, f64)> = [10usize, 100, 1_000, 10_000].iter().map(|&n| (n, 300.0)).collect();
                 cases.extend([(100usize, 100.0), (1_000, 1_000.0), (10_000, 3_000.0)]);
                 for (n, km) in cases {
@@ -703,7 +729,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         pt.horizons,
                         pt.horizon_median_ms,
                         pt.reached_goal
-                    );
+                    )?;
                     sweeps.push(pt);
                 }
             }
@@ -712,7 +738,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 outln!(
                     "\nspread: {spread} variants, start heading turned by up to {:.4}°",
                     ((spread / 2) as f64 * uavplan::bench::SPREAD_STEP_RAD).to_degrees()
-                );
+                )?;
                 outln!(
                     "{:<13} {:>10} {:>8} {:>10} {:>9} {:>9} {:>9}",
                     "scenario",
@@ -722,7 +748,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     "C min",
                     "C median",
                     "C max"
-                );
+                )?;
                 for name in ["static-1", "static-2"] {
                     let s = scenario::resolve(name).context("a preset failed to load")?;
                     let sp = uavplan::bench::spread(&s, spread);
@@ -735,7 +761,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         sp.cost_km[0],
                         sp.cost_km[1],
                         sp.cost_km[2]
-                    );
+                    )?;
                     spreads.push(sp);
                 }
             }
@@ -751,13 +777,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     m.runs_per_s,
                     m.collisions,
                     m.arrival_rate
-                );
+                )?;
                 Some(m)
             } else {
                 None
             };
             let targets = uavplan::bench::targets(&rows, mc.as_ref());
-            outln!("\ntargets");
+            outln!("\ntargets")?;
             for t in &targets {
                 outln!(
                     "  {:<40} {:>9.2} {:<2} (limit {} {}) {}",
@@ -767,7 +793,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     t.limit,
                     t.unit,
                     if t.met { "met" } else { "MISSED" }
-                );
+                )?;
             }
             if let Some(p) = &json {
                 let doc = serde_json::json!({"presets": rows, "scaling": sweeps, "spread": spreads, "runs": runs, "montecarlo": mc, "targets": targets});
@@ -812,9 +838,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 match &out {
                     Some(p) => {
                         write_atomic(&inputs, p, format!("{doc}\n").as_bytes())?;
-                        eprintln!("scenario: {}", p.display());
+                        errln!("scenario: {}", p.display());
                     }
-                    None => outln!("{doc}"),
+                    None => outln!("{doc}")?,
                 }
                 Ok(ExitCode::SUCCESS)
             }
@@ -822,30 +848,30 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Scenarios => {
             for p in scenario::PRESETS {
                 let s = p.load().with_context(|| format!("preset {} is broken", p.name))?;
-                outln!("{:<12} {}", p.name, s.description.unwrap_or_default());
+                outln!("{:<12} {}", p.name, s.description.unwrap_or_default())?;
             }
             Ok(ExitCode::SUCCESS)
         }
         Command::Scenario { command } => match command {
             ScenarioCommand::Show { scenario: name, format } => {
                 if let (Some(p), FormatArg::Toml) = (scenario::preset(&name), format) {
-                    out!("{}", p.source);
+                    out!("{}", p.source)?;
                     return Ok(ExitCode::SUCCESS);
                 }
                 let s = load(&name, &mut inputs)?;
                 // a geographic scenario is shown as written, not as its projection
                 match (format, s.source_document()) {
                     (FormatArg::Toml, Some(doc)) => {
-                        out!("{}", toml::to_string_pretty(doc).context("cannot encode TOML")?)
+                        out!("{}", toml::to_string_pretty(doc).context("cannot encode TOML")?)?
                     }
                     (FormatArg::Json, Some(doc)) => {
-                        outln!("{}", serde_json::to_string_pretty(doc).context("cannot encode JSON")?)
+                        outln!("{}", serde_json::to_string_pretty(doc).context("cannot encode JSON")?)?
                     }
                     (FormatArg::Toml, None) => {
-                        out!("{}", toml::to_string_pretty(s.file()).context("cannot encode TOML")?)
+                        out!("{}", toml::to_string_pretty(s.file()).context("cannot encode TOML")?)?
                     }
                     (FormatArg::Json, None) => {
-                        outln!("{}", serde_json::to_string_pretty(s.file()).context("cannot encode JSON")?)
+                        outln!("{}", serde_json::to_string_pretty(s.file()).context("cannot encode JSON")?)?
                     }
                 }
                 Ok(ExitCode::SUCCESS)
@@ -863,21 +889,21 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     s.goal.center_m.x / 1e3,
                     s.goal.center_m.y / 1e3,
                     s.goal.radius_m / 1e3
-                );
+                )?;
                 let inside: Vec<usize> = (0..field.len())
                     .filter(|&k| field.shape(k).contains(s.start.position_m))
                     .map(|k| field.id(k))
                     .collect();
                 if !inside.is_empty() {
-                    println!(
+                    outln!(
                         "  the start lies inside threats {inside:?}: allowed; the planner leaves by the cheapest way"
-                    );
+                    )?;
                 }
                 if s.goal.contains(s.start.position_m) {
-                    println!("  the start lies inside the arrival circle: the mission is complete before it starts");
+                    outln!("  the start lies inside the arrival circle: the mission is complete before it starts")?;
                 }
                 if let Some(ids) = explain::goal_cover(&s, &field) {
-                    outln!("  the arrival circle is covered by threats {ids:?}: every way in crosses a threat");
+                    outln!("  the arrival circle is covered by threats {ids:?}: every way in crosses a threat")?;
                 }
                 Ok(ExitCode::SUCCESS)
             }
