@@ -144,3 +144,83 @@ fn bench_writes_the_spread_of_the_static_presets() {
     }
     assert!(String::from_utf8_lossy(&out.stdout).contains("spread: 3 variants"));
 }
+
+/// The file type of `path` (not following a link), for comparisons.
+#[cfg(unix)]
+fn kind(path: &Path) -> String {
+    use std::os::unix::fs::FileTypeExt;
+    let t = std::fs::symlink_metadata(path).expect("stat").file_type();
+    let k = if t.is_fifo() {
+        "fifo"
+    } else if t.is_char_device() {
+        "char device"
+    } else if t.is_symlink() {
+        "symlink"
+    } else if t.is_file() {
+        "file"
+    } else {
+        "other"
+    };
+    k.to_string()
+}
+
+/// Issue 18, item 12: as root, the atomic rename replaced a FIFO (and `/dev/null`) with a
+/// regular file and exited 0. Every output flag refuses a target that is not a regular file,
+/// before planning, and leaves it as it was.
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_never_replaced_by_an_output() {
+    let (dir, _) = with_scenario();
+    let fifo = dir.path().join("pipe");
+    let made = Command::new("mkfifo").arg(&fifo).status().expect("run mkfifo");
+    assert!(made.success());
+    for args in [
+        &["plan", "scen.json", "--out", "pipe"][..],
+        &["plan", "scen.json", "--plot", "pipe"],
+        &["plan", "scen.json", "--html", "pipe"],
+        &["plan", "scen.json", "--export", "pipe"],
+        &["compare", "scen.json", "--json", "pipe"],
+        &["montecarlo", "scen.json", "--runs", "1", "--quiet", "--json", "pipe"],
+    ] {
+        let out = run(dir.path(), args);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {e}");
+        assert!(e.contains("pipe") && e.contains("not a regular file"), "{args:?}: {e}");
+        assert!(out.stdout.is_empty(), "{args:?}: refused before planning");
+        assert_eq!(kind(&fifo), "fifo", "{args:?} replaced the FIFO");
+    }
+    assert_eq!(listing(dir.path()), ["pipe", "scen.json"]);
+}
+
+/// The same for devices, and for a link to one.
+#[cfg(unix)]
+#[test]
+fn a_device_is_never_replaced_by_an_output() {
+    let (dir, _) = with_scenario();
+    std::os::unix::fs::symlink("/dev/null", dir.path().join("null-link")).expect("symlink");
+    for target in ["/dev/null", "/dev/full", "null-link"] {
+        let out = run(dir.path(), &["plan", "scen.json", "--out", target]);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{target}: {e}");
+        assert!(e.contains("a character device, not a regular file"), "{target}: {e}");
+    }
+    assert_eq!(kind(Path::new("/dev/null")), "char device");
+    assert_eq!(kind(Path::new("/dev/full")), "char device");
+    assert_eq!(kind(&dir.path().join("null-link")), "symlink");
+}
+
+/// A link to a regular file is followed: the file it names gets the output, the link stays.
+#[cfg(unix)]
+#[test]
+fn an_output_through_a_link_replaces_the_file_it_names() {
+    let (dir, _) = with_scenario();
+    std::fs::write(dir.path().join("real.json"), "old").expect("write");
+    std::os::unix::fs::symlink("real.json", dir.path().join("link.json")).expect("symlink");
+    let out = run(dir.path(), &["plan", "scen.json", "--out", "link.json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(kind(&dir.path().join("link.json")), "symlink");
+    let r: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("real.json")).expect("read")).expect("a result");
+    assert_eq!(r["scenario"], "static-2");
+    assert_eq!(listing(dir.path()), ["link.json", "real.json", "scen.json"]);
+}

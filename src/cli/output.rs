@@ -5,6 +5,12 @@
 //! replace one of the run's input files. A run with several outputs first writes all of them
 //! to temporary files ([`Staged`]) and renames them only when every one is complete, so a
 //! failure in the last output does not leave the first one behind.
+//!
+//! Outputs go to regular files only. A rename replaces whatever name it lands on, so writing
+//! `--out /dev/null` that way would, as root, turn the device into a regular file (and a
+//! FIFO or `/dev/stdout` likewise): a target that exists and is a device, FIFO or socket is
+//! refused before planning, with the same error whichever output names it. A symbolic link
+//! is followed: the file it points to is replaced, the link stays a link.
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;
@@ -28,7 +34,9 @@ impl Inputs {
     /// Unix) another name, a hard link, of the same file, or the same path once `.` and `..`
     /// are taken literally. The last matters for a path through a directory that does not
     /// exist yet: `new/../scen.json` cannot be resolved now, but names `scen.json` once the
-    /// output's directory `new` has been created.
+    /// output's directory `new` has been created. Fails too when `out` cannot be an output at
+    /// all ([`target_of`]: a device, FIFO or socket), so that every output is checked before
+    /// any planning.
     pub fn check(&self, out: &Path) -> Result<()> {
         let lexical = lexical_absolute(out);
         let resolved = out.canonicalize().ok();
@@ -40,7 +48,7 @@ impl Inputs {
         if hit {
             bail!("refusing to write output over the input file {}", out.display());
         }
-        Ok(())
+        target_of(out).map(|_| ())
     }
 }
 
@@ -93,6 +101,58 @@ pub fn check_distinct(outputs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
+/// Where an output for `path` is written: `path` itself, or for a symbolic link the file it
+/// resolves to.
+///
+/// # Errors
+/// When `path` (after links) exists and is neither a regular file nor a directory (a device,
+/// a FIFO, a socket), or is a link to nothing. (A directory is left to the rename, which
+/// fails on it without harm.)
+pub fn target_of(path: &Path) -> Result<PathBuf> {
+    let Ok(own) = std::fs::symlink_metadata(path) else {
+        // nothing there yet (or nothing we may look at: the write will say)
+        return Ok(path.to_path_buf());
+    };
+    let resolved = if own.file_type().is_symlink() {
+        path.canonicalize()
+            .with_context(|| format!("{} is a symbolic link to nothing; give the file to write", path.display()))?
+    } else {
+        path.to_path_buf()
+    };
+    let meta = std::fs::metadata(&resolved).with_context(|| format!("cannot look at {}", path.display()))?;
+    if !meta.is_file() && !meta.is_dir() {
+        bail!(
+            "refusing to write output to {}: it is {}, not a regular file; outputs are written to regular files only",
+            path.display(),
+            special_kind(&meta)
+        );
+    }
+    Ok(resolved)
+}
+
+/// What kind of special file `meta` describes, for a message.
+fn special_kind(meta: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    let _ = meta;
+    "a special file"
+}
+
 /// The directory of `path`, created when missing.
 fn dir_of(path: &Path) -> Result<PathBuf> {
     let dir = match path.parent() {
@@ -138,21 +198,23 @@ impl Staged {
     /// Writes `bytes` to a temporary file for `path`.
     pub fn bytes(inputs: &Inputs, path: &Path, bytes: &[u8]) -> Result<Self> {
         inputs.check(path)?;
-        let mut tmp = temp_beside(path)?;
+        let target = target_of(path)?;
+        let mut tmp = temp_beside(&target)?;
         // again, now that the output's directory exists and the path resolves
         inputs.check(path)?;
         tmp.write_all(bytes).with_context(|| format!("cannot write {}", path.display()))?;
         tmp.as_file().sync_all().ok();
-        Ok(Self { tmp, target: path.to_path_buf() })
+        Ok(Self { tmp, target })
     }
 
     /// Lets `draw` write a temporary file for `path` (same extension), by its path.
     pub fn with(inputs: &Inputs, path: &Path, draw: impl FnOnce(&Path) -> Result<()>) -> Result<Self> {
         inputs.check(path)?;
-        let tmp = temp_beside(path)?;
+        let target = target_of(path)?;
+        let tmp = temp_beside(&target)?;
         inputs.check(path)?;
         draw(tmp.path())?;
-        Ok(Self { tmp, target: path.to_path_buf() })
+        Ok(Self { tmp, target })
     }
 
     /// Renames the output into place.
