@@ -577,11 +577,19 @@ fn bad_command_line_numbers() {
 
 #[test]
 fn result_file_that_is_not_a_result() {
+    // `verify` says "could not check" with status 2 (1 is "the result violates the scenario")
+    let unchecked = |out: &Output, expected: &str| {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "stderr:\n{stderr}");
+        assert!(stderr.starts_with("error: ") && stderr.contains(expected), "stderr:\n{stderr}");
+        assert!(!stderr.contains("panicked"), "panicked:\n{stderr}");
+    };
     let dir = tempfile::tempdir().expect("temp dir");
     std::fs::write(dir.path().join("r.json"), "{\"samples\": 3}").expect("write");
-    assert_refused(&run(dir.path(), &["verify", "static-1", "r.json"]), &["r.json is not a result file"]);
+    unchecked(&run(dir.path(), &["verify", "static-1", "r.json"]), "r.json is not a result file");
     std::fs::write(dir.path().join("r.json"), [0xff, 0xfe, 0x00]).expect("write");
-    assert_refused(&run(dir.path(), &["verify", "static-1", "r.json"]), &["cannot read r.json"]);
+    unchecked(&run(dir.path(), &["verify", "static-1", "r.json"]), "r.json is not a result file");
+    unchecked(&run(dir.path(), &["verify", "static-1", "nothing.json"]), "cannot read nothing.json");
 }
 
 // --- geographic positions ----------------------------------------------------------------
@@ -677,4 +685,31 @@ fn bad_origin_option_is_refused() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("lat_deg: must be in [-90, 90], got 91"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// Issue 18, item 13: `plan /dev/zero` read without bound (the limit came from the size the
+/// file reports, 0 for a device). Reading stops one byte past the limit.
+#[cfg(unix)]
+#[test]
+fn a_device_is_read_no_further_than_the_limit() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for args in [&["scenario", "check", "/dev/zero"][..], &["plan", "/dev/zero"]] {
+        let started = std::time::Instant::now();
+        let out = run(dir.path(), args);
+        assert_refused(&out, &["/dev/zero holds more than the limit of 64 MiB"]);
+        // a loose bound: reading 64 MiB takes well under a second, reading on never ends
+        assert!(started.elapsed().as_secs_f64() < 30.0, "{args:?}: {:?}", started.elapsed());
+    }
+}
+
+/// Result files have a limit too (they had none): a sparse file past it is refused unread.
+#[test]
+fn a_result_file_past_the_limit_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let f = std::fs::File::create(dir.path().join("huge.json")).expect("create");
+    f.set_len(uavplan::report::result::MAX_RESULT_BYTES + 1).expect("set length");
+    let out = run(dir.path(), &["verify", "static-1", "huge.json"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("huge.json holds more than the limit of 512 MiB"), "{stderr}");
 }

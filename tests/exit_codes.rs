@@ -99,3 +99,57 @@ fn a_usage_error_exits_2() {
     let out = run(dir.path(), &["plan", "static-1", "--no-such-flag"]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
 }
+
+/// A directory with `r.json`, a result of `static-1` planned by the tool.
+fn dir_with_result() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = run(dir.path(), &["plan", "static-1", "--out", "r.json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    dir
+}
+
+/// `r.json` changed by `forge`, written as `name`.
+fn forged(dir: &Path, name: &str, forge: impl FnOnce(&mut serde_json::Value)) {
+    let mut v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("r.json")).expect("read")).expect("json");
+    forge(&mut v);
+    std::fs::write(dir.join(name), serde_json::to_vec(&v).expect("encode")).expect("write");
+}
+
+/// Issue 18, item 9: `verify` exits 0 when every check holds, 1 when the result violates the
+/// scenario, and 2 when it could not check (the result unreadable, not a result, of an
+/// unknown format version; the scenario unknown; the report unwritable).
+#[test]
+fn verify_exit_status_tells_a_violation_from_a_failed_check() {
+    let dir = dir_with_result();
+    let d = dir.path();
+    assert_eq!(run(d, &["verify", "static-1", "r.json"]).status.code(), Some(0));
+    forged(d, "cut.json", |v| {
+        let s = v["samples"].as_array().expect("samples").clone();
+        v["samples"] = serde_json::json!([s[0], s[s.len() - 1]]);
+    });
+    forged(d, "v999.json", |v| v["format_version"] = serde_json::json!(999));
+    std::fs::write(d.join("notes.txt"), "not a result").expect("write");
+    std::fs::write(d.join("scenario.json"), "{}").expect("write");
+    let out = run(d, &["verify", "static-1", "cut.json"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stdout));
+    assert!(text(&out.stdout).contains("VIOLATION"));
+    for (args, why) in [
+        (&["verify", "static-1", "missing.json"][..], "cannot read missing.json"),
+        (&["verify", "static-1", "notes.txt"], "not a result file in the documented format"),
+        (&["verify", "static-1", "v999.json"], "format_version 999"),
+        (&["verify", "static-1", "."], "cannot read ."),
+        (&["verify", "static-1", "/dev/zero"], "not a result file"),
+        (&["verify", "no-such-preset", "r.json"], "no preset or file named"),
+        (&["verify", "scenario.json", "r.json"], "cannot load scenario"),
+        (&["verify", "static-1"], "required"),
+    ] {
+        let out = run(d, args);
+        let e = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(why), "{args:?}: expected `{why}` in {e}");
+        assert!(!e.contains("panicked"), "{args:?}: {e}");
+    }
+    let out = with_full_stdout(d, &["verify", "static-1", "r.json"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+}

@@ -455,6 +455,58 @@ fn check_plot_extension(path: &Path) -> Result<()> {
     }
 }
 
+/// Exit status of `verify` when the result violates the scenario.
+const EXIT_VIOLATED: u8 = 1;
+/// Exit status of `verify` when the result could not be checked (and of a usage error).
+const EXIT_UNCHECKED: u8 = 2;
+/// Exit status of `plan` and `compare` when a planned result fails the tool's own check.
+const EXIT_CHECK_FAILED: u8 = 3;
+
+/// `uavplan verify`: 0 when every check holds, [`EXIT_VIOLATED`] when one does not; an error
+/// is "could not check".
+fn verify_command(name: &str, result: &Path, inputs: &mut Inputs) -> Result<ExitCode> {
+    let s = load(name, inputs)?;
+    let r = report::result::read(result)?;
+    // a geographic scenario planned with --origin is checked in the plane it was planned in
+    let s = match &r.origin {
+        Some(o) if o.source == "option" => s
+            .with_origin(GeoPoint::new(o.lat_deg, o.lon_deg))
+            .context("cannot place the scenario at the result's origin")?,
+        _ => s,
+    };
+    let mut rep = uavplan::verify::check(s.file(), &r)
+        .with_context(|| format!("cannot check {} against `{name}`", result.display()))?;
+    rep.violations.extend(uavplan::verify::verify_geo(s.frame(), &r));
+    let m = &rep.measured;
+    outln!(
+        "{}: {} samples; arrived {}; length {:.2} km; exposure {:.3} km; max depth {:.3} km; speed {:.1}–{:.1} km/h; accel {:.2}..{:.2} m/s²; turn ≤ {:.0}% of the bank limit",
+        result.display(),
+        r.samples.len(),
+        m.arrived,
+        m.length_km,
+        m.exposure_km,
+        m.max_depth_km,
+        m.speed_range_kmh.0,
+        m.speed_range_kmh.1,
+        m.accel_range_mps2.0,
+        m.accel_range_mps2.1,
+        100.0 * m.turn_ratio_max
+    )?;
+    if let Some(sep) = m.min_separation_km {
+        outln!("  closest approach to a moving threat's edge: {sep:.3} km")?;
+    }
+    if rep.ok() {
+        outln!("  all checks hold")?;
+        Ok(ExitCode::SUCCESS)
+    } else {
+        for v in &rep.violations {
+            outln!("  VIOLATION {v}")?;
+        }
+        outln!("  {} violation(s)", rep.violations.len())?;
+        Ok(ExitCode::from(EXIT_VIOLATED))
+    }
+}
+
 fn run(cli: Cli) -> Result<ExitCode> {
     let mut inputs = Inputs::default();
     match cli.command {
@@ -590,47 +642,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Verify { scenario: name, result } => {
-            let s = load(&name, &mut inputs)?;
-            let text = std::fs::read_to_string(&result).with_context(|| format!("cannot read {}", result.display()))?;
-            let r: PlanResult = serde_json::from_str(&text)
-                .with_context(|| format!("{} is not a result file in the documented format", result.display()))?;
-            // a geographic scenario planned with --origin is checked in the plane it was planned in
-            let s = match &r.origin {
-                Some(o) if o.source == "option" => s
-                    .with_origin(GeoPoint::new(o.lat_deg, o.lon_deg))
-                    .context("cannot place the scenario at the result's origin")?,
-                _ => s,
-            };
-            let mut rep = uavplan::verify::verify(s.file(), &r);
-            rep.violations.extend(uavplan::verify::verify_geo(s.frame(), &r));
-            let m = &rep.measured;
-            outln!(
-                "{}: {} samples; arrived {}; length {:.2} km; exposure {:.3} km; max depth {:.3} km; speed {:.1}–{:.1} km/h; accel {:.2}..{:.2} m/s²; turn ≤ {:.0}% of the bank limit",
-                result.display(),
-                r.samples.len(),
-                m.arrived,
-                m.length_km,
-                m.exposure_km,
-                m.max_depth_km,
-                m.speed_range_kmh.0,
-                m.speed_range_kmh.1,
-                m.accel_range_mps2.0,
-                m.accel_range_mps2.1,
-                100.0 * m.turn_ratio_max
-            )?;
-            if let Some(sep) = m.min_separation_km {
-                outln!("  closest approach to a moving threat's edge: {sep:.3} km")?;
-            }
-            if rep.ok() {
-                outln!("  all checks hold")?;
-                Ok(ExitCode::SUCCESS)
-            } else {
-                for v in &rep.violations {
-                    outln!("  VIOLATION {v}")?;
-                }
-                outln!("  {} violation(s)", rep.violations.len())?;
-                Ok(ExitCode::FAILURE)
-            }
+            // 1 means "the result violates the scenario": anything that stops the check,
+            // down to a report that cannot be written, is 2, "could not check"
+            Ok(verify_command(&name, &result, &mut inputs).unwrap_or_else(|e| {
+                errln!("error: {e:#}");
+                ExitCode::from(EXIT_UNCHECKED)
+            }))
         }
         Command::Montecarlo { scenario: name, runs, seed, method, threat_motion, json, quiet } => {
             anyhow::ensure!(runs > 0, "--runs: must be > 0");

@@ -163,7 +163,7 @@ fn fly_baseline(
     let duration_s = path.segments.last().map_or(0.0, crate::geometry::TimedBezier::t1_s);
     config.max_horizons = usize::MAX;
     config.max_wall_s = f64::INFINITY;
-    config.max_mission_s = config.max_mission_s.max(duration_s + 60.0);
+    config.max_mission_s = config.max_mission_s.max(duration_s + 60.0).min(sim::MAX_MISSION_S);
     // the scripted pilot ignores moving threats: replanning on a predicted conflict or a risk
     // would only repeat its plan (tracks, separation and collisions are still recorded)
     config.check_interval_s = f64::INFINITY;

@@ -15,6 +15,120 @@ use serde::{Deserialize, Serialize};
 /// Version of the result format.
 pub const FORMAT_VERSION: u32 = 1;
 
+/// Most samples a result holds: a million, 11.6 days at the default 1 s, and about 200 MB
+/// of JSON. `uavplan plan` refuses a `--sample-s` that could give more before it plans, and
+/// a result file with more is refused when read ([`read`]), so that reading one is bounded.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// Largest result file read, bytes (512 MiB): room for [`MAX_SAMPLES`] samples with every
+/// other field, and a bound on what reading a wrong path (`/dev/zero`) can cost.
+pub const MAX_RESULT_BYTES: u64 = 512 << 20;
+
+/// Why a result file could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ResultFileError {
+    /// The file could not be opened or read.
+    #[error("cannot read {path}: {error}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Underlying error.
+        error: std::io::Error,
+    },
+    /// The file holds more than [`MAX_RESULT_BYTES`] (reading stopped there).
+    #[error("{path} holds more than the limit of {} MiB for a result file (reading stopped there)", MAX_RESULT_BYTES >> 20)]
+    TooLarge {
+        /// The file.
+        path: String,
+    },
+    /// The text is not a result in the documented format (including an unknown
+    /// `format_version` and more than [`MAX_SAMPLES`] samples).
+    #[error("{path} is not a result file in the documented format: {error}")]
+    Format {
+        /// The file.
+        path: String,
+        /// What is wrong, with line and column.
+        error: serde_json::Error,
+    },
+}
+
+/// Reads a result file, reading at most one byte past [`MAX_RESULT_BYTES`] and decoding as
+/// it reads, so that memory stays bounded by the samples kept ([`MAX_SAMPLES`]) rather than
+/// by the file's size.
+///
+/// # Errors
+/// [`ResultFileError`]: the file cannot be read, is too large, or is not in the format (an
+/// unknown `format_version` included).
+pub fn read(path: &std::path::Path) -> Result<PlanResult, ResultFileError> {
+    use std::io::Read;
+    let name = || path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|error| ResultFileError::Io { path: name(), error })?;
+    if file.metadata().is_ok_and(|m| m.len() > MAX_RESULT_BYTES) {
+        return Err(ResultFileError::TooLarge { path: name() });
+    }
+    let mut reader = Counted { inner: file.take(MAX_RESULT_BYTES + 1), bytes: 0 };
+    let parsed: Result<PlanResult, serde_json::Error> =
+        serde_json::from_reader(std::io::BufReader::with_capacity(1 << 16, &mut reader));
+    if reader.bytes > MAX_RESULT_BYTES {
+        return Err(ResultFileError::TooLarge { path: name() });
+    }
+    parsed.map_err(|error| match error.io_error_kind() {
+        Some(_) => ResultFileError::Io { path: name(), error: error.into() },
+        None => ResultFileError::Format { path: name(), error },
+    })
+}
+
+/// A reader that counts what it gives.
+struct Counted<R> {
+    inner: R,
+    bytes: u64,
+}
+
+impl<R: std::io::Read> std::io::Read for Counted<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.bytes += n as u64;
+        Ok(n)
+    }
+}
+
+/// `format_version` as read: only [`FORMAT_VERSION`], so that a file of another version is
+/// refused by name rather than misread.
+fn known_version<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    let v = u32::deserialize(d)?;
+    if v != FORMAT_VERSION {
+        return Err(serde::de::Error::custom(format!(
+            "format_version {v} is not a result format this tool reads (it reads version {FORMAT_VERSION})"
+        )));
+    }
+    Ok(v)
+}
+
+/// `samples` as read: at most [`MAX_SAMPLES`], refused as soon as there are more.
+fn bounded_samples<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<SampleOut>, D::Error> {
+    struct Bounded;
+    impl<'de> serde::de::Visitor<'de> for Bounded {
+        type Value = Vec<SampleOut>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "a list of at most {MAX_SAMPLES} samples")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+            let mut out = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 16));
+            while let Some(s) = seq.next_element()? {
+                if out.len() == MAX_SAMPLES {
+                    return Err(serde::de::Error::custom(format!(
+                        "more than {MAX_SAMPLES} samples, the most a result may hold"
+                    )));
+                }
+                out.push(s);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_seq(Bounded)
+}
+
 /// A position in the local frame, km.
 pub type PointKm = [f64; 2];
 
@@ -181,7 +295,8 @@ pub struct HorizonOut {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanResult {
-    /// Format version.
+    /// Format version ([`FORMAT_VERSION`]; another is refused when read).
+    #[serde(deserialize_with = "known_version")]
     pub format_version: u32,
     /// Scenario name.
     pub scenario: String,
@@ -205,7 +320,9 @@ pub struct PlanResult {
     pub planning_time_ms: f64,
     /// The flown segments in order (a C1 chain).
     pub segments: Vec<SegmentOut>,
-    /// The flown path sampled every `sample_s`, start and arrival included.
+    /// The flown path sampled every `sample_s`, start and arrival included (at most
+    /// [`MAX_SAMPLES`]; more are refused when read).
+    #[serde(deserialize_with = "bounded_samples")]
     pub samples: Vec<SampleOut>,
     /// Sampling interval of `samples`, s.
     pub sample_s: f64,
@@ -380,5 +497,41 @@ impl SegmentOut {
             self.t0_s,
             self.t1_s - self.t0_s,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A result's JSON with `n` samples (all else empty or zero).
+    fn with_samples(n: usize) -> String {
+        let metrics = r#"{"length_km":0,"exposure_km":0,"max_depth":0,"flight_time_s":0,"cost":0,"exposure_weight":0,"collisions":0,"speed_min_kmh":0,"speed_max_kmh":0,"accel_tangential_min_mps2":0,"accel_tangential_max_mps2":0,"accel_magnitude_max_mps2":0,"accel_lateral_max_mps2":0,"turn_rate_ratio_max":0,"join_velocity_error_mps":0}"#;
+        let sample = r#"{"t_s":0,"x_km":0,"y_km":0,"speed_kmh":0,"heading_deg":0}"#;
+        let mut samples = String::with_capacity(n * (sample.len() + 1));
+        for k in 0..n {
+            if k > 0 {
+                samples.push(',');
+            }
+            samples.push_str(sample);
+        }
+        format!(
+            r#"{{"format_version":1,"scenario":"s","method":"m","reached_goal":false,"seed":0,"threat_motion":"constant_velocity","metrics":{metrics},"planning_time_ms":0,"segments":[],"samples":[{samples}],"sample_s":1,"crossings":[]}}"#
+        )
+    }
+
+    /// Issue 18, item 13: a result of millions of samples is refused as it is read, so that
+    /// reading one stays bounded.
+    #[test]
+    fn more_samples_than_the_limit_are_refused_when_read() {
+        let ok: PlanResult = serde_json::from_str(&with_samples(3)).expect("three samples read");
+        assert_eq!(ok.samples.len(), 3);
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("many.json");
+        std::fs::write(&path, with_samples(MAX_SAMPLES + 1)).expect("write");
+        let err = read(&path).expect_err("refused");
+        assert!(err.to_string().contains("more than 1000000 samples"), "{err}");
+        std::fs::write(&path, with_samples(MAX_SAMPLES)).expect("write");
+        assert_eq!(read(&path).expect("at the limit").samples.len(), MAX_SAMPLES);
     }
 }

@@ -36,8 +36,9 @@ pub const MAX_RADIUS_KM: f64 = 5_000.0;
 pub const MAX_ANGLE_DEG: f64 = 360.0;
 
 /// Largest scenario file read, bytes (64 MiB): far above any scenario within the other
-/// limits, and small enough that a wrong path (a disk image, a log) fails at once instead of
-/// filling the memory.
+/// limits, and small enough that a wrong path (a disk image, a log, `/dev/zero`) fails at
+/// once instead of filling the memory. Reading stops one byte past it whatever size the file
+/// reports: a device or a pipe reports none.
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
 
 /// One problem found in a scenario: the field's path and what is wrong with it.
@@ -75,6 +76,13 @@ pub enum ScenarioError {
         path: String,
         /// Its size.
         bytes: u64,
+    },
+    /// A device, pipe or growing file gave more than [`MAX_FILE_BYTES`] when read (it reported
+    /// no size, or a smaller one): most likely not a scenario.
+    #[error("{path} holds more than the limit of {} MiB for an input file (reading stopped there)", MAX_FILE_BYTES >> 20)]
+    TooLong {
+        /// File that was refused.
+        path: String,
     },
     /// The file is empty.
     #[error("the file is empty; expected a scenario (see docs/formats.md)")]
@@ -272,18 +280,28 @@ fn with_hint(text: &str, message: String) -> String {
 }
 
 /// Reads an input file as text: refused when over [`MAX_FILE_BYTES`] (most likely not what
-/// the user meant to give) or not UTF-8.
+/// the user meant to give) or not UTF-8. At most one byte past the limit is ever read.
 ///
 /// # Errors
-/// [`ScenarioError::Io`], [`ScenarioError::TooLarge`], or [`ScenarioError::Parse`] for bytes
+/// [`ScenarioError::Io`], [`ScenarioError::TooLarge`] (by the size the file reports),
+/// [`ScenarioError::TooLong`] (by what reading gave), or [`ScenarioError::Parse`] for bytes
 /// that are not UTF-8.
 pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    use std::io::Read;
     let io = |source| ScenarioError::Io { path: path.display().to_string(), source };
-    let size = std::fs::metadata(path).map_err(io)?.len();
+    let file = std::fs::File::open(path).map_err(io)?;
+    // a regular file that says it is too large is refused without reading it
+    let size = file.metadata().map_err(io)?.len();
     if size > MAX_FILE_BYTES {
         return Err(ScenarioError::TooLarge { path: path.display().to_string(), bytes: size });
     }
-    let bytes = std::fs::read(path).map_err(io)?;
+    // the reported size is 0 for devices and pipes (`/dev/zero`): read at most one byte past
+    // the limit whatever it said
+    let mut bytes = Vec::with_capacity(usize::try_from(size).unwrap_or(0));
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(ScenarioError::TooLong { path: path.display().to_string() });
+    }
     String::from_utf8(bytes).map_err(|e| ScenarioError::Parse {
         format: "text",
         path: ".".into(),

@@ -28,6 +28,13 @@ use crate::trajectory::Trajectory;
 use crate::vehicle::VehicleState;
 use std::time::{Duration, Instant};
 
+/// Longest mission the closed loop flies, s (about 5.8 days, longer than any fixed wing
+/// but the solar ones stays up): the mission-time limit is three area diagonals at the
+/// slowest speed plus 10 minutes, but never more than this. It bounds everything that grows
+/// with the flight time (world steps, samples, tracks), and `verify` refuses a result whose
+/// times go beyond it.
+pub const MAX_MISSION_S: f64 = 500_000.0;
+
 /// Ticks between checks of the wall-time budget while flying a plan.
 const WALL_CHECK_TICKS: u64 = 256;
 
@@ -114,7 +121,8 @@ pub struct SimConfig {
     pub max_horizons: usize,
     /// Most planning wall time, s.
     pub max_wall_s: f64,
-    /// Longest mission, s of flight.
+    /// Longest mission, s of flight (at most [`MAX_MISSION_S`] as [`SimConfig::from_scenario`]
+    /// sets it).
     pub max_mission_s: f64,
     /// Seed of random threat manoeuvres.
     pub seed: u64,
@@ -144,7 +152,7 @@ impl SimConfig {
             dt_s: s.planner.world_step_s,
             max_horizons: s.planner.max_horizons,
             max_wall_s: s.planner.max_planning_time_s,
-            max_mission_s: 3.0 * span / s.vehicle.speed_min_mps + 600.0,
+            max_mission_s: (3.0 * span / s.vehicle.speed_min_mps + 600.0).min(MAX_MISSION_S),
             seed: options.seed,
             threat_motion: options.threat_motion.unwrap_or(MotionModel::ConstantVelocity),
             sensing_range_m: s.sensing_range_m,

@@ -11,6 +11,25 @@
 //! Limits are checked with a small slack for finite differencing of 1 s samples
 //! ([`SPEED_SLACK_KMH`], [`ACCEL_SLACK_MPS2`], [`TURN_SLACK_RATIO`]).
 //!
+//! Between two samples the vehicle limits bound what can have happened, and the checker
+//! holds each interval to both sides of that bound: the speed between the samples lies
+//! between the lowest and the highest profile the speed range and the acceleration limits
+//! allow from the two ends, so the path covers between `s_min` and `s_max`; the heading
+//! turns by at most `Θ = g·tan φ·∫ dt/v` over the lowest profile, so the chord is at least
+//! `s_min·cos(Θ/2)` (while `Θ < π`) and the arc at most `chord / cos(Θ/2)`. A chord longer
+//! than `s_max` is a jump; one shorter than the least the speeds allow is a path that did
+//! not move as its speeds say (a UAV holding still); the claimed length must lie between
+//! the chords' sum and the arcs' bound. Samples farther apart than [`MAX_SAMPLE_GAP_S`] are
+//! refused: between them the checker can no longer see what the path did (a result cut to
+//! its first and last samples would otherwise hide a crossing in a chord band kilometres
+//! wide).
+//!
+//! A result that cannot be checked at all is an [`Unchecked`] error of [`check`], not a
+//! violation: an unknown `format_version`, a scenario that does not validate, or moving
+//! threats whose tracks would take more than [`MAX_TRACK_STEPS`] world steps to regenerate.
+//! Values no flight can have (a position beyond the coordinate limit, a time beyond
+//! [`MAX_MISSION_S`]) are violations found before any work that grows with them.
+//!
 //! Between two samples the checker only knows the straight chord, which may lie up to
 //! `a·Δt²/8` from the flown curve (`a` the largest acceleration the vehicle limits allow,
 //! `Δt` the sample interval): about 1 m at 1 s. A path that grazes a threat's boundary closer
@@ -20,8 +39,10 @@
 
 mod shapes;
 
-use crate::report::result::PlanResult;
-use crate::scenario::{ScenarioFile, ThreatFile};
+use crate::report::result::{FORMAT_VERSION, PlanResult};
+use crate::scenario::{MAX_COORDINATE_KM, ScenarioFile, ThreatFile};
+pub use crate::sim::MAX_MISSION_S;
+use rstar::{AABB, RTree, primitives::GeomWithData, primitives::Rectangle};
 use shapes::{Area, area_of};
 
 /// Slack on speed limits, km/h.
@@ -36,6 +57,47 @@ pub const DENSIFY_KM: f64 = 0.01;
 pub const CLAIM_RELATIVE: f64 = 0.01;
 /// Tolerance on a claimed metric: absolute part, km.
 pub const CLAIM_ABSOLUTE_KM: f64 = 0.05;
+/// Longest interval between two samples the checker accepts, s. Between samples it knows
+/// only the chord, which may lie `a·Δt²/8` from the curve: 23 m at 5 s for the paper's
+/// vehicle (a ≈ 7.5 m/s²), still small against threats kilometres across, where at 60 s it
+/// would be 3.4 km. `uavplan plan --sample-s` is held to the same bound.
+pub const MAX_SAMPLE_GAP_S: f64 = 5.0;
+/// Tolerance on the claimed flight time against the samples' time span, s.
+pub const FLIGHT_TIME_TOL_S: f64 = 1e-3;
+/// Most world steps (one step of one moving threat) the checker spends regenerating the
+/// moving threats' tracks, about ten seconds of work: past it the result is not checked
+/// ([`Unchecked::TooMuchWork`]) rather than checked for hours.
+pub const MAX_TRACK_STEPS: f64 = 1e9;
+
+/// Why a result could not be checked at all (as opposed to a [`Violation`], which says the
+/// result is wrong).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Unchecked {
+    /// The result's `format_version` is one this checker does not read.
+    #[error("format_version {found} is not a result format this checker reads (it reads version {FORMAT_VERSION})")]
+    FormatVersion {
+        /// The version the result claims.
+        found: u32,
+    },
+    /// The scenario does not validate, so there is nothing to check the result against.
+    #[error("the scenario is invalid: {0}")]
+    InvalidScenario(String),
+    /// Regenerating the moving threats' tracks would take more than [`MAX_TRACK_STEPS`].
+    #[error(
+        "checking {threats} moving threats over {duration_s:.0} s at a world step of {dt_s} s takes {steps:.1e} world steps, more than the limit of {MAX_TRACK_STEPS:.0e}"
+    )]
+    TooMuchWork {
+        /// Moving threats.
+        threats: usize,
+        /// Time span of the samples, s.
+        duration_s: f64,
+        /// World step of the scenario, s.
+        dt_s: f64,
+        /// World steps needed.
+        steps: f64,
+    },
+}
 
 /// One thing that does not hold.
 #[derive(Debug, Clone, PartialEq)]
@@ -150,21 +212,108 @@ pub fn verify_geo(frame: &crate::geo::LocalFrame, result: &PlanResult) -> Vec<Vi
     v
 }
 
-/// Checks `result` against `scenario`.
+/// Checks `result` against `scenario`; a result that cannot be checked at all
+/// ([`Unchecked`]) gives a report with one violation, rule `unchecked`, saying why.
 #[must_use]
 pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
+    check(scenario, result).unwrap_or_else(|e| Report {
+        violations: vec![Violation { t_s: None, rule: "unchecked", message: e.to_string() }],
+        measured: Measured::default(),
+    })
+}
+
+/// The speed profile between two samples that the speed range and the acceleration limits
+/// allow, km/h at `tau` of `dt` seconds: `lowest` or highest.
+#[derive(Debug, Clone, Copy)]
+struct Profile {
+    v0_kmh: f64,
+    v1_kmh: f64,
+    floor_kmh: f64,
+    ceiling_kmh: f64,
+    accel_min_kmhps: f64,
+    accel_max_kmhps: f64,
+}
+
+impl Profile {
+    fn lowest(&self, tau: f64, dt: f64) -> f64 {
+        self.floor_kmh
+            .max(self.v0_kmh + self.accel_min_kmhps * tau)
+            .max(self.v1_kmh - self.accel_max_kmhps * (dt - tau))
+    }
+
+    fn highest(&self, tau: f64, dt: f64) -> f64 {
+        self.ceiling_kmh
+            .min(self.v0_kmh + self.accel_max_kmhps * tau)
+            .min(self.v1_kmh - self.accel_min_kmhps * (dt - tau))
+    }
+
+    /// `(s_min km, s_max km, ∫ dt / v_lowest in s²/km)` over an interval of `dt` s.
+    fn integrals(&self, dt: f64) -> (f64, f64, f64) {
+        const STEPS: usize = 64;
+        let h = dt / STEPS as f64;
+        let (mut lo, mut hi, mut inv) = (0.0, 0.0, 0.0);
+        for j in 0..STEPS {
+            let tau = h * (j as f64 + 0.5);
+            let (l, u) = (self.lowest(tau, dt), self.highest(tau, dt).max(0.0));
+            lo += l * h;
+            hi += u * h;
+            inv += if l > 0.0 { h * 3600.0 / l } else { f64::INFINITY };
+        }
+        (lo / 3600.0, hi / 3600.0, inv)
+    }
+}
+
+/// Checks `result` against `scenario`.
+///
+/// # Errors
+/// [`Unchecked`] when the result cannot be checked at all: an unknown format version, an
+/// invalid scenario, or moving-threat tracks beyond [`MAX_TRACK_STEPS`].
+pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unchecked> {
+    if result.format_version != FORMAT_VERSION {
+        return Err(Unchecked::FormatVersion { found: result.format_version });
+    }
     let mut v: Vec<Violation> = Vec::new();
     let mut fail = |t: Option<f64>, rule: &'static str, message: String| v.push(Violation { t_s: t, rule, message });
     let mut m = Measured::default();
     let samples = &result.samples;
     if samples.is_empty() {
         fail(None, "samples", "the result has no samples".into());
-        return Report { violations: v, measured: m };
+        return Ok(Report { violations: v, measured: m });
     }
     for (k, s) in samples.iter().enumerate() {
         if ![s.t_s, s.x_km, s.y_km, s.speed_kmh, s.heading_deg].iter().all(|x| x.is_finite()) {
             fail(Some(s.t_s), "finite", format!("sample {k} holds a non-finite number"));
-            return Report { violations: v, measured: m };
+            return Ok(Report { violations: v, measured: m });
+        }
+    }
+    // values no flight can have, refused before any work that grows with them (densifying a
+    // chord to a sample at 1e7 km, or stepping moving threats to 1e9 s)
+    for (k, s) in samples.iter().enumerate() {
+        if s.x_km.abs() > MAX_COORDINATE_KM || s.y_km.abs() > MAX_COORDINATE_KM {
+            fail(
+                Some(s.t_s),
+                "range",
+                format!(
+                    "sample {k} at ({:.3e}, {:.3e}) km lies beyond the coordinate limit of ±{MAX_COORDINATE_KM} km",
+                    s.x_km, s.y_km
+                ),
+            );
+            return Ok(Report { violations: v, measured: m });
+        }
+        if !(-1e-6..=MAX_MISSION_S).contains(&s.t_s) {
+            fail(
+                Some(s.t_s),
+                "range",
+                format!("sample {k} at t = {:.3e} s lies outside [0, {MAX_MISSION_S}] s, the longest mission", s.t_s),
+            );
+            return Ok(Report { violations: v, measured: m });
+        }
+    }
+    for (k, g) in result.segments.iter().enumerate() {
+        let all = [g.p0_km[0], g.p0_km[1], g.p1_km[0], g.p1_km[1], g.p2_km[0], g.p2_km[1], g.t0_s, g.t1_s];
+        if !all.iter().all(|x| x.is_finite()) {
+            fail(Some(g.t0_s), "finite", format!("segment {k} holds a non-finite number"));
+            return Ok(Report { violations: v, measured: m });
         }
     }
 
@@ -215,6 +364,21 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
     let mut accel_range = (0.0f64, 0.0f64);
     let mut turn_ratio = 0.0f64;
     let mut length_km = 0.0;
+    // what the limits allow between two samples, with the checker's slack
+    let profile = |v0_kmh: f64, v1_kmh: f64| Profile {
+        v0_kmh,
+        v1_kmh,
+        floor_kmh: (vmin - SPEED_SLACK_KMH).max(0.0),
+        ceiling_kmh: vmax + SPEED_SLACK_KMH,
+        accel_min_kmhps: (amin.min(0.0) - ACCEL_SLACK_MPS2) * 3.6,
+        accel_max_kmhps: (amax.max(0.0) + ACCEL_SLACK_MPS2) * 3.6,
+    };
+    // the most a chord may be shorter than the arc it stands for, summed: the claimed
+    // length must lie between the chords and this
+    let mut arc_bound_km = 0.0;
+    // the most each chord may cover, which bounds the exposure's densification too
+    let mut chord_reach_km: Vec<f64> = Vec::with_capacity(samples.len().saturating_sub(1));
+    let mut gap_reported = false;
     for (k, s) in samples.iter().enumerate() {
         speed_range = (speed_range.0.min(s.speed_kmh), speed_range.1.max(s.speed_kmh));
         if s.speed_kmh < vmin - SPEED_SLACK_KMH || s.speed_kmh > vmax + SPEED_SLACK_KMH {
@@ -229,19 +393,55 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
         }
         let p = &samples[k - 1];
         let dt = s.t_s - p.t_s;
+        let step_km = (s.x_km - p.x_km).hypot(s.y_km - p.y_km);
         if dt <= 0.0 {
             fail(Some(s.t_s), "time", format!("sample {k} does not advance in time"));
+            chord_reach_km.push(0.0);
+            length_km += step_km;
+            arc_bound_km += step_km;
             continue;
         }
-        let step_km = (s.x_km - p.x_km).hypot(s.y_km - p.y_km);
+        if dt > MAX_SAMPLE_GAP_S + 1e-9 && !gap_reported {
+            gap_reported = true;
+            fail(
+                Some(s.t_s),
+                "sample_gap",
+                format!(
+                    "{dt:.1} s since the last sample, more than the {MAX_SAMPLE_GAP_S} s between samples the checker can see through"
+                ),
+            );
+        }
         length_km += step_km;
-        let reach_km = p.speed_kmh.max(s.speed_kmh).max(vmax) / 3600.0 * dt;
+        let (s_min_km, s_max_km, inv_v) = profile(p.speed_kmh, s.speed_kmh).integrals(dt);
+        // the flight between the samples is at most the highest speed profile, and at most
+        // the speed limit whatever the samples claim
+        let reach_km = s_max_km.max(0.0);
+        chord_reach_km.push((vmax + SPEED_SLACK_KMH) / 3600.0 * dt * 1.01 + 0.002);
         if step_km > reach_km * 1.01 + 0.002 {
             fail(
                 Some(s.t_s),
                 "jump",
                 format!("moved {step_km:.3} km in {dt:.2} s, more than {reach_km:.3} km at the speeds flown"),
             );
+        }
+        // the heading turns by at most Θ over the interval: the chord is at least
+        // s_min·cos(Θ/2), and the arc at most chord / cos(Θ/2)
+        let theta = lat_max * (1.0 + TURN_SLACK_RATIO) * inv_v / 1000.0;
+        if theta < std::f64::consts::PI {
+            let c = (0.5 * theta).cos();
+            let least_km = s_min_km * c;
+            if step_km < least_km * 0.99 - 0.002 {
+                fail(
+                    Some(s.t_s),
+                    "progress",
+                    format!(
+                        "moved {step_km:.3} km in {dt:.2} s, less than the {least_km:.3} km the speeds flown and the bank limit allow"
+                    ),
+                );
+            }
+            arc_bound_km += (step_km / c).min(reach_km.max(step_km));
+        } else {
+            arc_bound_km += reach_km.max(step_km);
         }
         let a = (s.speed_kmh - p.speed_kmh) / 3.6 / dt;
         accel_range = (accel_range.0.min(a), accel_range.1.max(a));
@@ -279,6 +479,14 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
     m.accel_range_mps2 = accel_range;
     m.turn_ratio_max = turn_ratio;
     m.length_km = length_km;
+    let span_s = last.t_s - s0.t_s;
+    if (result.metrics.flight_time_s - span_s).abs() > FLIGHT_TIME_TOL_S + 1e-9 * span_s.abs() {
+        fail(
+            None,
+            "flight_time",
+            format!("claims {:.3} s of flight, the samples span {span_s:.3} s", result.metrics.flight_time_s),
+        );
+    }
 
     // fence
     if let Some(f) = &scenario.fence {
@@ -296,31 +504,56 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
     let statics: Vec<(usize, Area)> =
         scenario.threats.iter().enumerate().filter_map(|(i, t)| area_of(t).map(|a| (i, a))).collect();
     let a_bound_mps2 = amin.abs().max(amax).hypot(lat_max);
-    let dt_max_s = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).fold(0.0, f64::max);
+    // a gap beyond the bound is a violation already; the band stays the bound's
+    let dt_max_s = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).fold(0.0, f64::max).min(MAX_SAMPLE_GAP_S);
     let band_km = a_bound_mps2 * dt_max_s * dt_max_s / 8.0 / 1000.0;
     let mut exposure = vec![0.0; statics.len()];
     let mut exposure_sure = vec![0.0; statics.len()];
     let mut exposure_maybe = vec![0.0; statics.len()];
     let mut depth_max = 0.0f64;
-    for w in samples.windows(2) {
+    // boxes of the areas, grown by the band, so that each chord looks at the areas near it
+    // only (a scene may hold 50 000 threats)
+    let index: RTree<GeomWithData<Rectangle<[f64; 2]>, usize>> = RTree::bulk_load(
+        statics
+            .iter()
+            .enumerate()
+            .map(|(k, (_, a))| {
+                let (x0, y0, x1, y1) = a.bounds();
+                let g = band_km + 1e-9;
+                GeomWithData::new(Rectangle::from_corners([x0 - g, y0 - g], [x1 + g, y1 + g]), k)
+            })
+            .collect(),
+    );
+    let mut near: Vec<usize> = Vec::new();
+    for (w, reach_km) in samples.windows(2).zip(chord_reach_km.iter().copied()) {
         let (a, b) = (&w[0], &w[1]);
         let len = (b.x_km - a.x_km).hypot(b.y_km - a.y_km);
-        let n = ((len / DENSIFY_KM).ceil() as usize).max(1);
+        near.clear();
+        let env =
+            AABB::from_corners([a.x_km.min(b.x_km), a.y_km.min(b.y_km)], [a.x_km.max(b.x_km), a.y_km.max(b.y_km)]);
+        near.extend(index.locate_in_envelope_intersecting(&env).map(|e| e.data));
+        if near.is_empty() {
+            continue;
+        }
+        // a chord longer than any flight can cover (a jump, reported above) is densified as
+        // finely as the longest possible one, so that the work stays bounded by the flight
+        let n = ((len.min(reach_km) / DENSIFY_KM).ceil() as usize).max(1);
         let piece = len / n as f64;
         for j in 0..n {
             let f = (j as f64 + 0.5) / n as f64;
             let (x, y) = (a.x_km + f * (b.x_km - a.x_km), a.y_km + f * (b.y_km - a.y_km));
-            for (k, (_, area)) in statics.iter().enumerate() {
+            for &k in &near {
+                let area = &statics[k].1;
                 let inside = area.contains(x, y);
-                let near = area.boundary_distance(x, y) <= band_km;
+                let near_boundary = area.boundary_distance(x, y) <= band_km;
                 if inside {
                     exposure[k] += piece;
                     depth_max = depth_max.max(area.depth(x, y));
-                    if !near {
+                    if !near_boundary {
                         exposure_sure[k] += piece;
                     }
                 }
-                if inside || near {
+                if inside || near_boundary {
                     exposure_maybe[k] += piece;
                 }
             }
@@ -335,9 +568,17 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
 
     // claims of the result
     let c = &result.metrics;
-    // the sampled polyline cuts curves short by a hair; the result's length is the arc length
-    if claim_differs(c.length_km, m.length_km) {
-        fail(None, "length", format!("claims {:.3} km, samples give {:.3} km", c.length_km, m.length_km));
+    // the sampled polyline cuts curves short; the result's length is the arc length, which
+    // lies between the chords and the most the limits let each arc exceed its chord
+    if claim_outside(c.length_km, m.length_km, arc_bound_km) {
+        fail(
+            None,
+            "length",
+            format!(
+                "claims {:.3} km, samples give {:.3} km ({:.3}–{arc_bound_km:.3} km for the arcs between them)",
+                c.length_km, m.length_km, m.length_km
+            ),
+        );
     }
     let total = |v: &[f64]| v.iter().fold(0.0, |a, b| a + b);
     let (sure, maybe) = (total(&exposure_sure), total(&exposure_maybe));
@@ -369,16 +610,20 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
         fail(None, "max_depth", format!("claims {:.3} km, samples give {:.3} km", c.max_depth, m.max_depth_km));
     }
 
-    // moving threats
-    let movers: Vec<(usize, &ThreatFile)> =
-        scenario.threats.iter().enumerate().filter(|(_, t)| matches!(t, ThreatFile::MovingCircle { .. })).collect();
-    if !movers.is_empty() {
-        match shapes::tracks(scenario, result, samples.iter().map(|s| s.t_s).collect()) {
-            Ok(tracks) => {
+    // moving threats: their tracks regenerated step by step alongside the samples
+    let movers = scenario.threats.iter().filter(|t| matches!(t, ThreatFile::MovingCircle { .. })).count();
+    if movers > 0 {
+        match shapes::Walker::new(scenario, result) {
+            Ok(mut walker) => {
+                let duration_s = last.t_s.max(0.0);
+                let steps = movers as f64 * (duration_s / walker.dt_s() + samples.len() as f64);
+                if steps > MAX_TRACK_STEPS {
+                    return Err(Unchecked::TooMuchWork { threats: movers, duration_s, dt_s: walker.dt_s(), steps });
+                }
+                let threats = walker.threats.clone();
                 let mut min_sep = f64::INFINITY;
-                for (k, s) in samples.iter().enumerate() {
-                    for (id, radius_km, pos) in &tracks {
-                        let (cx, cy) = pos[k];
+                for s in samples {
+                    for ((id, radius_km), (cx, cy)) in threats.iter().zip(walker.at(s.t_s)) {
                         let sep = (s.x_km - cx).hypot(s.y_km - cy) - radius_km;
                         min_sep = min_sep.min(sep);
                         if sep < 0.0 {
@@ -394,7 +639,10 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
                     }
                 }
             }
-            Err(e) => fail(None, "threat_tracks", e),
+            Err(shapes::TrackError::InvalidScenario(e)) => return Err(Unchecked::InvalidScenario(e)),
+            Err(shapes::TrackError::UnknownMotion(other)) => {
+                fail(None, "threat_tracks", format!("unknown threat_motion `{other}`"));
+            }
         }
     }
 
@@ -413,7 +661,7 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
             );
         }
     }
-    Report { violations: v, measured: m }
+    Ok(Report { violations: v, measured: m })
 }
 
 #[cfg(test)]

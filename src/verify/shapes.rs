@@ -145,47 +145,96 @@ impl Area {
     }
 }
 
-/// One regenerated track: id, radius (km) and centres (km) at the requested times.
-pub type Track = (usize, f64, Vec<(f64, f64)>);
+/// Why the moving threats' tracks cannot be regenerated.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum TrackError {
+    /// The scenario does not validate: nothing to check against.
+    InvalidScenario(String),
+    /// The result names a motion model the checker does not know: the result is at fault.
+    UnknownMotion(String),
+}
 
-/// Tracks of the moving threats at the given times: `(id, radius km, centres km)`, from the
-/// scenario, the result's seed and threat motion, with the world step of the scenario.
-pub fn tracks(scenario: &ScenarioFile, result: &PlanResult, times: Vec<f64>) -> Result<Vec<Track>, String> {
-    let s = crate::scenario::from_file(scenario.clone()).map_err(|e| format!("the scenario is invalid: {e}"))?;
-    let model = match result.threat_motion.as_str() {
-        "constant_velocity" => MotionModel::ConstantVelocity,
-        "random_manoeuvre" => match s.threat_motion {
-            m @ MotionModel::RandomManoeuvre { .. } => m,
-            MotionModel::ConstantVelocity => MotionModel::RandomManoeuvre {
-                speed_max_mps: 50.0 / 3.6,
-                accel_max_mps2: 1.0,
-                turn_rate_max_radps: 0.2,
-                command_hold_s: 10.0,
+/// The moving threats of a scenario as the world model moves them, walked forward in time:
+/// [`Walker::at`] gives every threat's centre at a time no earlier than the last one asked
+/// for, stepping the world only as far as needed, so that memory stays one position per
+/// threat however many samples a result holds.
+pub struct Walker {
+    world: ThreatTracks,
+    dt_s: f64,
+    tick: u64,
+    prev: Vec<(f64, f64)>,
+    now: Vec<(f64, f64)>,
+    /// `(id, radius km)` of each threat, in the world's order.
+    pub threats: Vec<(usize, f64)>,
+}
+
+impl Walker {
+    /// The tracks of `scenario`'s moving threats with the result's seed and threat motion, with
+    /// the world step of the scenario.
+    pub fn new(scenario: &ScenarioFile, result: &PlanResult) -> Result<Self, TrackError> {
+        let s = crate::scenario::from_file(scenario.clone()).map_err(|e| TrackError::InvalidScenario(e.to_string()))?;
+        let model = match result.threat_motion.as_str() {
+            "constant_velocity" => MotionModel::ConstantVelocity,
+            "random_manoeuvre" => match s.threat_motion {
+                m @ MotionModel::RandomManoeuvre { .. } => m,
+                MotionModel::ConstantVelocity => MotionModel::RandomManoeuvre {
+                    speed_max_mps: 50.0 / 3.6,
+                    accel_max_mps2: 1.0,
+                    turn_rate_max_radps: 0.2,
+                    command_hold_s: 10.0,
+                },
             },
-        },
-        other => return Err(format!("unknown threat_motion `{other}`")),
-    };
-    let movers = s.moving_threats();
-    let mut world = ThreatTracks::new(&movers, model, result.seed);
-    let dt = s.planner.world_step_s;
-    let mut out: Vec<Track> =
-        movers.iter().map(|(id, m)| (*id, m.radius_m / 1000.0, Vec::with_capacity(times.len()))).collect();
-    let mut prev: Vec<(f64, f64)> = world.states().map(|st| (st.position_m.x / 1e3, st.position_m.y / 1e3)).collect();
-    let mut tick: u64 = 0;
-    for t in times {
+            other => return Err(TrackError::UnknownMotion(other.to_string())),
+        };
+        let movers = s.moving_threats();
+        let world = ThreatTracks::new(&movers, model, result.seed);
+        let centres = |w: &ThreatTracks| -> Vec<(f64, f64)> {
+            w.states().map(|st| (st.position_m.x / 1e3, st.position_m.y / 1e3)).collect()
+        };
+        let prev = centres(&world);
+        Ok(Self {
+            threats: movers.iter().map(|(id, m)| (*id, m.radius_m / 1000.0)).collect(),
+            now: prev.clone(),
+            prev,
+            world,
+            dt_s: s.planner.world_step_s,
+            tick: 0,
+        })
+    }
+
+    /// World step, s.
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// Every threat's centre (km) at `t_s`, interpolated within the world step; a time earlier
+    /// than the last one asked for gives the position in the step reached (the result's times
+    /// go backwards only when it is broken, which the time check reports).
+    pub fn at(&mut self, t_s: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
         // advance until the tick after t, interpolating within the step
-        while (tick as f64) * dt < t - 1e-9 {
-            prev = world.states().map(|st| (st.position_m.x / 1e3, st.position_m.y / 1e3)).collect();
-            world.step(dt);
-            tick += 1;
+        while (self.tick as f64) * self.dt_s < t_s - 1e-9 {
+            std::mem::swap(&mut self.prev, &mut self.now);
+            self.world.step(self.dt_s);
+            self.tick += 1;
+            self.now.clear();
+            self.now.extend(self.world.states().map(|st| (st.position_m.x / 1e3, st.position_m.y / 1e3)));
         }
-        let now: Vec<(f64, f64)> = world.states().map(|st| (st.position_m.x / 1e3, st.position_m.y / 1e3)).collect();
-        let t_tick = tick as f64 * dt;
-        let f = if tick == 0 { 1.0 } else { (1.0 - (t_tick - t) / dt).clamp(0.0, 1.0) };
-        for (k, track) in out.iter_mut().enumerate() {
-            let (a, b) = (prev[k], now[k]);
-            track.2.push((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
+        let t_tick = self.tick as f64 * self.dt_s;
+        let f = if self.tick == 0 { 1.0 } else { (1.0 - (t_tick - t_s) / self.dt_s).clamp(0.0, 1.0) };
+        self.prev.iter().zip(&self.now).map(move |(a, b)| (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)))
+    }
+}
+
+impl Area {
+    /// A box around the area, km: `(min_x, min_y, max_x, max_y)`.
+    pub fn bounds(&self) -> (f64, f64, f64, f64) {
+        match self {
+            Area::Circle { cx, cy, r } | Area::Sector { cx, cy, r, .. } => (cx - r, cy - r, cx + r, cy + r),
+            Area::Polygon(pts) => pts
+                .iter()
+                .fold((f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY), |(a, b, c, d), p| {
+                    (a.min(p.0), b.min(p.1), c.max(p.0), d.max(p.1))
+                }),
         }
     }
-    Ok(out)
 }
