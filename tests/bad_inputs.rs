@@ -495,6 +495,22 @@ fn fence_that_excludes_the_start() {
     );
 }
 
+/// Issue 18, item 10: static-1's arrival circle (centre (100, 100), radius 10 km) beyond
+/// a fence corner at (90.5, 90.5), 13.4 km away, passed: each edge's half-plane reaches the
+/// circle, the corner does not. A corner at (93, 93), 9.9 km away, does reach it.
+#[test]
+fn fence_whose_corner_stops_short_of_the_arrival_circle() {
+    bad_json(
+        |v| v["fence"] = json!({"min_km": [-10, -10], "max_km": [90.5, 90.5]}),
+        &["fence: the arrival circle lies wholly outside the fence: its centre is 13.435 km from the fence"],
+    );
+    let reaching = json_with(|v| v["fence"] = json!({"min_km": [-10, -10], "max_km": [93, 93]}));
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("s.json"), reaching).expect("write");
+    let out = run(dir.path(), &["scenario", "check", "s.json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
 #[test]
 fn planner_settings_out_of_range() {
     bad_json(|v| v["planner"]["horizon_segments"] = json!(0), &["planner.horizon_segments: must be in [1, 6], got 0"]);

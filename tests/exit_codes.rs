@@ -153,3 +153,95 @@ fn verify_exit_status_tells_a_violation_from_a_failed_check() {
     let out = with_full_stdout(d, &["verify", "static-1", "r.json"]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
 }
+
+/// Issue 18, item 11: `--sample-s 1e-7` took 3.4 GB and wrote a 2.7 GB file whose samples
+/// were silently capped; `--sample-s 4000` gave a result `verify` rejects. Both are refused
+/// before planning, naming the option and its limits.
+#[test]
+fn sample_intervals_outside_what_verify_checks_are_refused_before_planning() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (args, why) in [
+        (&["plan", "static-1", "--sample-s", "1e-7", "--out", "r.json"][..], "more than the 1000000 a result may hold"),
+        (&["plan", "static-1", "--sample-s", "4000", "--out", "r.json"], "must be in (0, 5] s"),
+        (&["plan", "static-1", "--sample-s", "1e9", "--out", "r.json"], "must be in (0, 5] s"),
+        (&["plan", "static-1", "--sample-s", "0", "--out", "r.json"], "must be > 0"),
+        (&["plan", "static-1", "--sample-s", "NaN", "--out", "r.json"], "must be > 0"),
+        (&["compare", "static-1", "--sample-s", "1e-7"], "more than the 1000000 a result may hold"),
+        (&["compare", "static-1", "--sample-s", "4000"], "must be in (0, 5] s"),
+    ] {
+        let started = std::time::Instant::now();
+        let out = run(dir.path(), args);
+        let e = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {e}");
+        assert!(e.contains("--sample-s") && e.contains(why), "{args:?}: expected `{why}` in {e}");
+        assert!(out.stdout.is_empty(), "{args:?}: refused before planning");
+        assert!(started.elapsed().as_secs_f64() < 30.0, "{args:?}");
+    }
+    assert!(std::fs::read_dir(dir.path()).expect("list").next().is_none(), "nothing written");
+    // the coarsest interval allowed gives a result `verify` accepts
+    for name in ["static-1", "dynamic-1"] {
+        let out = run(dir.path(), &["plan", name, "--sample-s", "5", "--out", "r.json"]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        let v = run(dir.path(), &["verify", name, "r.json"]);
+        assert_eq!(v.status.code(), Some(0), "{name}: {}", text(&v.stdout));
+    }
+}
+
+/// Issue 18, item 10: `plan` said "reached" and exited 0 on a result `verify` rejects. Now a
+/// planned result goes through the library's checker first: a static method flown through
+/// moving threats collides, and `plan` says its result FAILED its check, writes no export
+/// for flight, and exits 3; `verify` rejects the same result with 1.
+#[test]
+fn a_plan_that_fails_its_own_check_is_not_reported_as_a_success() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    let out = run(d, &["plan", "dynamic-1", "--method", "cross-gaps", "--out", "r.json", "--export", "m.plan"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{stdout}{}", text(&out.stderr));
+    assert!(!stdout.contains("reached the arrival circle"), "{stdout}");
+    assert!(stdout.contains("FAILED the tool's own check") && stdout.contains("collision"), "{stdout}");
+    assert!(text(&out.stderr).contains("fails the tool's own check"));
+    assert!(d.join("r.json").exists(), "the result is written, to show what went wrong");
+    assert!(!d.join("m.plan").exists(), "no mission is exported for flight");
+    assert_eq!(run(d, &["verify", "dynamic-1", "r.json"]).status.code(), Some(1));
+    let json = run(d, &["plan", "dynamic-1", "--method", "detour", "--json"]);
+    assert_eq!(json.status.code(), Some(3));
+    let r: serde_json::Value = serde_json::from_slice(&json.stdout).expect("the result on stdout");
+    assert!(r["notes"].as_array().expect("notes").iter().any(|n| n.as_str().is_some_and(|n| n.contains("own check"))));
+    let cmp = run(d, &["compare", "dynamic-1"]);
+    let table = text(&cmp.stdout);
+    assert_eq!(cmp.status.code(), Some(3), "{table}");
+    let row = |m: &str| table.lines().find(|l| l.trim_start().starts_with(&format!("{m} "))).unwrap_or("").to_string();
+    assert!(row("cross-gaps").contains("FAILED") && row("detour").contains("FAILED"), "{table}");
+    assert!(row("through-out").contains(" yes "), "{table}");
+}
+
+/// The same promise as a property: on scenes where the planner cannot keep the limits (a
+/// fence corner that barely reaches the arrival circle) or can, `plan` exits 0 exactly when
+/// `verify` accepts its result, and 3 exactly when `verify` rejects it.
+#[test]
+fn plan_and_verify_agree_on_every_result() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    let corner = r#"{"name": "corner", "area": {"min_km": [0, 0], "max_km": [100, 100]},
+      "fence": {"min_km": [-10, -10], "max_km": [93, 93]},
+      "start": {"position_km": [0, 0], "heading_deg": 45, "speed_kmh": 125},
+      "goal": {"center_km": [100, 100], "radius_km": 10},
+      "vehicle": {"speed_kmh": [100, 150], "accel_mps2": [-5, 5], "max_bank_deg": 30}}"#;
+    std::fs::write(d.join("corner.json"), corner).expect("write");
+    for scene in ["corner.json", "static-1", "dynamic-2"] {
+        for method in ["through-out", "cross-gaps", "detour", "greedy-vo"] {
+            let out = run(d, &["plan", scene, "--method", method, "--out", "r.json"]);
+            let v = run(d, &["verify", scene, "r.json"]);
+            let (p, c) = (out.status.code(), v.status.code());
+            assert!(
+                (p == Some(0) && c == Some(0)) || (p == Some(3) && c == Some(1)),
+                "{scene} {method}: plan {p:?}, verify {c:?}\n{}",
+                text(&v.stdout)
+            );
+            if p == Some(3) {
+                assert!(!text(&out.stdout).contains("reached the arrival circle"), "{scene} {method}");
+            }
+        }
+    }
+}

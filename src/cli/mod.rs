@@ -356,14 +356,87 @@ fn apply_overrides(mut s: Scenario, run: &CommonArgs) -> Result<Scenario> {
     Ok(s)
 }
 
-/// Plans and builds the result file.
-fn plan_result(s: &Scenario, method: Method, run: &CommonArgs, sample_s: f64) -> PlanResult {
+/// Checks `--sample-s` before planning `s`: within the range `verify` checks through, and at
+/// most [`report::result::MAX_SAMPLES`] samples over the longest flight the loop allows.
+fn check_sample_s(s: &Scenario, sample_s: f64) -> Result<()> {
+    anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
+    let longest_s = uavplan::sim::SimConfig::from_scenario(s, &PlanOptions::default()).max_mission_s;
+    report::result::check_sample_interval(sample_s, longest_s)
+        .with_context(|| format!("--sample-s {sample_s}: cannot sample `{}` so", s.name))
+}
+
+/// A planned result and the tool's own check of it.
+struct Checked {
+    result: PlanResult,
+    /// The violations when the result fails the check (the checks `verify` runs).
+    violations: Vec<uavplan::verify::Violation>,
+    /// Why the result could not be checked, when it could not.
+    unchecked: Option<String>,
+}
+
+impl Checked {
+    /// A one-line account of the failure, when the result fails its check.
+    fn failure(&self) -> Option<String> {
+        let first = self.violations.first()?;
+        Some(format!("{} violation(s) of the scenario, the first: {first}", self.violations.len()))
+    }
+}
+
+/// Plans, builds the result file, and checks it with the library's checker before anything
+/// reports success. The explanation's search for a way around shares the run's budget.
+fn plan_result(s: &Scenario, method: Method, run: &CommonArgs, sample_s: f64) -> Result<Checked> {
     let (motion, motion_name) = motion_model(run.threat_motion, s);
     let options = PlanOptions { seed: run.seed, threat_motion: motion };
+    let started = std::time::Instant::now();
     let plan = planner::plan(s, method, &options);
+    // exactly, now that the flight is known (a baseline's path may be longer than the loop's
+    // limit the first check assumed)
+    let flight_s = plan.record.trajectory.end_time_s() - plan.record.trajectory.start_time_s();
+    report::result::check_sample_interval(sample_s, flight_s).with_context(|| format!("--sample-s {sample_s}"))?;
     let m = metrics::evaluate(s, &plan.record);
-    let why = explain::explain(s, &m);
-    PlanResult::new(s, &plan, why, motion_name, &ResultOptions { sample_s, seed: run.seed })
+    let why = explain::explain_until(s, &m, planner::deadline(started, s));
+    let mut result = PlanResult::new(s, &plan, why, motion_name, &ResultOptions { sample_s, seed: run.seed });
+    let (violations, unchecked) = match uavplan::verify::check_plan(s, &result) {
+        Ok(rep) => (rep.violations, None),
+        Err(e) => (Vec::new(), Some(e.to_string())),
+    };
+    if let Some(first) = violations.first() {
+        let n = violations.len();
+        result.notes.push(format!(
+            "the tool's own check of this result finds {n} violation(s) of the scenario, the first: {first}"
+        ));
+    }
+    Ok(Checked { result, violations, unchecked })
+}
+
+/// The summary of a result, headed by the failure of its check instead of by whether it
+/// reached the arrival circle.
+fn checked_summary(c: &Checked) -> String {
+    let text = summary::summary(&c.result);
+    let Some(fail) = c.failure() else {
+        return text;
+    };
+    let mut lines = text.lines();
+    lines.next();
+    let mut out = format!(
+        "{} ({}): FAILED the tool's own check of its result ({} violation(s) of the scenario)\n",
+        c.result.scenario,
+        c.result.method,
+        c.violations.len()
+    );
+    for l in lines {
+        out.push_str(l);
+        out.push('\n');
+    }
+    out.push_str(&format!("  check:         FAILED: {fail}\n"));
+    const SHOWN: usize = 10;
+    for v in c.violations.iter().take(SHOWN) {
+        out.push_str(&format!("    VIOLATION {v}\n"));
+    }
+    if c.violations.len() > SHOWN {
+        out.push_str(&format!("    … and {} more (uavplan verify lists them all)\n", c.violations.len() - SHOWN));
+    }
+    out
 }
 
 /// Statistics of a Monte Carlo batch.
@@ -474,9 +547,8 @@ fn verify_command(name: &str, result: &Path, inputs: &mut Inputs) -> Result<Exit
             .context("cannot place the scenario at the result's origin")?,
         _ => s,
     };
-    let mut rep = uavplan::verify::check(s.file(), &r)
+    let rep = uavplan::verify::check_plan(&s, &r)
         .with_context(|| format!("cannot check {} against `{name}`", result.display()))?;
-    rep.violations.extend(uavplan::verify::verify_geo(s.frame(), &r));
     let m = &rep.measured;
     outln!(
         "{}: {} samples; arrived {}; length {:.2} km; exposure {:.3} km; max depth {:.3} km; speed {:.1}–{:.1} km/h; accel {:.2}..{:.2} m/s²; turn ≤ {:.0}% of the bank limit",
@@ -524,8 +596,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             home_altitude_m,
             firmware,
         } => {
-            anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let s = apply_overrides(load(&scenario, &mut inputs)?, &run.common)?;
+            check_sample_s(&s, sample_s)?;
             // every check that can fail without planning comes first, so that a bad output
             // argument costs nothing and leaves nothing behind
             for p in out.iter().chain(plot.iter()).chain(html.iter()).chain(exports.iter()) {
@@ -557,24 +629,29 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     .map(PathBuf::as_path)
                     .collect::<Vec<_>>(),
             )?;
-            let result = plan_result(&s, run.method, &run.common, sample_s);
-            let text = serde_json::to_string_pretty(&result).context("cannot encode the result")?;
+            let checked = plan_result(&s, run.method, &run.common, sample_s)?;
+            let failure = checked.failure();
+            let result = &checked.result;
+            let text = serde_json::to_string_pretty(result).context("cannot encode the result")?;
             // all outputs are complete in temporary files before any is renamed into place
             let mut staged = Vec::new();
             if let Some(path) = &plot {
                 staged.push(Staged::with(&inputs, path, |tmp| {
-                    report::plot(&s, &result, tmp).with_context(|| format!("cannot draw {}", path.display()))
+                    report::plot(&s, result, tmp).with_context(|| format!("cannot draw {}", path.display()))
                 })?);
             }
             if let Some(path) = &out {
                 staged.push(Staged::bytes(&inputs, path, text.as_bytes())?);
             }
             if let Some(path) = &html {
-                staged.push(Staged::bytes(&inputs, path, report::html::html(&s, &result).as_bytes())?);
+                staged.push(Staged::bytes(&inputs, path, report::html::html(&s, result).as_bytes())?);
             }
             let mut export_notes = Vec::new();
-            for (path, format) in exports.iter().zip(&formats) {
-                let e = export::export(&s, &result, *format, &export_options)
+            // a mission that fails its check is not exported for flight; the result, plot and
+            // view are still written, to show what went wrong
+            let exported: &[PathBuf] = if failure.is_some() { &[] } else { &exports };
+            for (path, format) in exported.iter().zip(&formats) {
+                let e = export::export(&s, result, *format, &export_options)
                     .with_context(|| format!("cannot export {}", path.display()))?;
                 staged.push(Staged::bytes(&inputs, path, e.text.as_bytes())?);
                 for n in e.notes {
@@ -589,7 +666,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             if json {
                 outln!("{text}")?;
             } else {
-                out!("{}", summary::summary(&result))?;
+                out!("{}", checked_summary(&checked))?;
                 if let Some(p) = &out {
                     outln!("  result:        {}", p.display())?;
                 }
@@ -599,29 +676,48 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 if let Some(p) = &html {
                     outln!("  view:          {}", p.display())?;
                 }
-                for (p, f) in exports.iter().zip(&formats) {
+                for (p, f) in exported.iter().zip(&formats) {
                     outln!("  export:        {} ({})", p.display(), f.name())?;
+                }
+                if failure.is_some() && !exports.is_empty() {
+                    outln!("  export:        none written: the result fails its check")?;
                 }
                 for n in &export_notes {
                     outln!("  export note:   {n}")?;
                 }
             }
+            if let Some(why) = &checked.unchecked {
+                errln!("warning: the result could not be checked: {why}");
+            }
+            if let Some(f) = failure {
+                errln!("error: the planned result fails the tool's own check: {f}");
+                return Ok(ExitCode::from(EXIT_CHECK_FAILED));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Compare { scenarios, common, plot, json, sample_s } => {
-            anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let mut loaded = Vec::with_capacity(scenarios.len());
             for name in &scenarios {
-                loaded.push(apply_overrides(load(name, &mut inputs)?, &common)?);
+                let s = apply_overrides(load(name, &mut inputs)?, &common)?;
+                check_sample_s(&s, sample_s)?;
+                loaded.push(s);
             }
             for p in json.iter().chain(plot.iter()) {
                 inputs.check(p)?;
             }
             let mut comparisons = Vec::with_capacity(loaded.len());
+            let mut failures = 0;
             for s in &loaded {
-                let results = Method::ALL.iter().map(|m| plan_result(s, *m, &common, sample_s)).collect();
-                let c = Comparison { scenario: s.name.clone(), results };
-                out!("{}", compare::table(&c))?;
+                let checked =
+                    Method::ALL.iter().map(|m| plan_result(s, *m, &common, sample_s)).collect::<Result<Vec<_>>>()?;
+                let failed: Vec<Option<String>> = checked.iter().map(Checked::failure).collect();
+                failures += failed.iter().flatten().count();
+                for c in checked.iter().filter_map(|c| c.unchecked.as_ref().map(|w| (c.result.method.as_str(), w))) {
+                    errln!("warning: the {} result could not be checked: {}", c.0, c.1);
+                }
+                let c =
+                    Comparison { scenario: s.name.clone(), results: checked.into_iter().map(|c| c.result).collect() };
+                out!("{}", compare::table_checked(&c, &failed))?;
                 comparisons.push(c);
             }
             if let Some(path) = &json {
@@ -638,6 +734,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     report::plot_compare(&scenes, tmp).with_context(|| format!("cannot draw {}", path.display()))
                 })?;
                 outln!("plot:    {}", path.display())?;
+            }
+            if failures > 0 {
+                errln!("error: {failures} planned result(s) fail the tool's own check (rows marked FAILED)");
+                return Ok(ExitCode::from(EXIT_CHECK_FAILED));
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -39,6 +39,15 @@ pub struct CompareFile {
 /// the arrival circle.
 #[must_use]
 pub fn table(c: &Comparison) -> String {
+    table_checked(c, &[])
+}
+
+/// As [`table`], where `failed[k]` says why result `k` fails the tool's own check of it
+/// (`None`: it passes; missing: not checked): such a row reads `FAILED` rather than whether
+/// it reached the arrival circle, and the reason follows the rows.
+#[must_use]
+pub fn table_checked(c: &Comparison, failed: &[Option<String>]) -> String {
+    let failure = |k: usize| failed.get(k).and_then(Option::as_deref);
     let mut s = String::new();
     let weight = c.results.first().map_or(10.0, |r| r.metrics.exposure_weight);
     let _ = writeln!(s, "{}", c.scenario);
@@ -51,13 +60,17 @@ pub fn table(c: &Comparison) -> String {
         "method", "reached", "L (km)", "E (km)", "depth (km)", cost_head, "flight (s)", "planning (ms)"
     );
     let _ = writeln!(s, "{}", if movers { format!(" {:>10}", "collisions") } else { String::new() });
-    for r in &c.results {
+    for (k, r) in c.results.iter().enumerate() {
         let m = &r.metrics;
         let _ = write!(
             s,
             "  {:<12} {:>7} {:>9.2} {:>9.2} {:>11.2} {:>12.2} {:>11.0} {:>14.1}",
             r.method,
-            if r.reached_goal { "yes" } else { "NO" },
+            match (failure(k), r.reached_goal) {
+                (Some(_), _) => "FAILED",
+                (None, true) => "yes",
+                (None, false) => "NO",
+            },
             m.length_km,
             m.exposure_km,
             m.max_depth,
@@ -69,6 +82,11 @@ pub fn table(c: &Comparison) -> String {
     }
     for r in c.results.iter().filter(|r| !r.reached_goal) {
         let _ = writeln!(s, "  {}: {}", r.method, r.reason.as_deref().unwrap_or("did not reach the arrival circle"));
+    }
+    for (k, r) in c.results.iter().enumerate() {
+        if let Some(why) = failure(k) {
+            let _ = writeln!(s, "  {}: FAILED the tool's own check of its result: {why}", r.method);
+        }
     }
     s
 }

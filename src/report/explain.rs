@@ -42,9 +42,17 @@ fn id_list(ids: &[usize]) -> String {
     ids.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")
 }
 
-/// A sentence on why the path enters threats; `None` when it enters none.
+/// A sentence on why the path enters threats; `None` when it enters none. The search for a
+/// way around gets the scenario's planning-time budget from now.
 #[must_use]
 pub fn explain(scenario: &Scenario, metrics: &Metrics) -> Option<String> {
+    explain_until(scenario, metrics, crate::planner::deadline(Instant::now(), scenario))
+}
+
+/// As [`explain`], with the search for a way around bounded by `deadline` (`None`: no bound),
+/// so that a run's explanation can share the run's budget instead of getting its own.
+#[must_use]
+pub fn explain_until(scenario: &Scenario, metrics: &Metrics, deadline: Option<Instant>) -> Option<String> {
     if metrics.crossings.is_empty() {
         return None;
     }
@@ -64,9 +72,6 @@ pub fn explain(scenario: &Scenario, metrics: &Metrics) -> Option<String> {
         return Some(format!("{lead}: it starts inside threat {} and must leave it", id_list(&start_inside)));
     }
     let problem = RouteProblem::for_scenario(scenario, &field, f64::INFINITY, scenario.start.position_m);
-    // the search for a way around gets the run's planning-time budget again, so that a
-    // scene too large to search in time still gets its report
-    let deadline = crate::planner::deadline(Instant::now(), scenario);
     let around = match plan_route_until(&problem, deadline) {
         Ok(around) => around,
         Err(SearchFailure::Unreachable) => {

@@ -20,6 +20,56 @@ pub const FORMAT_VERSION: u32 = 1;
 /// a result file with more is refused when read ([`read`]), so that reading one is bounded.
 pub const MAX_SAMPLES: usize = 1_000_000;
 
+/// Longest interval between samples, s: the most `verify` checks through
+/// ([`crate::verify::MAX_SAMPLE_GAP_S`]). Between samples it knows only the chord, which may
+/// lie `a·Δt²/8` from the curve: 23 m at 5 s for the paper's vehicle, where at 60 s it would
+/// be 3.4 km and a result could hide a crossing in it.
+pub const MAX_SAMPLE_S: f64 = 5.0;
+
+/// Why a sample interval cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SampleIntervalError {
+    /// Not a positive finite number, or more than [`MAX_SAMPLE_S`].
+    #[error("the sample interval must be in (0, {MAX_SAMPLE_S}] s (the most `verify` checks through), got {sample_s}")]
+    OutOfRange {
+        /// The interval asked for, s.
+        sample_s: f64,
+    },
+    /// A flight of `flight_s` seconds would give more than [`MAX_SAMPLES`] samples.
+    #[error(
+        "a flight of up to {flight_s:.0} s sampled every {sample_s} s gives up to {samples:.0} samples, more than the {MAX_SAMPLES} a result may hold; use a sample interval of at least {least_s:.3} s (at most {MAX_SAMPLE_S} s)"
+    )]
+    TooManySamples {
+        /// The interval asked for, s.
+        sample_s: f64,
+        /// The longest flight, s.
+        flight_s: f64,
+        /// Samples it would give.
+        samples: f64,
+        /// The shortest interval that fits, s.
+        least_s: f64,
+    },
+}
+
+/// Checks that samples every `sample_s` of a flight of up to `flight_s` fit a result: the
+/// interval in (0, [`MAX_SAMPLE_S`]] and at most [`MAX_SAMPLES`] samples.
+///
+/// # Errors
+/// [`SampleIntervalError`].
+pub fn check_sample_interval(sample_s: f64, flight_s: f64) -> Result<(), SampleIntervalError> {
+    if !(sample_s.is_finite() && sample_s > 0.0 && sample_s <= MAX_SAMPLE_S) {
+        return Err(SampleIntervalError::OutOfRange { sample_s });
+    }
+    // the samples at every step from the start, and the end
+    let samples = (flight_s.max(0.0) / sample_s).floor() + 2.0;
+    if samples > MAX_SAMPLES as f64 {
+        let least_s = flight_s / (MAX_SAMPLES as f64 - 2.0);
+        return Err(SampleIntervalError::TooManySamples { sample_s, flight_s, samples, least_s });
+    }
+    Ok(())
+}
+
 /// Largest result file read, bytes (512 MiB): room for [`MAX_SAMPLES`] samples with every
 /// other field, and a bound on what reading a wrong path (`/dev/zero`) can cost.
 pub const MAX_RESULT_BYTES: u64 = 512 << 20;

@@ -550,9 +550,17 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         if !fence.contains(start_pos) {
             ck.fail("fence", "the start position lies outside the fence");
         }
-        let reach = fence.halfplanes().iter().all(|(n, c)| n.dot(goal.center_m) - goal.radius_m <= *c);
-        if !reach {
-            ck.fail("fence", "the arrival circle lies wholly outside the fence");
+        // exactly: a test per half-plane misses a corner that stops short of the circle
+        let gap_m = fence.distance_m(goal.center_m);
+        if gap_m >= goal.radius_m {
+            ck.fail(
+                "fence",
+                format!(
+                    "the arrival circle lies wholly outside the fence: its centre is {:.3} km from the fence, its radius {:.3} km",
+                    gap_m / 1000.0,
+                    goal.radius_m / 1000.0
+                ),
+            );
         }
     }
 

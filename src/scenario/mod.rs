@@ -105,6 +105,23 @@ impl Fence {
     pub fn bounding_box(&self) -> Aabb {
         Aabb::from_points(self.vertices_m.iter().copied())
     }
+
+    /// Distance from `p` to the fenced area, m: 0 inside or on the fence, else the distance
+    /// to its nearest edge.
+    #[must_use]
+    pub fn distance_m(&self, p: Vec2) -> f64 {
+        if self.contains(p) {
+            return 0.0;
+        }
+        let n = self.vertices_m.len();
+        (0..n)
+            .map(|i| {
+                let (q, _) =
+                    crate::geometry::closest_point_on_segment(p, self.vertices_m[i], self.vertices_m[(i + 1) % n]);
+                p.distance(q)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// One threat of the scenario, in file order.

@@ -61,7 +61,7 @@ pub const CLAIM_ABSOLUTE_KM: f64 = 0.05;
 /// only the chord, which may lie `a·Δt²/8` from the curve: 23 m at 5 s for the paper's
 /// vehicle (a ≈ 7.5 m/s²), still small against threats kilometres across, where at 60 s it
 /// would be 3.4 km. `uavplan plan --sample-s` is held to the same bound.
-pub const MAX_SAMPLE_GAP_S: f64 = 5.0;
+pub const MAX_SAMPLE_GAP_S: f64 = crate::report::result::MAX_SAMPLE_S;
 /// Tolerance on the claimed flight time against the samples' time span, s.
 pub const FLIGHT_TIME_TOL_S: f64 = 1e-3;
 /// Most world steps (one step of one moving threat) the checker spends regenerating the
@@ -222,6 +222,18 @@ pub fn verify(scenario: &ScenarioFile, result: &PlanResult) -> Report {
     })
 }
 
+/// Checks `result` against the validated `scenario` it was planned for, in the scenario's
+/// plane: [`check`] on its file and [`verify_geo`] on its frame, the checks `uavplan verify`
+/// runs, so that a run can check its own result before it reports success.
+///
+/// # Errors
+/// As [`check`].
+pub fn check_plan(scenario: &crate::scenario::Scenario, result: &PlanResult) -> Result<Report, Unchecked> {
+    let mut rep = check(scenario.file(), result)?;
+    rep.violations.extend(verify_geo(scenario.frame(), result));
+    Ok(rep)
+}
+
 /// The speed profile between two samples that the speed range and the acceleration limits
 /// allow, km/h at `tau` of `dt` seconds: `lowest` or highest.
 #[derive(Debug, Clone, Copy)]
@@ -249,7 +261,10 @@ impl Profile {
 
     /// `(s_min km, s_max km, ∫ dt / v_lowest in s²/km)` over an interval of `dt` s.
     fn integrals(&self, dt: f64) -> (f64, f64, f64) {
-        const STEPS: usize = 64;
+        // The lowest profile is a maximum of linear pieces, so convex, and the midpoint rule
+        // gives at most its integral; the highest is concave, and the rule gives at least
+        // its integral: either way on the side of the path. (1/v is left to the turn slack.)
+        const STEPS: usize = 16;
         let h = dt / STEPS as f64;
         let (mut lo, mut hi, mut inv) = (0.0, 0.0, 0.0);
         for j in 0..STEPS {
@@ -323,7 +338,7 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
     if s0.t_s.abs() > 1e-6 {
         fail(Some(s0.t_s), "start_time", "the first sample is not at t = 0".into());
     }
-    let d0 = (s0.x_km - start.position_km[0]).hypot(s0.y_km - start.position_km[1]);
+    let d0 = shapes::len(s0.x_km - start.position_km[0], s0.y_km - start.position_km[1]);
     if d0 > 0.001 {
         fail(Some(s0.t_s), "start_position", format!("the first sample is {d0:.3} km from the start position"));
     }
@@ -331,7 +346,7 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
         fail(Some(0.0), "start_speed", format!("starts at {:.2} km/h, not {:.2}", s0.speed_kmh, start.speed_kmh));
     }
     let g = &scenario.goal;
-    let in_goal = |x: f64, y: f64| (x - g.center_km[0]).hypot(y - g.center_km[1]) <= g.radius_km + 1e-6;
+    let in_goal = |x: f64, y: f64| shapes::len(x - g.center_km[0], y - g.center_km[1]) <= g.radius_km + 1e-6;
     let last = &samples[samples.len() - 1];
     m.arrived = in_goal(last.x_km, last.y_km);
     if result.reached_goal && !m.arrived {
@@ -350,7 +365,7 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
     }
     // an earlier sample counts as arrived only when clearly inside: one that grazes the rim
     // within the tolerance just before the arrival sample is the approach, not an overshoot
-    let clearly_in_goal = |x: f64, y: f64| (x - g.center_km[0]).hypot(y - g.center_km[1]) <= g.radius_km - 1e-6;
+    let clearly_in_goal = |x: f64, y: f64| shapes::len(x - g.center_km[0], y - g.center_km[1]) <= g.radius_km - 1e-6;
     if let Some(early) = samples[..samples.len() - 1].iter().find(|s| clearly_in_goal(s.x_km, s.y_km)) {
         fail(Some(early.t_s), "arrival", "the path continues after entering the arrival circle".into());
     }
@@ -393,7 +408,7 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
         }
         let p = &samples[k - 1];
         let dt = s.t_s - p.t_s;
-        let step_km = (s.x_km - p.x_km).hypot(s.y_km - p.y_km);
+        let step_km = shapes::len(s.x_km - p.x_km, s.y_km - p.y_km);
         if dt <= 0.0 {
             fail(Some(s.t_s), "time", format!("sample {k} does not advance in time"));
             chord_reach_km.push(0.0);
@@ -527,7 +542,7 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
     let mut near: Vec<usize> = Vec::new();
     for (w, reach_km) in samples.windows(2).zip(chord_reach_km.iter().copied()) {
         let (a, b) = (&w[0], &w[1]);
-        let len = (b.x_km - a.x_km).hypot(b.y_km - a.y_km);
+        let len = shapes::len(b.x_km - a.x_km, b.y_km - a.y_km);
         near.clear();
         let env =
             AABB::from_corners([a.x_km.min(b.x_km), a.y_km.min(b.y_km)], [a.x_km.max(b.x_km), a.y_km.max(b.y_km)]);
@@ -624,7 +639,7 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
                 let mut min_sep = f64::INFINITY;
                 for s in samples {
                     for ((id, radius_km), (cx, cy)) in threats.iter().zip(walker.at(s.t_s)) {
-                        let sep = (s.x_km - cx).hypot(s.y_km - cy) - radius_km;
+                        let sep = shapes::len(s.x_km - cx, s.y_km - cy) - radius_km;
                         min_sep = min_sep.min(sep);
                         if sep < 0.0 {
                             fail(Some(s.t_s), "collision", format!("{:.3} km inside moving threat {id}", -sep));
@@ -649,10 +664,10 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
     // C1 of the segments, when given
     for (k, w) in result.segments.windows(2).enumerate() {
         let (a, b) = (&w[0], &w[1]);
-        let gap = (a.p2_km[0] - b.p0_km[0]).hypot(a.p2_km[1] - b.p0_km[1]);
+        let gap = shapes::len(a.p2_km[0] - b.p0_km[0], a.p2_km[1] - b.p0_km[1]);
         let va = [(a.p2_km[0] - a.p1_km[0]) / (a.t1_s - a.t0_s), (a.p2_km[1] - a.p1_km[1]) / (a.t1_s - a.t0_s)];
         let vb = [(b.p1_km[0] - b.p0_km[0]) / (b.t1_s - b.t0_s), (b.p1_km[1] - b.p0_km[1]) / (b.t1_s - b.t0_s)];
-        let dv_mps = 2000.0 * (va[0] - vb[0]).hypot(va[1] - vb[1]);
+        let dv_mps = 2000.0 * shapes::len(va[0] - vb[0], va[1] - vb[1]);
         if gap > 1e-6 || dv_mps > 1e-3 || (a.t1_s - b.t0_s).abs() > 1e-6 {
             fail(
                 Some(a.t1_s),

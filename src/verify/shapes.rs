@@ -11,8 +11,9 @@ use crate::threat::{MotionModel, ThreatTracks};
 pub enum Area {
     /// Disc.
     Circle { cx: f64, cy: f64, r: f64 },
-    /// Sector: apex, radius, axis and half-opening in radians.
-    Sector { cx: f64, cy: f64, r: f64, axis: f64, half: f64 },
+    /// Sector: apex, radius, axis and half-opening in radians, and the tips of its two
+    /// edges (`axis ∓ half`), computed once ([`Area::sector`]).
+    Sector { cx: f64, cy: f64, r: f64, axis: f64, half: f64, tips: [(f64, f64); 2] },
     /// Polygon vertices.
     Polygon(Vec<(f64, f64)>),
 }
@@ -23,13 +24,13 @@ pub fn area_of(t: &ThreatFile) -> Option<Area> {
         ThreatFile::Circle { center_km, radius_km, .. } => {
             Some(Area::Circle { cx: center_km[0], cy: center_km[1], r: *radius_km })
         }
-        ThreatFile::Sector { center_km, radius_km, axis_deg, span_deg, .. } => Some(Area::Sector {
-            cx: center_km[0],
-            cy: center_km[1],
-            r: *radius_km,
-            axis: axis_deg.to_radians(),
-            half: 0.5 * span_deg.to_radians(),
-        }),
+        ThreatFile::Sector { center_km, radius_km, axis_deg, span_deg, .. } => Some(Area::sector(
+            center_km[0],
+            center_km[1],
+            *radius_km,
+            axis_deg.to_radians(),
+            0.5 * span_deg.to_radians(),
+        )),
         ThreatFile::Polygon { vertices_km, .. } => {
             let mut pts: Vec<(f64, f64)> = vertices_km.iter().map(|p| (p[0], p[1])).collect();
             if pts.len() > 1 && pts.first() == pts.last() {
@@ -50,11 +51,18 @@ pub fn fence_area(f: &FenceFile) -> Option<Area> {
     }
 }
 
+/// Length of `(dx, dy)`: coordinates within the checker's range (±10 000 km, checked first)
+/// cannot overflow the squares, so the plain square root does what `hypot` does at a
+/// fraction of its cost.
+pub fn len(dx: f64, dy: f64) -> f64 {
+    (dx * dx + dy * dy).sqrt()
+}
+
 fn seg_dist(px: f64, py: f64, ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
     let (dx, dy) = (bx - ax, by - ay);
     let l2 = dx * dx + dy * dy;
     let t = if l2 > 0.0 { (((px - ax) * dx + (py - ay) * dy) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    (px - ax - t * dx).hypot(py - ay - t * dy)
+    len(px - ax - t * dx, py - ay - t * dy)
 }
 
 /// Distance from `(x, y)` to the closed ring `pts`, km.
@@ -86,12 +94,18 @@ fn winding(pts: &[(f64, f64)], x: f64, y: f64) -> i32 {
 }
 
 impl Area {
+    /// A sector with apex `(cx, cy)`, radius `r`, axis and half-opening in radians.
+    pub fn sector(cx: f64, cy: f64, r: f64, axis: f64, half: f64) -> Self {
+        let tip = |a: f64| (cx + r * a.cos(), cy + r * a.sin());
+        Area::Sector { cx, cy, r, axis, half, tips: [tip(axis - half), tip(axis + half)] }
+    }
+
     /// Whether `(x, y)` is in the closed area.
     pub fn contains(&self, x: f64, y: f64) -> bool {
         match self {
-            Area::Circle { cx, cy, r } => (x - cx).hypot(y - cy) <= *r,
-            Area::Sector { cx, cy, r, axis, half } => {
-                let d = (x - cx).hypot(y - cy);
+            Area::Circle { cx, cy, r } => len(x - cx, y - cy) <= *r,
+            Area::Sector { cx, cy, r, axis, half, .. } => {
+                let d = len(x - cx, y - cy);
                 if d > *r {
                     return false;
                 }
@@ -110,9 +124,9 @@ impl Area {
     /// Distance from any point to the boundary, km (inside or outside).
     pub fn boundary_distance(&self, x: f64, y: f64) -> f64 {
         match self {
-            Area::Circle { cx, cy, r } => ((x - cx).hypot(y - cy) - r).abs(),
-            Area::Sector { cx, cy, r, axis, half } => {
-                let d = (x - cx).hypot(y - cy);
+            Area::Circle { cx, cy, r } => (len(x - cx, y - cy) - r).abs(),
+            Area::Sector { cx, cy, r, axis, half, tips } => {
+                let d = len(x - cx, y - cy);
                 if *half >= std::f64::consts::PI {
                     return (d - r).abs();
                 }
@@ -121,8 +135,8 @@ impl Area {
                     (bearing - axis + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
                 // the arc is nearest only to points whose bearing lies within the span
                 let arc = if diff.abs() <= *half { (d - r).abs() } else { f64::INFINITY };
-                let edge = |a: f64| seg_dist(x, y, *cx, *cy, cx + r * a.cos(), cy + r * a.sin());
-                arc.min(edge(axis + half)).min(edge(axis - half))
+                let edge = |t: (f64, f64)| seg_dist(x, y, *cx, *cy, t.0, t.1);
+                arc.min(edge(tips[0])).min(edge(tips[1]))
             }
             Area::Polygon(pts) => ring_distance(pts, x, y),
         }
@@ -131,14 +145,14 @@ impl Area {
     /// Distance from an inside point to the boundary, km.
     pub fn depth(&self, x: f64, y: f64) -> f64 {
         match self {
-            Area::Circle { cx, cy, r } => r - (x - cx).hypot(y - cy),
-            Area::Sector { cx, cy, r, axis, half } => {
-                let arc = r - (x - cx).hypot(y - cy);
+            Area::Circle { cx, cy, r } => r - len(x - cx, y - cy),
+            Area::Sector { cx, cy, r, half, tips, .. } => {
+                let arc = r - len(x - cx, y - cy);
                 if *half >= std::f64::consts::PI {
                     return arc;
                 }
-                let edge = |a: f64| seg_dist(x, y, *cx, *cy, cx + r * a.cos(), cy + r * a.sin());
-                arc.min(edge(axis + half)).min(edge(axis - half))
+                let edge = |t: (f64, f64)| seg_dist(x, y, *cx, *cy, t.0, t.1);
+                arc.min(edge(tips[0])).min(edge(tips[1]))
             }
             Area::Polygon(pts) => ring_distance(pts, x, y),
         }

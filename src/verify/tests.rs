@@ -57,7 +57,7 @@ fn false_arrival_claim_is_caught() {
 
 #[test]
 fn independent_shapes_agree_with_known_answers() {
-    let sector = Area::Sector { cx: 0.0, cy: 0.0, r: 10.0, axis: std::f64::consts::PI, half: 60f64.to_radians() };
+    let sector = Area::sector(0.0, 0.0, 10.0, std::f64::consts::PI, 60f64.to_radians());
     assert!(sector.contains(-5.0, 0.0));
     assert!(!sector.contains(5.0, 0.0));
     assert!(!sector.contains(-1.0, 5.0));
