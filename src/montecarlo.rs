@@ -5,6 +5,11 @@
 //! its moving threats (the *reference flight*): a variant is an *encounter* when the reference
 //! flight would enter one of that variant's moving threats, and its *extra time* is its
 //! flight time minus the reference's.
+//!
+//! A batch holds at most [`MAX_RUNS`] variants. They are planned in chunks of [`CHUNK`]
+//! on every core and handed on in seed order as each chunk completes ([`run_each`]), so a
+//! batch's memory is one chunk's, not one record per variant allocated up front (a count
+//! of 2⁶⁴ − 1 overflowed that allocation, 10¹² asked for 56 TB).
 
 use crate::planner::{self, Method, PlanOptions};
 use crate::scenario::{Scenario, ThreatSpec};
@@ -12,6 +17,25 @@ use crate::threat::{MotionModel, ThreatTracks};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use std::time::Instant;
+
+/// Most variants of a batch: a million, about seven hours of `dynamic-1` on two cores
+/// (40 variants a second). A larger count is a mistake, not a plan.
+pub const MAX_RUNS: usize = 1_000_000;
+
+/// Variants planned in parallel before their records are handed on.
+pub const CHUNK: usize = 1024;
+
+/// Why a batch cannot run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum McConfigError {
+    /// The number of variants is 0 or more than [`MAX_RUNS`].
+    #[error("the number of variants must be in [1, {MAX_RUNS}], got {runs}")]
+    Runs {
+        /// The number asked for.
+        runs: usize,
+    },
+}
 
 /// Settings of a Monte Carlo batch.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,6 +48,19 @@ pub struct McConfig {
     pub method: Method,
     /// Motion model of the moving threats.
     pub threat_motion: MotionModel,
+}
+
+impl McConfig {
+    /// Checks the settings.
+    ///
+    /// # Errors
+    /// [`McConfigError::Runs`] for 0 or more than [`MAX_RUNS`] variants.
+    pub fn check(&self) -> Result<(), McConfigError> {
+        if self.runs == 0 || self.runs > MAX_RUNS {
+            return Err(McConfigError::Runs { runs: self.runs });
+        }
+        Ok(())
+    }
 }
 
 /// One variant's outcome.
@@ -104,37 +141,90 @@ pub fn would_collide(scenario: &Scenario, trajectory: &Trajectory, model: Motion
     }
 }
 
-/// Runs the batch on all cores; `on_done` is called once per finished variant (for a
-/// progress bar).
-#[must_use]
-pub fn run(scenario: &Scenario, cfg: &McConfig, on_done: &(dyn Fn() + Sync)) -> McReport {
+/// What a batch gives besides its variants' records.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct McSummary {
+    /// Flight time of the reference flight, s.
+    pub reference_flight_time_s: f64,
+    /// Wall time of the whole batch, s.
+    pub wall_time_s: f64,
+}
+
+/// Runs the batch on all cores: `on_started` is given the reference flight time once, before
+/// any variant; `on_run` every variant's record, in seed order; `on_done` is called once per
+/// finished variant, from any thread, as it finishes (for a progress bar).
+///
+/// # Errors
+/// [`McConfigError`] when the settings are out of range ([`McConfig::check`]), before any
+/// planning.
+pub fn run_each(
+    scenario: &Scenario,
+    cfg: &McConfig,
+    on_started: &mut dyn FnMut(f64),
+    on_run: &mut dyn FnMut(McRun),
+    on_done: &(dyn Fn() + Sync),
+) -> Result<McSummary, McConfigError> {
+    cfg.check()?;
     let started = Instant::now();
     let calm = without_moving_threats(scenario);
     let reference = planner::plan(&calm, cfg.method, &PlanOptions::default());
     let reference_time = reference.record.trajectory.end_time_s();
-    let runs: Vec<McRun> = (0..cfg.runs)
-        .into_par_iter()
-        .map(|i| {
-            let seed = cfg.seed.wrapping_add(i as u64);
-            let opts = PlanOptions { seed, threat_motion: Some(cfg.threat_motion) };
-            let plan = planner::plan(scenario, cfg.method, &opts);
-            let r = &plan.record;
-            let flight = r.trajectory.end_time_s();
-            let out = McRun {
-                seed,
-                reached_goal: r.reached_goal,
-                collisions: r.collisions.len(),
-                min_separation_m: r.min_separation_m.unwrap_or(f64::INFINITY),
-                flight_time_s: flight,
-                planning_time_s: r.planning_time.as_secs_f64(),
-                encounter: would_collide(scenario, &reference.record.trajectory, cfg.threat_motion, seed),
-                extra_time_s: flight - reference_time,
-            };
-            on_done();
-            out
-        })
-        .collect();
-    McReport { runs, reference_flight_time_s: reference_time, wall_time_s: started.elapsed().as_secs_f64() }
+    on_started(reference_time);
+    let mut first = 0;
+    while first < cfg.runs {
+        let last = (first + CHUNK).min(cfg.runs);
+        let chunk: Vec<McRun> = (first..last)
+            .into_par_iter()
+            .map(|i| variant(scenario, cfg, &reference, reference_time, i, on_done))
+            .collect();
+        chunk.into_iter().for_each(&mut *on_run);
+        first = last;
+    }
+    Ok(McSummary { reference_flight_time_s: reference_time, wall_time_s: started.elapsed().as_secs_f64() })
+}
+
+/// Runs the batch on all cores and keeps every record; `on_done` is called once per
+/// finished variant (for a progress bar). A batch out of range ([`McConfig::check`]) runs no
+/// variant.
+#[must_use]
+pub fn run(scenario: &Scenario, cfg: &McConfig, on_done: &(dyn Fn() + Sync)) -> McReport {
+    let mut runs = Vec::new();
+    let mut reference = f64::NAN;
+    let started = Instant::now();
+    match run_each(scenario, cfg, &mut |t| reference = t, &mut |r| runs.push(r), on_done) {
+        Ok(sum) => {
+            McReport { runs, reference_flight_time_s: sum.reference_flight_time_s, wall_time_s: sum.wall_time_s }
+        }
+        Err(_) => McReport { runs, reference_flight_time_s: reference, wall_time_s: started.elapsed().as_secs_f64() },
+    }
+}
+
+/// Variant `i` of the batch, flown and compared with the reference flight.
+fn variant(
+    scenario: &Scenario,
+    cfg: &McConfig,
+    reference: &planner::Plan,
+    reference_time: f64,
+    i: usize,
+    on_done: &(dyn Fn() + Sync),
+) -> McRun {
+    let seed = cfg.seed.wrapping_add(i as u64);
+    let opts = PlanOptions { seed, threat_motion: Some(cfg.threat_motion) };
+    let plan = planner::plan(scenario, cfg.method, &opts);
+    let r = &plan.record;
+    let flight = r.trajectory.end_time_s();
+    let out = McRun {
+        seed,
+        reached_goal: r.reached_goal,
+        collisions: r.collisions.len(),
+        min_separation_m: r.min_separation_m.unwrap_or(f64::INFINITY),
+        flight_time_s: flight,
+        planning_time_s: r.planning_time.as_secs_f64(),
+        encounter: would_collide(scenario, &reference.record.trajectory, cfg.threat_motion, seed),
+        extra_time_s: flight - reference_time,
+    };
+    on_done();
+    out
 }
 
 /// The `q`-quantile (0..=1) of `values` by nearest rank; `NaN` for none.

@@ -28,6 +28,7 @@ macro_rules! errln {
     };
 }
 
+mod montecarlo;
 mod output;
 mod stdout;
 
@@ -439,79 +440,6 @@ fn checked_summary(c: &Checked) -> String {
     out
 }
 
-/// Statistics of a Monte Carlo batch.
-#[derive(Debug, serde::Serialize)]
-struct McStats {
-    collision_rate: f64,
-    arrival_rate: f64,
-    min_separation_km: [f64; 4],
-    flight_time_s: [f64; 4],
-    planning_time_ms: [f64; 4],
-    encounters: usize,
-    extra_time_on_encounters_s_median: f64,
-    reference_flight_time_s: f64,
-    wall_time_s: f64,
-    runs_per_second: f64,
-}
-
-/// `[min, p5, p50, p95]` and `[p5, p50, p95, max]` style summaries.
-fn spread_low(v: &[f64]) -> [f64; 4] {
-    use uavplan::montecarlo::quantile;
-    [quantile(v, 0.0), quantile(v, 0.05), quantile(v, 0.5), quantile(v, 0.95)]
-}
-
-fn spread_high(v: &[f64]) -> [f64; 4] {
-    use uavplan::montecarlo::quantile;
-    [quantile(v, 0.05), quantile(v, 0.5), quantile(v, 0.95), quantile(v, 1.0)]
-}
-
-fn montecarlo_stats(r: &uavplan::montecarlo::McReport) -> McStats {
-    let n = r.runs.len().max(1) as f64;
-    let sep: Vec<f64> = r.runs.iter().map(|x| x.min_separation_m / 1000.0).filter(|x| x.is_finite()).collect();
-    let flight: Vec<f64> = r.runs.iter().map(|x| x.flight_time_s).collect();
-    let plan: Vec<f64> = r.runs.iter().map(|x| x.planning_time_s * 1000.0).collect();
-    let extra: Vec<f64> = r.runs.iter().filter(|x| x.encounter).map(|x| x.extra_time_s).collect();
-    McStats {
-        collision_rate: r.runs.iter().filter(|x| x.collisions > 0).count() as f64 / n,
-        arrival_rate: r.runs.iter().filter(|x| x.reached_goal).count() as f64 / n,
-        min_separation_km: spread_low(&sep),
-        flight_time_s: spread_high(&flight),
-        planning_time_ms: spread_high(&plan),
-        encounters: extra.len(),
-        extra_time_on_encounters_s_median: uavplan::montecarlo::quantile(&extra, 0.5),
-        reference_flight_time_s: r.reference_flight_time_s,
-        wall_time_s: r.wall_time_s,
-        runs_per_second: r.runs.len() as f64 / r.wall_time_s.max(1e-9),
-    }
-}
-
-fn montecarlo_text(
-    name: &str,
-    method: Method,
-    motion: &str,
-    cfg: &uavplan::montecarlo::McConfig,
-    s: &McStats,
-) -> String {
-    let f = |a: [f64; 4]| format!("{:.1} / {:.1} / {:.1} / {:.1}", a[0], a[1], a[2], a[3]);
-    let f3 = |a: [f64; 4]| format!("{:.3} / {:.3} / {:.3} / {:.3}", a[0], a[1], a[2], a[3]);
-    format!(
-        "{name} ({method}), {} runs, seeds {}..{}, threats: {motion}\n  collision rate:       {:.4}\n  arrival rate:         {:.4}\n  min separation km:    {} (min / p5 / p50 / p95)\n  flight time s:        {} (p5 / p50 / p95 / max)\n  planning time ms:     {} (p5 / p50 / p95 / max)\n  encounters:           {} (runs whose threat-free reference flight would collide)\n  extra time on them:   {:.1} s median, against the reference flight of {:.0} s\n  throughput:           {:.1} runs/s ({:.1} s wall)\n",
-        cfg.runs,
-        cfg.seed,
-        cfg.seed + cfg.runs as u64 - 1,
-        s.collision_rate,
-        s.arrival_rate,
-        f3(s.min_separation_km),
-        f(s.flight_time_s),
-        f(s.planning_time_ms),
-        s.encounters,
-        s.extra_time_on_encounters_s_median,
-        s.reference_flight_time_s,
-        s.runs_per_second,
-        s.wall_time_s
-    )
-}
-
 /// `MIN,MAX`.
 fn parse_range(text: &str) -> Result<[f64; 2]> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
@@ -750,7 +678,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }))
         }
         Command::Montecarlo { scenario: name, runs, seed, method, threat_motion, json, quiet } => {
-            anyhow::ensure!(runs > 0, "--runs: must be > 0");
+            use uavplan::montecarlo::MAX_RUNS;
+            anyhow::ensure!((1..=MAX_RUNS).contains(&runs), "--runs: must be in [1, {MAX_RUNS}], got {runs}");
             let s = load(&name, &mut inputs)?;
             if let Some(p) = &json {
                 inputs.check(p)?;
@@ -767,28 +696,21 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 indicatif::ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} runs, {per_sec}, eta {eta}")
                     .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
             );
-            let report = uavplan::montecarlo::run(&s, &cfg, &|| bar.inc(1));
-            bar.finish_and_clear();
-            let stats = montecarlo_stats(&report);
-            out!("{}", montecarlo_text(&s.name, method, motion_name, &cfg, &stats))?;
-            if let Some(p) = &json {
-                let doc = serde_json::json!({
-                    "scenario": s.name,
-                    "method": method.name(),
-                    "threat_motion": motion_name,
-                    "runs": runs,
-                    "seed": seed,
-                    "summary": stats,
-                    "reference_flight_time_s": report.reference_flight_time_s,
-                    "variants": report.runs,
-                });
-                write_atomic(&inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
-                outln!("  json:                 {}", p.display())?;
-            }
+            let text = montecarlo::run(&s, &cfg, motion_name, json.as_deref(), &inputs, &bar)?;
+            out!("{text}")?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench { runs, scaling, montecarlo, spread, json } => {
-            anyhow::ensure!(runs > 0, "--runs: must be > 0");
+            // each count is a loop of whole plans: far above any useful figure, far below an
+            // allocation that overflows
+            const MAX_BENCH_RUNS: usize = 10_000;
+            anyhow::ensure!(
+                (1..=MAX_BENCH_RUNS).contains(&runs),
+                "--runs: must be in [1, {MAX_BENCH_RUNS}], got {runs}"
+            );
+            anyhow::ensure!(spread <= MAX_BENCH_RUNS, "--spread: must be at most {MAX_BENCH_RUNS}, got {spread}");
+            let max_mc = uavplan::montecarlo::MAX_RUNS;
+            anyhow::ensure!(montecarlo <= max_mc, "--montecarlo: must be at most {max_mc}, got {montecarlo}");
             if let Some(p) = &json {
                 inputs.check(p)?;
             }
