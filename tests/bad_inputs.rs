@@ -318,6 +318,22 @@ fn speed_not_positive() {
     bad_json(|v| v["vehicle"]["speed_kmh"] = json!([0, 150]), &["vehicle.speed_kmh[0]: must be > 0, got 0"]);
 }
 
+/// Issue 18, item 18: `[1e-9, 2e-9]` km/h was valid, and planning it ran out of memory (24 GB)
+/// densifying the route at a hundred-millionth of a metre. (Only `scenario check` here: on a
+/// build without the rule, `plan` would take the machine's memory.)
+#[test]
+fn speed_no_fixed_wing_flies() {
+    for range in [json!([1e-9, 2e-9]), json!([5, 150])] {
+        let dir = tempfile::tempdir().expect("temp dir");
+        std::fs::write(dir.path().join("s.json"), json_with(|v| v["vehicle"]["speed_kmh"] = range.clone()))
+            .expect("write");
+        assert_refused(
+            &run(dir.path(), &["scenario", "check", "s.json"]),
+            &["vehicle.speed_kmh[0]: must be ≥ 10 km/h (no fixed wing flies slower"],
+        );
+    }
+}
+
 #[test]
 fn speed_above_the_vehicle_bound() {
     bad_json(|v| v["vehicle"]["speed_kmh"] = json!([100, 2500]), &["vehicle.speed_kmh[1]: must be ≤ 2000 km/h"]);

@@ -62,6 +62,12 @@ const ESCAPE_SLACK_M: f64 = 100.0;
 /// Longest segment time while an encounter lies ahead, in nominal segment times.
 const MAX_TIME_STRETCH: f64 = 4.0;
 
+/// Most points of the densified route: the spacing is half a nominal segment, but never so
+/// fine that a route gets more points than this, so the work per horizon (which scans the
+/// points) is bounded by the scene, not by how short the segments are. The presets use
+/// well under a hundred.
+const MAX_GUIDANCE_POINTS: usize = 4_096;
+
 /// The route with its cost-to-go, densified for the terminal cost.
 #[derive(Debug, Clone)]
 struct Guidance {
@@ -73,6 +79,7 @@ struct Guidance {
 
 impl Guidance {
     fn new(route: Route, field: &ThreatField, exposure_weight: f64, spacing_m: f64) -> Self {
+        let spacing_m = spacing_m.max(route.length_m / MAX_GUIDANCE_POINTS as f64);
         let points = route.densified(spacing_m);
         let mut s_m = Vec::with_capacity(points.len());
         let mut acc = 0.0;
@@ -764,6 +771,23 @@ impl Pilot for ThroughOut<'_> {
 mod tests {
     use super::*;
     use crate::geometry::QuadBezier;
+
+    /// Issue 18, item 18: the route was densified at half a segment whatever the segment,
+    /// and a vehicle at 1e-9 km/h asked for points 1e-8 m apart. The points are bounded by
+    /// the scene: a 7 000 km route at a spacing of a millimetre gets no more than the cap.
+    #[test]
+    fn the_guidance_points_are_bounded_by_the_route_not_the_segments() {
+        let field = ThreatField::new(Vec::new());
+        let corners = vec![Vec2::ZERO, Vec2::new(5.0e6, 0.0), Vec2::new(5.0e6, 5.0e6)];
+        let route = Route { length_m: 1.0e7, cost_m: 1.0e7, points: corners.clone() };
+        let g = Guidance::new(route, &field, 10.0, 1e-3);
+        assert!(g.points.len() <= MAX_GUIDANCE_POINTS + corners.len(), "{} points", g.points.len());
+        // the cost-to-go still runs from the start's full length down to 0 at the end
+        assert!((g.remaining_m[0] - 1.0e7).abs() < 1.0 && g.remaining_m.last() == Some(&0.0));
+        // an ordinary spacing is kept as it is
+        let short = Route { length_m: 1.0e5, cost_m: 1.0e5, points: vec![Vec2::ZERO, Vec2::new(1.0e5, 0.0)] };
+        assert_eq!(Guidance::new(short, &field, 10.0, 2_600.0).points.len(), 40);
+    }
 
     #[test]
     fn a_plan_with_a_short_first_segment_is_held_for_a_nominal_segment_within_its_first_half() {

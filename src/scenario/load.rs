@@ -31,6 +31,12 @@ pub const MAX_TOTAL_VERTICES: usize = 100_000;
 pub const MAX_COORDINATE_KM: f64 = 10_000.0;
 /// Largest radius of a threat or of the arrival circle, km.
 pub const MAX_RADIUS_KM: f64 = 5_000.0;
+/// Slowest airspeed a vehicle's speed range may start at, km/h. The slowest fixed wings
+/// (ultralights, hand-launched UAVs) stall at 20–30 km/h; below 10 km/h a file holds a
+/// unit mistake, not an aircraft, and the work that scales with the flight (route points,
+/// world steps, samples) per km flown grows without bound: `[1e-9, 2e-9]` km/h asked for
+/// route points a hundred-millionth of a metre apart and ran out of memory.
+pub const MIN_SPEED_KMH: f64 = 10.0;
 /// Largest absolute angle (headings, sector axes), degrees: one turn either way is enough
 /// to write any direction; a larger value is almost certainly a unit mistake (radians × 1000?).
 pub const MAX_ANGLE_DEG: f64 = 360.0;
@@ -473,6 +479,15 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
             vehicle_ok = false;
         } else if smax > 2000.0 {
             ck.fail("vehicle.speed_kmh[1]", format!("must be ≤ 2000 km/h, got {}", num(smax)));
+            vehicle_ok = false;
+        } else if smin < MIN_SPEED_KMH {
+            ck.fail(
+                "vehicle.speed_kmh[0]",
+                format!(
+                    "must be ≥ {MIN_SPEED_KMH} km/h (no fixed wing flies slower; is the unit km/h?), got {}",
+                    num(smin)
+                ),
+            );
             vehicle_ok = false;
         }
     } else {
