@@ -745,3 +745,34 @@ fn a_result_file_past_the_limit_is_refused() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("huge.json holds more than the limit of 512 MiB"), "{stderr}");
 }
+
+/// The simplicity test looks only at edges whose boxes meet (an R-tree; every pair took
+/// seconds on 20 polygons of 5 000 vertices) and still names the first crossing pair, as
+/// comparing every pair does.
+#[test]
+fn a_large_polygon_that_crosses_itself_names_its_first_crossing() {
+    let n = 2_000;
+    let mut vs: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            let r = if i % 2 == 0 { 10.0 } else { 4.0 };
+            [50.0 + r * a.cos(), 50.0 + r * a.sin()]
+        })
+        .collect();
+    vs.swap(300, 1_100);
+    // every pair of non-adjacent edges, by orientation signs
+    let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+    let proper = |a, b, c, d| {
+        let (d1, d2, d3, d4) = (orient(c, d, a), orient(c, d, b), orient(a, b, c), orient(a, b, d));
+        d1 * d2 < 0.0 && d3 * d4 < 0.0
+    };
+    let first = (0..n)
+        .flat_map(|i| (i + 2..n).map(move |j| (i, j)))
+        .find(|&(i, j)| !(i == 0 && j == n - 1) && proper(vs[i], vs[(i + 1) % n], vs[j], vs[(j + 1) % n]))
+        .expect("the swap makes edges cross");
+    let expected = format!("threats[6].vertices_km: polygon is not simple: edges {} and {} cross", first.0, first.1);
+    bad_json(
+        |v| v["threats"].as_array_mut().expect("threats").push(json!({"kind": "polygon", "vertices_km": vs})),
+        &[&expected],
+    );
+}

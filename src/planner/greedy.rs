@@ -7,7 +7,7 @@
 //! reacts only when a cone blocks its way, which makes it safe under the paper's bounds but
 //! slow: it turns away late and hard.
 
-use super::global::{Route, RouteProblem, plan_route};
+use super::global::{Route, RouteProblem};
 use super::velocity_obstacle::closest_approach;
 use crate::geometry::{QuadBezier, TimedBezier, Vec2, rotate};
 use crate::scenario::Scenario;
@@ -34,10 +34,20 @@ impl<'a> GreedyVo<'a> {
     /// Controller for `scenario`, following the global route around static threats.
     #[must_use]
     pub fn new(scenario: &'a Scenario) -> Self {
+        Self::with_deadline(scenario, None)
+    }
+
+    /// As [`GreedyVo::new`], with the route search given half the time to `deadline` (as
+    /// Through-out's is): a search that does not finish leaves it steering for the arrival
+    /// circle's centre.
+    #[must_use]
+    pub fn with_deadline(scenario: &'a Scenario, deadline: Option<std::time::Instant>) -> Self {
         let field = scenario.static_field();
         let problem =
             RouteProblem::for_scenario(scenario, &field, scenario.planner.exposure_weight, scenario.start.position_m);
-        let route = plan_route(&problem);
+        let now = std::time::Instant::now();
+        let half = deadline.map(|d| now + d.saturating_duration_since(now) / 2);
+        let route = crate::planner::global::plan_route_until(&problem, half).ok();
         Self { scenario, route, progress_s: 0.0 }
     }
 

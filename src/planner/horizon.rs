@@ -1,4 +1,9 @@
 //! Solving one horizon: several starts, the best feasible result, a safe fallback.
+//!
+//! A horizon runs up to a few dozen solves when no start meets every constraint (a threat
+//! on top of the UAV), so the run's deadline is checked inside it: no solve starts after
+//! it, and one under way ends soon after it ([`solver::solve_until`]). What the horizon has
+//! then is ranked as always, down to the straight fallback, which keeps the vehicle limits.
 
 use crate::geometry::TimedBezier;
 use crate::objective::{HorizonProblem, HorizonSpec, Violations};
@@ -81,6 +86,20 @@ impl Candidate {
 /// velocity); it is used as it is when no solve meets them.
 #[must_use]
 pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, settings: &SolverSettings) -> HorizonPlan {
+    solve_until(spec, starts, fallback, settings, None)
+}
+
+/// As [`solve`], within a wall-time `deadline` (see the module documentation).
+#[must_use]
+pub fn solve_until(
+    spec: HorizonSpec,
+    starts: &[Vec<f64>],
+    fallback: Vec<f64>,
+    settings: &SolverSettings,
+    deadline: Option<std::time::Instant>,
+) -> HorizonPlan {
+    let past = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
+    let run = |p: &HorizonProblem, x: &[f64]| solver::solve_until(p, x, settings, deadline);
     // the same program without the allowance for turns, to tell how near a plan comes
     let as_predicted = (!spec.movers.is_empty()).then(|| {
         let mut s = spec.clone();
@@ -110,7 +129,10 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
     // Starts are tried in order until one solves to a point meeting every constraint.
     let mut solved = vec![false; starts.len()];
     for (k, start) in starts.iter().enumerate() {
-        let out = solver::solve(&problem, start, settings);
+        if past() {
+            break;
+        }
+        let out = run(&problem, start);
         evaluations += out.evaluations;
         solved[k] = true;
         consider(&mut best, out.x, out.objective);
@@ -136,7 +158,10 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
             .collect();
         promising.sort_by(|a, b| a.0.total_cmp(&b.0));
         for &(_, k) in promising.iter().take(EXTRA_SOLVES) {
-            let out = solver::solve(&problem, &starts[k], settings);
+            if past() {
+                break;
+            }
+            let out = run(&problem, &starts[k]);
             evaluations += out.evaluations;
             consider(&mut best, out.x, out.objective);
         }
@@ -149,10 +174,10 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
         |b: &Option<Candidate>| b.as_ref().is_some_and(|c| c.vehicle_ok() && c.near <= FEASIBILITY_TOL);
     if let Some(ap) = as_predicted.as_ref().filter(|_| !best.as_ref().is_some_and(Candidate::clearance_ok)) {
         for start in starts {
-            if clear_as_predicted(&best) {
+            if clear_as_predicted(&best) || past() {
                 break;
             }
-            let out = solver::solve(ap, start, settings);
+            let out = run(ap, start);
             evaluations += out.evaluations;
             consider(&mut best, out.x, out.objective);
         }
@@ -184,7 +209,7 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
     // replan every second would then close in step by step. What is kept is the best plan's
     // closest approach itself, with no slack below it beyond the rows' own soft minimum, for
     // the same reason.
-    if let Some(b) = best.as_ref().filter(|b| b.vehicle_ok() && !b.clearance_ok()) {
+    if let Some(b) = best.as_ref().filter(|b| b.vehicle_ok() && !b.clearance_ok() && !past()) {
         let mut relaxed = problem.spec().clone();
         relaxed.keep_out.clear();
         let short: Vec<bool> = problem.clearance_left_m(&b.x).iter().map(|l| *l < 0.0).collect();
@@ -210,7 +235,7 @@ pub fn solve(spec: HorizonSpec, starts: &[Vec<f64>], fallback: Vec<f64>, setting
             }
         }
         let restored = HorizonProblem::new(relaxed);
-        let out = solver::solve(&restored, &b.x, settings);
+        let out = run(&restored, &b.x);
         evaluations += out.evaluations;
         let v = restored.violations(&out.x);
         if v.vehicle <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL {

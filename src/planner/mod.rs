@@ -132,7 +132,7 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes() }
         }
         Method::GreedyVo => {
-            let mut pilot = greedy::GreedyVo::new(scenario);
+            let mut pilot = greedy::GreedyVo::with_deadline(scenario, deadline(started, scenario));
             // one decision a second: bounded by the mission-time limit, not the horizon count
             let config = SimConfig { max_horizons: (config.max_mission_s / greedy::STEP_S) as usize + 1, ..config };
             let mut record = sim::run(scenario, &mut pilot, &config, started);
@@ -140,10 +140,11 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             Plan { method, record, route: None, notes: Vec::new() }
         }
         Method::Detour | Method::CrossGaps => {
+            let until = deadline(started, scenario);
             let path = if method == Method::Detour {
-                baseline::detour::plan(scenario)
+                baseline::detour::plan_until(scenario, until)
             } else {
-                baseline::cross_gaps::plan(scenario)
+                baseline::cross_gaps::plan_until(scenario, until)
             };
             fly_baseline(scenario, method, path, config, started)
         }

@@ -59,6 +59,17 @@ const SLOWDOWN_WEIGHT: f64 = 1.0;
 const ESCAPE_BAND_M: f64 = 300.0;
 /// Slack on the clearance left when escaping, m.
 const ESCAPE_SLACK_M: f64 = 100.0;
+/// Most moving threats a horizon's program keeps clear of by constraint: those that can come
+/// nearest soonest (the least time the gap to each can close in at the highest closing
+/// speed). Each costs one row per segment, and SQP's subproblem grows with the rows: with
+/// 10 000 threats in sensing range, one horizon took two minutes. The others are no nearer
+/// than these by that bound; the loop's clearance check replans as they come closer, and
+/// its separation check records any collision whatever the planner saw.
+pub const MAX_MOVER_ROWS: usize = 24;
+/// Most threats on a collision course a horizon adds dodging starts for (two each), the
+/// soonest closest approaches first.
+const MAX_DODGED: usize = 4;
+
 /// Longest segment time while an encounter lies ahead, in nominal segment times.
 const MAX_TIME_STRETCH: f64 = 4.0;
 
@@ -263,9 +274,10 @@ impl<'a> ThroughOut<'a> {
         Self::with_deadline(scenario, None)
     }
 
-    /// As [`ThroughOut::new`], with a wall-time deadline for the global route searches (the
-    /// first one and any reroute): a search that does not finish in time leaves the
-    /// horizons without guidance, flying by the straight distance to the arrival circle.
+    /// As [`ThroughOut::new`], with a wall-time deadline: each global route search (the first
+    /// one and any reroute) may take half the time left to it, and a search that does not
+    /// finish in time leaves the horizons without guidance, flying by the straight distance
+    /// to the arrival circle; no horizon solve runs past it.
     #[must_use]
     pub fn with_deadline(scenario: &'a Scenario, deadline: Option<Instant>) -> Self {
         let field = scenario.static_field();
@@ -319,9 +331,17 @@ impl<'a> ThroughOut<'a> {
         RouteProblem::for_scenario(self.scenario, &self.field, self.scenario.planner.exposure_weight, from)
     }
 
+    /// The deadline of a route search from now: half the time left, so that a search that
+    /// cannot finish (a polygon of thousands of vertices) leaves the horizons the other half
+    /// to fly by instead of the whole budget spent before the first one.
+    fn route_deadline(&self) -> Option<Instant> {
+        let now = Instant::now();
+        self.deadline.map(|d| now + d.saturating_duration_since(now) / 2)
+    }
+
     fn reroute(&mut self, from: Vec2) {
         let problem = self.route_problem(from);
-        match global::plan_route_until(&problem, self.deadline) {
+        match global::plan_route_until(&problem, self.route_deadline()) {
             Ok(route) => {
                 self.guidance = Some(Guidance::new(
                     route,
@@ -593,16 +613,25 @@ impl Pilot for ThroughOut<'_> {
                 }
             }
         }
-        // dodging starts: pass each threat on a collision course on either side; the horizon
-        // must then reach past the earliest such closest approach
+        // dodging starts: pass each threat on a collision course on either side, the
+        // soonest few; the horizon must then reach past the earliest such closest approach
         let mut min_total_s: Option<f64> = None;
-        for m in known {
+        let mut on_course: Vec<(f64, &MovingState)> = known
+            .iter()
+            .filter_map(|m| {
+                let r = m.radius_m + p.safety_margin_m + CLEARANCE_GROWTH_CAP_M;
+                let (t_cpa, d_cpa) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
+                let horizon = n as f64 * t_nom;
+                (d_cpa < r && t_cpa > 0.0 && t_cpa <= horizon).then_some((t_cpa, m))
+            })
+            .collect();
+        if on_course.len() > MAX_DODGED {
+            on_course.sort_by(|a, b| a.0.total_cmp(&b.0));
+            on_course.truncate(MAX_DODGED);
+        }
+        for m in on_course.into_iter().map(|(_, m)| m) {
             let r = m.radius_m + p.safety_margin_m + CLEARANCE_GROWTH_CAP_M;
-            let (t_cpa, d_cpa) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
-            let horizon = n as f64 * t_nom;
-            if d_cpa >= r || t_cpa <= 0.0 || t_cpa > horizon {
-                continue;
-            }
+            let (t_cpa, _) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
             let v_rel = state.velocity_mps - m.velocity_mps;
             let side = v_rel.perp().normalize_or_zero();
             let threat_then = m.predict(t_cpa);
@@ -646,11 +675,27 @@ impl Pilot for ThroughOut<'_> {
         let mut movers = Vec::new();
         let mut escapes: Vec<Vec<f64>> = Vec::new();
         let mut risky = false;
-        for m in known {
+        // the rows go to the threats that can come nearest soonest (see MAX_MOVER_ROWS)
+        let soonest_s = |m: &MovingState| {
+            let gap = m.position_m.distance(p0) - (m.radius_m + p.safety_margin_m + SAMPLING_ALLOWANCE_M);
+            gap.max(0.0) / (l.speed_max_mps + m.velocity_mps.length()).max(1e-9)
+        };
+        let rows_for: Vec<bool> = if known.len() > MAX_MOVER_ROWS {
+            let mut order: Vec<usize> = (0..known.len()).collect();
+            order.sort_by(|&a, &b| soonest_s(&known[a]).total_cmp(&soonest_s(&known[b])).then(a.cmp(&b)));
+            let mut keep = vec![false; known.len()];
+            for &k in order.iter().take(MAX_MOVER_ROWS) {
+                keep[k] = true;
+            }
+            keep
+        } else {
+            vec![true; known.len()]
+        };
+        for (m, rows) in known.iter().zip(rows_for) {
             let r = m.radius_m + p.safety_margin_m;
             let reach_m = horizon_s * (l.speed_max_mps + m.velocity_mps.length()) + r + CLEARANCE_GROWTH_CAP_M;
             let d0 = m.position_m.distance(p0);
-            if d0 <= reach_m {
+            if rows && d0 <= reach_m {
                 let wanted = r + SAMPLING_ALLOWANCE_M;
                 // Already inside the wanted clearance (a threat manoeuvred onto the UAV): ask
                 // for no less than is left now, so the program stays feasible and its solution
@@ -736,7 +781,7 @@ impl Pilot for ThroughOut<'_> {
             // the first start is the tracked route, sampled at nominal segment times
             starts.truncate(1);
         }
-        let mut solved = horizon::solve(spec, &starts, fallback, &settings);
+        let mut solved = horizon::solve_until(spec, &starts, fallback, &settings, self.deadline);
         // the tracker rounds corners inside them: it must not cut into a threat to evade
         let tracked = tracked.filter(|track| {
             track.iter().all(|sg| {

@@ -819,17 +819,37 @@ fn simple_polygon_problem(ring: &[Vec2]) -> Option<String> {
         }
     }
     let seg = |i: usize| (ring[i], ring[(i + 1) % n]);
+    // Each edge is tested against the edges whose boxes meet its own, found in an R-tree:
+    // the same first pair (i, j) as testing every pair, in O(n log n) for the usual ring
+    // instead of n², which took seconds on a scenario of 20 polygons of 5 000 vertices.
+    let tree: rstar::RTree<rstar::primitives::GeomWithData<rstar::primitives::Rectangle<[f64; 2]>, usize>> =
+        rstar::RTree::bulk_load(
+            (0..n)
+                .map(|i| {
+                    let (a, b) = seg(i);
+                    let r = rstar::primitives::Rectangle::from_corners(
+                        [a.x.min(b.x), a.y.min(b.y)],
+                        [a.x.max(b.x), a.y.max(b.y)],
+                    );
+                    rstar::primitives::GeomWithData::new(r, i)
+                })
+                .collect(),
+        );
     for i in 0..n {
-        for j in i + 1..n {
+        let (a, b) = seg(i);
+        let env = rstar::AABB::from_corners([a.x.min(b.x), a.y.min(b.y)], [a.x.max(b.x), a.y.max(b.y)]);
+        let first = tree
+            .locate_in_envelope_intersecting(&env)
+            .map(|e| e.data)
             // adjacent edges share a vertex and are allowed to touch there
-            if j == i + 1 || (i == 0 && j == n - 1) {
-                continue;
-            }
-            let (a, b) = seg(i);
-            let (c, d) = seg(j);
-            if segments_intersect(a, b, c, d) {
-                return Some(format!("polygon is not simple: edges {i} and {j} cross"));
-            }
+            .filter(|&j| j > i && !(j == i + 1 || (i == 0 && j == n - 1)))
+            .filter(|&j| {
+                let (c, d) = seg(j);
+                segments_intersect(a, b, c, d)
+            })
+            .min();
+        if let Some(j) = first {
+            return Some(format!("polygon is not simple: edges {i} and {j} cross"));
         }
     }
     // after the crossing test, so that a figure-eight, whose two halves cancel, is called

@@ -483,9 +483,12 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
         if replan_due(replan_at, t, dt) && trigger.is_none() {
             trigger = Some(Trigger::SegmentEnd);
         }
-        // the budget is also checked between horizons, in case one horizon is flown for many ticks
+        // the budget is also checked between horizons, in case one horizon is flown for many
+        // ticks: every WALL_CHECK_TICKS ticks, and at every tick with moving threats, whose
+        // ticks cost work per threat (a clock reading is nothing beside 10 000 of them)
         let out_of_time = |started: Instant| started.elapsed().as_secs_f64() > config.max_wall_s;
-        if trigger.is_none() && k % WALL_CHECK_TICKS == 0 && out_of_time(started) {
+        let check_wall = k % WALL_CHECK_TICKS == 0 || !tracks.is_empty();
+        if trigger.is_none() && check_wall && out_of_time(started) {
             if let Some(first) = plan.first() {
                 commit(&mut record.trajectory, &plan, first.t0_s, t);
             }

@@ -8,7 +8,7 @@
 
 pub mod slsqp;
 
-pub use self::slsqp::solve;
+pub use self::slsqp::{solve, solve_until};
 
 /// A smooth nonlinear program `min f(x)` s.t. `c(x) ≤ 0`, `lo ≤ x ≤ hi`.
 pub trait NlpProblem {

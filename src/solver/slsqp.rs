@@ -20,6 +20,12 @@
 //! every value and keeps them: the second request costs nothing. On the planner's problems a
 //! gradient costs a fraction of a value, about a fifth of all requests are such repeats, and
 //! a whole plan takes about 5 % less time, with the same iterates.
+//!
+//! `slsqp` 1.0 has no way to stop a solve from outside (its time limit and forced stop are
+//! not wired). [`solve_until`] therefore makes a solve past its deadline end by itself:
+//! from then on every value served is the largest finite objective with the last real
+//! derivatives, at no cost, so that every line search fails and the solve returns within a
+//! few of its evaluations; the points served so are never taken as the result.
 
 use super::{NlpProblem, SolveOutcome, SolveStatus, SolverSettings, max_violation};
 use std::cell::{Cell, RefCell};
@@ -95,6 +101,21 @@ impl Tracker {
 /// If `x0.len() != problem.dimension()` (a programming error).
 #[must_use]
 pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -> SolveOutcome {
+    solve_until(problem, x0, settings, None)
+}
+
+/// As [`solve`], ending soon after `deadline` passes (see the module documentation): the
+/// result is then the best point evaluated before it.
+///
+/// # Panics
+/// As [`solve`].
+#[must_use]
+pub fn solve_until(
+    problem: &impl NlpProblem,
+    x0: &[f64],
+    settings: &SolverSettings,
+    deadline: Option<std::time::Instant>,
+) -> SolveOutcome {
     let n = problem.dimension();
     let m = problem.constraint_count();
     assert_eq!(x0.len(), n, "initial point has the wrong dimension");
@@ -115,9 +136,24 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
     }
 
     let evaluations = Cell::new(0usize);
+    // past the deadline: every value served is the largest finite objective, at no cost
+    let expired = Cell::new(false);
+    let past = || {
+        expired.get() || {
+            let now_past = deadline.is_some_and(|d| std::time::Instant::now() >= d);
+            expired.set(now_past);
+            now_past
+        }
+    };
     let objective_cache = RefCell::new(Cache::new(n, 1));
     let objective = |x: &[f64], g: Option<&mut [f64]>, _: &mut ()| {
         evaluations.set(evaluations.get() + 1);
+        if past() {
+            if let Some(g) = g {
+                g.copy_from_slice(&objective_cache.borrow().derivatives);
+            }
+            return f64::MAX.sqrt();
+        }
         let mut c = objective_cache.borrow_mut();
         c.refresh(x, |value, gradient| value[0] = problem.objective(x, Some(gradient)));
         if let Some(g) = g {
@@ -138,6 +174,13 @@ pub fn solve(problem: &impl NlpProblem, x0: &[f64], settings: &SolverSettings) -
     let cache = RefCell::new(Cache::new(n, m));
     let serve = |k: usize, x: &[f64], g: Option<&mut [f64]>| -> f64 {
         let mut c = cache.borrow_mut();
+        if expired.get() {
+            // the last real values: the point is not one to keep
+            if let Some(g) = g {
+                g.copy_from_slice(&c.derivatives[k * n..(k + 1) * n]);
+            }
+            return c.values[k];
+        }
         if c.refresh(x, |values, jacobian| problem.constraints(x, values, Some(jacobian))) {
             let mut t = tracker.borrow_mut();
             if t.last_x == x {

@@ -19,7 +19,7 @@ mod sector;
 pub use circle::Circle;
 pub use field::ThreatField;
 pub use moving::{MotionModel, MovingCircle, MovingState, ThreatTracks};
-pub use polygon::Polygon;
+pub use polygon::{INDEXED_VERTICES, Polygon};
 pub use sector::Sector;
 
 use crate::geometry::{Aabb, QuadBezier, Vec2};
@@ -238,10 +238,7 @@ impl Shape {
         let d = match self {
             Shape::Circle(c) => crate::geometry::point_segment_distance(c.center_m(), a, b) - c.radius_m(),
             Shape::Sector(s) => s.segment_distance_m(a, b),
-            Shape::Polygon(g) => g
-                .edges()
-                .map(|(p, q)| crate::geometry::segment_segment_distance(a, b, p, q))
-                .fold(f64::INFINITY, f64::min),
+            Shape::Polygon(g) => g.segment_edge_distance_m(a, b),
         };
         Some(d.max(0.0))
     }

@@ -1,14 +1,44 @@
 //! Polygonal threat areas (no-fly zones drawn on a map).
+//!
+//! Every query (containment, the nearest edge, a segment's crossings) is a scan of the
+//! edges for a small polygon, and a look-up in an R-tree of its edges for one of more than
+//! [`INDEXED_VERTICES`]: the global route's graph tests each of its thousands of edges
+//! against the polygons, and a scan per test made a star of 5 000 vertices take minutes.
+//! The tree only leaves out edges that cannot take part, with one change of method:
+//! containment is not a crossing count along a ray (which, through a star's long radial
+//! edges, meets a third of their boxes) but the side of the nearest edge. The nearest
+//! boundary point of an inside point is on an edge's interior with the point on its inner
+//! side, or a reflex vertex; of an outside point, on an edge's outer side or a convex
+//! vertex: a disc free of the boundary cannot touch a wedge's apex from within a wedge of
+//! less than half a turn.
 
 use super::{Feature, Intervals};
 use crate::geometry::{Aabb, Vec2, closest_point_on_segment};
+use rstar::{AABB, RTree, primitives::GeomWithData, primitives::Line};
+use std::sync::Arc;
+
+/// Above this many vertices a polygon's edges are indexed; below, a scan is as fast.
+pub const INDEXED_VERTICES: usize = 64;
+
+/// An edge in the index: the segment and its number (edge `i` runs from vertex `i` to `i + 1`).
+type Edge = GeomWithData<Line<[f64; 2]>, usize>;
 
 /// A simple polygon (convex or not, either orientation). Its boundary counts as inside.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Polygon {
     vertices_m: Vec<Vec2>,
     bbox: Aabb,
     counter_clockwise: bool,
+    /// The edges' R-tree, shared by clones (threat fields are cloned per horizon), with
+    /// the sign of each vertex's turn (`(v − prev) × (next − v)`), for containment.
+    index: Option<Arc<(RTree<Edge>, Vec<f64>)>>,
+}
+
+impl PartialEq for Polygon {
+    fn eq(&self, other: &Self) -> bool {
+        // the rest follows from the vertices
+        self.vertices_m == other.vertices_m
+    }
 }
 
 impl Polygon {
@@ -22,7 +52,39 @@ impl Polygon {
         let bbox = Aabb::from_points(vertices_m.iter().copied());
         let n = vertices_m.len();
         let twice_area: f64 = (0..n).map(|i| vertices_m[i].perp_dot(vertices_m[(i + 1) % n])).sum();
-        Self { vertices_m, bbox, counter_clockwise: twice_area >= 0.0 }
+        let index = (n > INDEXED_VERTICES).then(|| {
+            let p = |v: Vec2| [v.x, v.y];
+            let tree = RTree::bulk_load(
+                (0..n).map(|i| GeomWithData::new(Line::new(p(vertices_m[i]), p(vertices_m[(i + 1) % n])), i)).collect(),
+            );
+            let turns = (0..n)
+                .map(|i| {
+                    let (prev, here, next) = (vertices_m[(i + n - 1) % n], vertices_m[i], vertices_m[(i + 1) % n]);
+                    (here - prev).perp_dot(next - here)
+                })
+                .collect();
+            Arc::new((tree, turns))
+        });
+        Self { vertices_m, bbox, counter_clockwise: twice_area >= 0.0, index }
+    }
+
+    /// Edge `i` as `(start, end)`.
+    fn edge(&self, i: usize) -> (Vec2, Vec2) {
+        (self.vertices_m[i], self.vertices_m[(i + 1) % self.vertices_m.len()])
+    }
+
+    /// Calls `f` with every edge whose box meets the box `lo`–`hi` (every edge, without an
+    /// index).
+    fn for_edges_near(&self, lo: Vec2, hi: Vec2, mut f: impl FnMut(Vec2, Vec2)) {
+        match self.index.as_deref() {
+            Some((tree, _)) => {
+                for e in tree.locate_in_envelope_intersecting(&AABB::from_corners([lo.x, lo.y], [hi.x, hi.y])) {
+                    let (a, b) = self.edge(e.data);
+                    f(a, b);
+                }
+            }
+            None => self.edges().for_each(|(a, b)| f(a, b)),
+        }
     }
 
     /// Vertices, m, in the order given.
@@ -44,6 +106,25 @@ impl Polygon {
     }
 
     fn contains_strict(&self, p: Vec2) -> bool {
+        if let Some((tree, turns)) = self.index.as_deref() {
+            // the side of the nearest edge, or the kind of the nearest vertex (module docs)
+            let Some(e) = tree.nearest_neighbor(&[p.x, p.y]) else { return false };
+            let n = self.vertices_m.len();
+            let (a, b) = self.edge(e.data);
+            let (_, t) = closest_point_on_segment(p, a, b);
+            let vertex = if t <= 0.0 {
+                Some(e.data)
+            } else if t >= 1.0 {
+                Some((e.data + 1) % n)
+            } else {
+                None
+            };
+            return match vertex.map(|v| turns[v]).filter(|turn| *turn != 0.0) {
+                // a reflex vertex is the nearest point of inside points only
+                Some(turn) => (turn > 0.0) != self.counter_clockwise,
+                None => ((b - a).perp_dot(p - a) > 0.0) == self.counter_clockwise,
+            };
+        }
         // Crossing-number test.
         let mut inside = false;
         for (a, b) in self.edges() {
@@ -63,18 +144,53 @@ impl Polygon {
         if !self.bbox.contains(p) {
             return false;
         }
-        self.contains_strict(p) || self.nearest_edge(p).0 <= 1e-9
+        self.contains_strict(p) || self.on_boundary(p)
     }
 
+    /// Whether `p` lies within 1e-9 m of an edge.
+    fn on_boundary(&self, p: Vec2) -> bool {
+        const TOL_M: f64 = 1e-9;
+        if self.index.is_none() {
+            return self.nearest_edge(p).0 <= TOL_M;
+        }
+        let mut hit = false;
+        self.for_edges_near(p - Vec2::splat(TOL_M), p + Vec2::splat(TOL_M), |a, b| {
+            hit |= p.distance(closest_point_on_segment(p, a, b).0) <= TOL_M;
+        });
+        hit
+    }
+
+    /// The edge nearest to `p`: distance, nearest point and the edge's ends.
     fn nearest_edge(&self, p: Vec2) -> (f64, Vec2, Vec2, Vec2) {
-        let mut best = (f64::INFINITY, Vec2::ZERO, Vec2::ZERO, Vec2::ZERO);
-        for (a, b) in self.edges() {
+        let at = |(a, b): (Vec2, Vec2)| {
             let (q, _) = closest_point_on_segment(p, a, b);
-            let d = p.distance(q);
-            if d < best.0 {
-                best = (d, q, a, b);
+            (p.distance(q), q, a, b)
+        };
+        if let Some(e) = self.index.as_deref().and_then(|(tree, _)| tree.nearest_neighbor(&[p.x, p.y])) {
+            return at(self.edge(e.data));
+        }
+        let mut best = (f64::INFINITY, Vec2::ZERO, Vec2::ZERO, Vec2::ZERO);
+        for edge in self.edges() {
+            let here = at(edge);
+            if here.0 < best.0 {
+                best = here;
             }
         }
+        best
+    }
+
+    /// Distance from segment `a`–`b` to the nearest edge, m (0 where they meet).
+    pub(crate) fn segment_edge_distance_m(&self, a: Vec2, b: Vec2) -> f64 {
+        let dist = |(p, q): (Vec2, Vec2)| crate::geometry::segment_segment_distance(a, b, p, q);
+        if self.index.is_none() {
+            return self.edges().map(dist).fold(f64::INFINITY, f64::min);
+        }
+        // every edge nearer than the one nearest to `a` meets the segment's box grown by
+        // that distance
+        let bound = self.nearest_edge(a).0;
+        let (lo, hi) = (a.min(b) - Vec2::splat(bound), a.max(b) + Vec2::splat(bound));
+        let mut best = bound;
+        self.for_edges_near(lo, hi, |p, q| best = best.min(dist((p, q))));
         best
     }
 
@@ -109,11 +225,12 @@ impl Polygon {
         }
         let d = b - a;
         let mut cuts: Vec<f64> = vec![0.0, 1.0];
-        for (p, q) in self.edges() {
+        // an edge the segment crosses meets its box
+        self.for_edges_near(a.min(b), a.max(b), |p, q| {
             let e = q - p;
             let den = d.perp_dot(e);
             if den.abs() <= f64::MIN_POSITIVE {
-                continue;
+                return;
             }
             let w = p - a;
             let t = w.perp_dot(e) / den;
@@ -121,7 +238,7 @@ impl Polygon {
             if (0.0..=1.0).contains(&s) && t > 0.0 && t < 1.0 {
                 cuts.push(t);
             }
-        }
+        });
         cuts.sort_by(f64::total_cmp);
         for w in cuts.windows(2) {
             if w[1] - w[0] > 1e-15 && self.contains(a + 0.5 * (w[0] + w[1]) * d) {

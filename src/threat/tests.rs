@@ -346,3 +346,81 @@ proptest! {
         }
     }
 }
+
+/// A brute-force crossing-number test, independent of the polygon's index.
+fn scan_contains(ring: &[Vec2], p: Vec2) -> bool {
+    let n = ring.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// Distance from `p` to the ring, by every edge.
+fn scan_distance(ring: &[Vec2], p: Vec2) -> f64 {
+    let n = ring.len();
+    (0..n).map(|i| crate::geometry::point_segment_distance(p, ring[i], ring[(i + 1) % n])).fold(f64::INFINITY, f64::min)
+}
+
+/// Issue 18, item 17: a polygon of many vertices answers through an R-tree of its edges (and
+/// containment by the nearest edge); the answers are those of scanning every edge, on stars
+/// of long spikes, a wavy ring and a fine convex one, for points everywhere and segments
+/// across.
+#[test]
+fn an_indexed_polygon_answers_as_a_scan_of_every_edge() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+    let ring = |n: usize, radius: &dyn Fn(usize, f64) -> f64| -> Vec<Vec2> {
+        (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                v(50_000.0 + radius(i, a) * a.cos(), 50_000.0 + radius(i, a) * a.sin())
+            })
+            .collect()
+    };
+    let rings = [
+        ring(500, &|i, _| if i % 2 == 0 { 20_000.0 } else { 8_000.0 }),
+        ring(5_000, &|i, _| if i % 2 == 0 { 20_000.0 } else { 19_000.0 }),
+        ring(3_000, &|_, a| 6_000.0 + 300.0 * (30.0 * a).sin()),
+        ring(2_000, &|_, _| 20_000.0),
+    ];
+    for pts in rings {
+        let g = Polygon::new(pts.clone());
+        assert!(pts.len() > crate::threat::INDEXED_VERTICES);
+        let shape = Shape::Polygon(g);
+        for _ in 0..300 {
+            let p = v(rng.random_range(25_000.0..75_000.0), rng.random_range(25_000.0..75_000.0));
+            let d = scan_distance(&pts, p);
+            if d > 1e-6 {
+                assert_eq!(shape.contains(p), scan_contains(&pts, p), "{} vertices at {p}", pts.len());
+            }
+            let sd = shape.signed_distance_m(p);
+            assert!((sd.abs() - d).abs() < 1e-6, "{} vertices at {p}: {sd} vs {d}", pts.len());
+            // a segment's inside length against dense sampling, and its distance when clear
+            let q = p + v(rng.random_range(-8_000.0..8_000.0), rng.random_range(-8_000.0..8_000.0));
+            let exact = shape.inside_length_m(p, q);
+            let len = p.distance(q);
+            // each sample stands for 1/N of the segment: off by at most one sample per crossing
+            const N: usize = 1_000;
+            let inside: Vec<bool> =
+                (0..N).map(|k| scan_contains(&pts, p.lerp(q, (k as f64 + 0.5) / N as f64))).collect();
+            let sampled = inside.iter().filter(|x| **x).count() as f64 * len / N as f64;
+            let crossings = inside.windows(2).filter(|w| w[0] != w[1]).count();
+            assert!((exact - sampled).abs() <= (crossings + 1) as f64 * len / N as f64 + 1e-6, "{exact} vs {sampled}");
+            if let Some(gap) = shape.segment_distance_m(p, q) {
+                let scanned = (0..pts.len())
+                    .map(|i| crate::geometry::segment_segment_distance(p, q, pts[i], pts[(i + 1) % pts.len()]))
+                    .fold(f64::INFINITY, f64::min);
+                assert!((gap - scanned).abs() < 1e-6, "{gap} vs {scanned}");
+            }
+        }
+        // the vertices themselves are on the boundary
+        for &p in pts.iter().step_by(97) {
+            assert!(shape.contains(p));
+        }
+    }
+}

@@ -1,6 +1,12 @@
 //! The checker's own geometry, in km, written independently of [`crate::threat`]:
 //! sectors by bearing difference (not half-planes), polygons by winding number (not crossing
 //! number).
+//!
+//! A polygon of more than [`GRIDDED_VERTICES`] vertices is checked through a grid of its
+//! edges ([`Grid`]): the winding number along a ray counts only the edges in the cells the
+//! ray crosses, and the nearest edge is searched ring by ring of cells outward. The answers
+//! are those of looking at every edge; a path past a star of 5 000 vertices costs what the
+//! edges near it cost, not 5 000 edge tests per point.
 
 use crate::report::result::PlanResult;
 use crate::scenario::{FenceFile, ScenarioFile, ThreatFile};
@@ -16,6 +22,145 @@ pub enum Area {
     Sector { cx: f64, cy: f64, r: f64, axis: f64, half: f64, tips: [(f64, f64); 2] },
     /// Polygon vertices.
     Polygon(Vec<(f64, f64)>),
+    /// A polygon of many vertices, with a grid of its edges.
+    Gridded(Box<Grid>),
+}
+
+/// Above this many vertices a polygon is checked through a [`Grid`].
+pub const GRIDDED_VERTICES: usize = 64;
+
+/// A polygon's edges filed by the cells of a grid over its box: edge `i` (vertex `i` to
+/// `i + 1`) is in every cell its segment passes through.
+#[derive(Debug, Clone)]
+pub struct Grid {
+    pts: Vec<(f64, f64)>,
+    x0: f64,
+    y0: f64,
+    cw: f64,
+    ch: f64,
+    cols: usize,
+    rows: usize,
+    cells: Vec<Vec<u32>>,
+}
+
+impl Grid {
+    fn new(pts: Vec<(f64, f64)>) -> Self {
+        let n = pts.len();
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for &(x, y) in &pts {
+            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+        }
+        let side = ((n as f64).sqrt().ceil() as usize).clamp(1, 256);
+        let (cols, rows) = (side, side);
+        let cw = ((x1 - x0) / cols as f64).max(1e-9);
+        let ch = ((y1 - y0) / rows as f64).max(1e-9);
+        let mut g = Self { pts, x0, y0, cw, ch, cols, rows, cells: vec![Vec::new(); cols * rows] };
+        for i in 0..n {
+            let (a, b) = (g.pts[i], g.pts[(i + 1) % n]);
+            // the rows the edge spans, and in each the columns of its part within the row
+            let (r0, r1) = (g.row(a.1.min(b.1)), g.row(a.1.max(b.1)));
+            for r in r0..=r1 {
+                let (lo, hi) = (g.y0 + r as f64 * g.ch, g.y0 + (r + 1) as f64 * g.ch);
+                let x_at = |y: f64| if b.1 == a.1 { a.0 } else { a.0 + (y - a.1) * (b.0 - a.0) / (b.1 - a.1) };
+                let (ya, yb) = (a.1.min(b.1).max(lo), a.1.max(b.1).min(hi));
+                let (xa, xb) = if b.1 == a.1 { (a.0, b.0) } else { (x_at(ya), x_at(yb)) };
+                for c in g.col(xa.min(xb))..=g.col(xa.max(xb)) {
+                    g.cells[r * cols + c].push(i as u32);
+                }
+            }
+        }
+        g
+    }
+
+    fn col(&self, x: f64) -> usize {
+        (((x - self.x0) / self.cw).floor().max(0.0) as usize).min(self.cols - 1)
+    }
+
+    fn row(&self, y: f64) -> usize {
+        (((y - self.y0) / self.ch).floor().max(0.0) as usize).min(self.rows - 1)
+    }
+
+    fn edge(&self, i: u32) -> ((f64, f64), (f64, f64)) {
+        let i = i as usize;
+        (self.pts[i], self.pts[(i + 1) % self.pts.len()])
+    }
+
+    /// The winding number of the ring around `(x, y)`, along the ray to the nearer side of
+    /// the box: each edge the ray crosses is counted in the cell where it crosses the ray.
+    fn winding(&self, x: f64, y: f64) -> i32 {
+        let y1 = self.y0 + self.rows as f64 * self.ch;
+        if y < self.y0 || y > y1 {
+            return 0;
+        }
+        let r = self.row(y);
+        let c = self.col(x);
+        let right = self.cols - c <= c + 1;
+        let mut w = 0;
+        let cells: Box<dyn Iterator<Item = usize>> =
+            if right { Box::new(c..self.cols) } else { Box::new((0..=c).rev()) };
+        for cc in cells {
+            for &i in &self.cells[r * self.cols + cc] {
+                let ((ax, ay), (bx, by)) = self.edge(i);
+                let cross = (bx - ax) * (y - ay) - (x - ax) * (by - ay);
+                let up = ay <= y && by > y;
+                let down = ay > y && by <= y;
+                if !(up || down) {
+                    continue;
+                }
+                // count the edge once: in the cell where it crosses the ray (the ray's own cell
+                // for a crossing that rounding puts just behind its start)
+                let xc = ax + (y - ay) * (bx - ax) / (by - ay);
+                let home = if right { self.col(xc).max(c) } else { self.col(xc).min(c) };
+                if home != cc {
+                    continue;
+                }
+                if right {
+                    if up && cross > 0.0 {
+                        w += 1;
+                    } else if down && cross < 0.0 {
+                        w -= 1;
+                    }
+                } else if up && cross < 0.0 {
+                    w -= 1;
+                } else if down && cross > 0.0 {
+                    w += 1;
+                }
+            }
+        }
+        w
+    }
+
+    /// Distance from `(x, y)` to the ring, searching rings of cells outward until no unseen
+    /// cell can hold a nearer edge.
+    fn distance(&self, x: f64, y: f64) -> f64 {
+        let (c, r) = (self.col(x) as i64, self.row(y) as i64);
+        let step = self.cw.min(self.ch);
+        let mut best = f64::INFINITY;
+        let reach = self.cols.max(self.rows) as i64;
+        for k in 0..=reach {
+            // every cell k away, on the square ring around (c, r)
+            for dr in -k..=k {
+                for dc in -k..=k {
+                    if dr.abs() != k && dc.abs() != k {
+                        continue;
+                    }
+                    let (rr, cc) = (r + dr, c + dc);
+                    if rr < 0 || cc < 0 || rr >= self.rows as i64 || cc >= self.cols as i64 {
+                        continue;
+                    }
+                    for &i in &self.cells[rr as usize * self.cols + cc as usize] {
+                        let ((ax, ay), (bx, by)) = self.edge(i);
+                        best = best.min(seg_dist(x, y, ax, ay, bx, by));
+                    }
+                }
+            }
+            // a cell k + 1 away or farther lies at least k cells from (x, y)
+            if best <= k as f64 * step {
+                break;
+            }
+        }
+        best
+    }
 }
 
 /// The area of a static threat (`None` for moving threats).
@@ -36,7 +181,7 @@ pub fn area_of(t: &ThreatFile) -> Option<Area> {
             if pts.len() > 1 && pts.first() == pts.last() {
                 pts.pop();
             }
-            Some(Area::Polygon(pts))
+            Some(Area::polygon(pts))
         }
         ThreatFile::MovingCircle { .. } => None,
     }
@@ -46,7 +191,7 @@ pub fn area_of(t: &ThreatFile) -> Option<Area> {
 pub fn fence_area(f: &FenceFile) -> Option<Area> {
     match (&f.min_km, &f.max_km, &f.vertices_km) {
         (Some(a), Some(b), None) => Some(Area::Polygon(vec![(a[0], a[1]), (b[0], a[1]), (b[0], b[1]), (a[0], b[1])])),
-        (None, None, Some(vs)) => Some(Area::Polygon(vs.iter().map(|p| (p[0], p[1])).collect())),
+        (None, None, Some(vs)) => Some(Area::polygon(vs.iter().map(|p| (p[0], p[1])).collect())),
         _ => None,
     }
 }
@@ -94,6 +239,11 @@ fn winding(pts: &[(f64, f64)], x: f64, y: f64) -> i32 {
 }
 
 impl Area {
+    /// A polygon through `pts`, gridded when it has more than [`GRIDDED_VERTICES`].
+    pub fn polygon(pts: Vec<(f64, f64)>) -> Self {
+        if pts.len() > GRIDDED_VERTICES { Area::Gridded(Box::new(Grid::new(pts))) } else { Area::Polygon(pts) }
+    }
+
     /// A sector with apex `(cx, cy)`, radius `r`, axis and half-opening in radians.
     pub fn sector(cx: f64, cy: f64, r: f64, axis: f64, half: f64) -> Self {
         let tip = |a: f64| (cx + r * a.cos(), cy + r * a.sin());
@@ -118,6 +268,7 @@ impl Area {
                 diff.abs() <= *half + 1e-12
             }
             Area::Polygon(pts) => winding(pts, x, y) != 0 || ring_distance(pts, x, y) <= 1e-12,
+            Area::Gridded(g) => g.winding(x, y) != 0 || g.distance(x, y) <= 1e-12,
         }
     }
 
@@ -139,6 +290,7 @@ impl Area {
                 arc.min(edge(tips[0])).min(edge(tips[1]))
             }
             Area::Polygon(pts) => ring_distance(pts, x, y),
+            Area::Gridded(g) => g.distance(x, y),
         }
     }
 
@@ -155,6 +307,7 @@ impl Area {
                 arc.min(edge(tips[0])).min(edge(tips[1]))
             }
             Area::Polygon(pts) => ring_distance(pts, x, y),
+            Area::Gridded(g) => g.distance(x, y),
         }
     }
 }
@@ -244,6 +397,7 @@ impl Area {
     pub fn bounds(&self) -> (f64, f64, f64, f64) {
         match self {
             Area::Circle { cx, cy, r } | Area::Sector { cx, cy, r, .. } => (cx - r, cy - r, cx + r, cy + r),
+            Area::Gridded(g) => Area::Polygon(g.pts.clone()).bounds(),
             Area::Polygon(pts) => pts
                 .iter()
                 .fold((f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY), |(a, b, c, d), p| {

@@ -159,3 +159,32 @@ fn a_result_sampled_at_the_largest_step_passes() {
         assert!(rules(&verify(s.file(), &coarse)).contains(&"sample_gap"), "{name}");
     }
 }
+
+/// The gridded polygon answers as the plain one, edge by edge, on stars of many spikes
+/// (long edges through many cells), on points inside, outside, near the rim and on vertices.
+#[test]
+fn a_gridded_polygon_agrees_with_every_edge() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    for (n, r_out, r_in) in [(80usize, 20.0, 8.0), (500, 20.0, 19.0), (2_000, 30.0, 5.0)] {
+        let pts: Vec<(f64, f64)> = (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                let r = if i % 2 == 0 { r_out } else { r_in };
+                (50.0 + r * a.cos(), 50.0 + r * a.sin())
+            })
+            .collect();
+        let plain = Area::Polygon(pts.clone());
+        let gridded = Area::polygon(pts.clone());
+        assert!(matches!(gridded, Area::Gridded(_)));
+        let mut probes: Vec<(f64, f64)> =
+            (0..3_000).map(|_| (rng.random_range(15.0..85.0), rng.random_range(15.0..85.0))).collect();
+        probes.extend(pts.iter().copied());
+        probes.extend(pts.iter().map(|&(x, y)| (x + 1e-7, y - 1e-7)));
+        for (x, y) in probes {
+            assert_eq!(plain.contains(x, y), gridded.contains(x, y), "n {n} at ({x}, {y})");
+            let (a, b) = (plain.boundary_distance(x, y), gridded.boundary_distance(x, y));
+            assert!((a - b).abs() <= 1e-12, "n {n} at ({x}, {y}): {a} vs {b}");
+        }
+    }
+}

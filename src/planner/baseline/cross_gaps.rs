@@ -17,6 +17,13 @@ use crate::units::m_to_km;
 /// Plans `scenario` by Cross Gaps.
 #[must_use]
 pub fn plan(scenario: &Scenario) -> BaselinePath {
+    plan_until(scenario, None)
+}
+
+/// As [`plan`], within a wall-time `deadline`: a search that does not finish in time flies
+/// nothing, with `reached_goal` false and the reason.
+#[must_use]
+pub fn plan_until(scenario: &Scenario, deadline: Option<std::time::Instant>) -> BaselinePath {
     let field = scenario.static_field();
     let (clearance, _) = clearance_m(scenario);
     let why = |scene: &Scene<'_>, field: &ThreatField| -> String {
@@ -33,8 +40,7 @@ pub fn plan(scenario: &Scenario) -> BaselinePath {
             format!("{lead}: threats wall it off (no gap at least {:.2} km wide leads to it)", m_to_km(2.0 * clearance))
         }
     };
-    super::plan(
-        scenario,
-        Setup { name: "cross-gaps", obstacles: inflated_pieces(&field, clearance), why_unreachable: &why },
-    )
+    let clock = super::visibility::Clock::until(deadline);
+    let obstacles = inflated_pieces(&field, clearance, &clock);
+    super::plan(scenario, Setup { name: "cross-gaps", obstacles, why_unreachable: &why }, clock)
 }

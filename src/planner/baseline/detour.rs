@@ -20,7 +20,14 @@ use crate::threat::ThreatField;
 const TOUCH_GAP_M: f64 = 1e-3;
 
 /// The merged cluster hulls of `pieces`, each with the indices of the pieces it holds.
+#[cfg(test)]
 pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<(Obstacle, Vec<usize>)> {
+    cluster_hulls_within(pieces, &super::visibility::Clock::default())
+}
+
+/// As [`cluster_hulls`]; past the `clock`'s deadline the clustering stops (the planning
+/// then reports that it ran out of time, whatever it found).
+fn cluster_hulls_within(pieces: &[Obstacle], clock: &super::visibility::Clock) -> Vec<(Obstacle, Vec<usize>)> {
     // clusters: connected components of "inflated pieces meet"
     let n = pieces.len();
     let mut parent: Vec<usize> = (0..n).collect();
@@ -32,6 +39,9 @@ pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<(Obstacle, Vec<usize>)> 
         i
     }
     for i in 0..n {
+        if clock.expired() {
+            break;
+        }
         for j in i + 1..n {
             let same_threat = pieces[i].threats.iter().any(|t| pieces[j].threats.contains(t));
             if same_threat || pieces[i].touches(&pieces[j], TOUCH_GAP_M) {
@@ -39,6 +49,10 @@ pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<(Obstacle, Vec<usize>)> 
                 parent[a] = b;
             }
         }
+    }
+    if clock.expired() {
+        // the result is not used: each piece on its own, at no cost
+        return pieces.iter().enumerate().map(|(i, p)| (p.clone(), vec![i])).collect();
     }
     let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
     for i in 0..n {
@@ -58,6 +72,9 @@ pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<(Obstacle, Vec<usize>)> 
     let mut hulls: Vec<(Obstacle, Vec<usize>)> = groups.iter().map(|(_, m)| hull_of(m)).collect();
     // merge overlapping hulls until none overlap
     'merge: loop {
+        if clock.expired() {
+            break;
+        }
         for i in 0..hulls.len() {
             for j in i + 1..hulls.len() {
                 if hulls[i].0.touches(&hulls[j].0, -TOUCH_GAP_M) {
@@ -76,9 +93,19 @@ pub(crate) fn cluster_hulls(pieces: &[Obstacle]) -> Vec<(Obstacle, Vec<usize>)> 
 /// Detour's obstacles: the merged cluster hulls, except that a cluster whose hull holds
 /// `start` counts as its separate pieces (the UAV is inside it already and cannot go around
 /// it; it leaves the way Cross Gaps would).
+#[cfg(test)]
 pub(crate) fn obstacles(pieces: Vec<Obstacle>, start: crate::geometry::Vec2) -> Vec<Obstacle> {
+    obstacles_within(pieces, start, &super::visibility::Clock::default())
+}
+
+/// As [`obstacles`], within the `clock`.
+fn obstacles_within(
+    pieces: Vec<Obstacle>,
+    start: crate::geometry::Vec2,
+    clock: &super::visibility::Clock,
+) -> Vec<Obstacle> {
     let mut out = Vec::new();
-    for (hull, members) in cluster_hulls(&pieces) {
+    for (hull, members) in cluster_hulls_within(&pieces, clock) {
         if hull.contains(start) {
             out.extend(members.iter().map(|&i| pieces[i].clone()));
         } else {
@@ -91,9 +118,17 @@ pub(crate) fn obstacles(pieces: Vec<Obstacle>, start: crate::geometry::Vec2) -> 
 /// Plans `scenario` by Detour.
 #[must_use]
 pub fn plan(scenario: &Scenario) -> BaselinePath {
+    plan_until(scenario, None)
+}
+
+/// As [`plan`], within a wall-time `deadline`: a search that does not finish in time flies
+/// nothing, with `reached_goal` false and the reason.
+#[must_use]
+pub fn plan_until(scenario: &Scenario, deadline: Option<std::time::Instant>) -> BaselinePath {
     let field = scenario.static_field();
     let (clearance, _) = clearance_m(scenario);
-    let hulls = obstacles(inflated_pieces(&field, clearance), scenario.start.position_m);
+    let clock = super::visibility::Clock::until(deadline);
+    let hulls = obstacles_within(inflated_pieces(&field, clearance, &clock), scenario.start.position_m, &clock);
     let why = |scene: &Scene<'_>, _field: &ThreatField| -> String {
         let lead = "no way around the threat clusters reaches the arrival circle";
         match obstacles_covering_goal(scenario, scene) {
@@ -101,7 +136,7 @@ pub fn plan(scenario: &Scenario) -> BaselinePath {
             None => format!("{lead}: the hulls of the clusters wall it off"),
         }
     };
-    super::plan(scenario, Setup { name: "detour", obstacles: hulls, why_unreachable: &why })
+    super::plan(scenario, Setup { name: "detour", obstacles: hulls, why_unreachable: &why }, clock)
 }
 
 #[cfg(test)]

@@ -46,7 +46,7 @@ use crate::units::m_to_km;
 use crate::vehicle::VehicleState;
 use obstacle::Obstacle;
 use smooth::{EndRule, Flight, StartTurn};
-use visibility::{Costs, Graph, Scene, Target};
+use visibility::{Clock, Costs, Graph, Scene, Target};
 
 /// Fillet radius over the tightest turn radius.
 const RADIUS_MARGIN_RATIO: f64 = 1.05;
@@ -102,10 +102,13 @@ pub(crate) fn clearance_m(scenario: &Scenario) -> (f64, f64) {
 }
 
 /// The obstacles of every static threat's convex pieces, inflated by `clearance_m`.
-pub(crate) fn inflated_pieces(field: &ThreatField, clearance: f64) -> Vec<Obstacle> {
+pub(crate) fn inflated_pieces(field: &ThreatField, clearance: f64, clock: &Clock) -> Vec<Obstacle> {
     let mut out = Vec::new();
     for k in 0..field.len() {
-        for piece in obstacle::pieces(field.shape(k)) {
+        if clock.expired() {
+            break;
+        }
+        for piece in obstacle::pieces_within(field.shape(k), clock) {
             let ring = obstacle::inflate(&piece, clearance);
             if ring.len() >= 3 {
                 out.push(Obstacle::new(ring, vec![field.id(k)]));
@@ -197,9 +200,9 @@ struct Rejection {
 }
 
 impl<'a> Planner<'a> {
-    fn new(scenario: &'a Scenario, obstacles: Vec<Obstacle>, radius_m: f64) -> Self {
+    fn new(scenario: &'a Scenario, obstacles: Vec<Obstacle>, radius_m: f64, clock: Clock) -> Self {
         let field = scenario.static_field();
-        let scene = Scene { obstacles, fence: scenario.fence.as_ref(), goal: scenario.goal };
+        let scene = Scene { obstacles, fence: scenario.fence.as_ref(), goal: scenario.goal, clock };
         let graph = Graph::build(&scene);
         let start = scenario.start.position_m;
         let dir = scenario.start.velocity_mps.normalize_or(Vec2::X);
@@ -339,6 +342,9 @@ impl<'a> Planner<'a> {
     fn fly(&self, candidates: &[Candidate], end: EndRule) -> Option<(Vec<TimedBezier>, Vec<Vec2>, Option<Rejection>)> {
         let mut first_fail: Option<(Vec<TimedBezier>, Vec<Vec2>, Rejection)> = None;
         for c in candidates.iter().take(MAX_TRIES) {
+            if self.scene.clock.expired() {
+                break;
+            }
             let mut legs = c.legs.clone();
             // the last leg runs a little into the arrival circle, so that arrival does not
             // hang on rounding
@@ -381,6 +387,9 @@ impl<'a> Planner<'a> {
         }
         // where obstacle boundaries cross: the corners of the free region
         for (i, p) in self.scene.obstacles.iter().enumerate() {
+            if self.scene.clock.expired() {
+                return None;
+            }
             for q in &self.scene.obstacles[i + 1..] {
                 if !p.bbox.intersects(&q.bbox) {
                     continue;
@@ -405,6 +414,9 @@ impl<'a> Planner<'a> {
         let mut reachable_nodes: Vec<Vec2> =
             self.graph.nodes.iter().zip(&reach).filter(|(_, r)| **r).map(|(p, _)| *p).collect();
         for (p, known) in cands {
+            if self.scene.clock.expired() {
+                return None;
+            }
             if known || self.scene.free(self.start, p, &self.except) {
                 return Some(p);
             }
@@ -436,10 +448,33 @@ fn segment_crossing(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> Option<Vec2> {
     ((0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u)).then(|| a + t * r)
 }
 
-/// Plans `scenario` with `method`'s obstacles.
-pub(crate) fn plan(scenario: &Scenario, method: Setup<'_>) -> BaselinePath {
+/// Plans `scenario` with `method`'s obstacles, within `clock` (see [`Clock`]): a planning
+/// that runs out of time flies nothing and says so.
+pub(crate) fn plan(scenario: &Scenario, method: Setup<'_>, clock: Clock) -> BaselinePath {
+    let name = method.name;
+    let mut out = plan_within(scenario, method, clock.clone());
+    if clock.expired() {
+        out_of_time(scenario, name, &mut out);
+    }
+    out
+}
+
+/// `out`, made the path of a planning that ran out of time: the start alone, no arrival,
+/// and the reason.
+pub(crate) fn out_of_time(scenario: &Scenario, name: &str, out: &mut BaselinePath) {
+    out.segments.clear();
+    out.polyline_m = vec![scenario.start.position_m];
+    out.reached_goal = scenario.goal.contains(scenario.start.position_m);
+    out.closest_approach_m = None;
+    out.reason = Some(format!(
+        "stopped after the planning-time limit of {} s: the {name} path search did not finish",
+        scenario.planner.max_planning_time_s
+    ));
+}
+
+fn plan_within(scenario: &Scenario, method: Setup<'_>, clock: Clock) -> BaselinePath {
     let (clearance, radius) = clearance_m(scenario);
-    let planner = Planner::new(scenario, method.obstacles, radius);
+    let planner = Planner::new(scenario, method.obstacles, radius, clock);
     let mut notes = vec![format!(
         "{} keeps {:.2} km from every threat (1.25 × the fillet radius of {:.2} km at {:.0} km/h); gaps narrower than {:.2} km count as closed",
         method.name,

@@ -87,7 +87,14 @@ impl Piece {
 }
 
 /// The convex pieces of a static threat; their union is the shape.
+#[cfg(test)]
 pub(crate) fn pieces(shape: &Shape) -> Vec<Piece> {
+    pieces_within(shape, &super::visibility::Clock::default())
+}
+
+/// As [`pieces`]; past the `clock`'s deadline a polygon's triangulation stops and its hull
+/// stands for it (the planning then reports that it ran out of time).
+pub(crate) fn pieces_within(shape: &Shape, clock: &super::visibility::Clock) -> Vec<Piece> {
     match shape {
         Shape::Circle(c) => vec![Piece::Disc { center: c.center_m(), radius: c.radius_m() }],
         Shape::Sector(s) => {
@@ -118,7 +125,7 @@ pub(crate) fn pieces(shape: &Shape) -> Vec<Piece> {
             if is_convex(&ring) {
                 vec![Piece::Convex(ring)]
             } else {
-                match triangulate(&ring) {
+                match triangulate(&ring, clock) {
                     Some(tris) => tris.into_iter().map(|t| Piece::Convex(t.to_vec())).collect(),
                     // a ring that rounding keeps from clipping: its hull holds it, so the
                     // obstacle is larger than the threat but never smaller
@@ -140,10 +147,13 @@ fn is_convex(ccw: &[Vec2]) -> bool {
 
 /// Ear-clipping triangulation of a simple counter-clockwise ring; `None` when rounding
 /// leaves no ear.
-fn triangulate(ccw: &[Vec2]) -> Option<Vec<[Vec2; 3]>> {
+fn triangulate(ccw: &[Vec2], clock: &super::visibility::Clock) -> Option<Vec<[Vec2; 3]>> {
     let mut idx: Vec<usize> = (0..ccw.len()).collect();
     let mut out = Vec::with_capacity(ccw.len());
     while idx.len() > 3 {
+        if clock.expired() {
+            return None;
+        }
         let m = idx.len();
         let mut clipped = false;
         for i in 0..m {

@@ -23,6 +23,31 @@ use crate::scenario::{Fence, Goal};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+/// The run's deadline as the planning sees it: once it has passed, [`Scene::free`] answers
+/// "blocked" at once and the graph stops growing, so that every loop of the planning ends in
+/// a few cheap steps, and the planning, asked [`Clock::expired`] at the end, reports that it
+/// ran out of time instead of what it found.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Clock {
+    deadline: Option<std::time::Instant>,
+    expired: std::cell::Cell<bool>,
+}
+
+impl Clock {
+    /// A clock that expires at `deadline` (never, for `None`).
+    pub fn until(deadline: Option<std::time::Instant>) -> Self {
+        Self { deadline, expired: std::cell::Cell::new(false) }
+    }
+
+    /// Whether the deadline has passed (it stays passed).
+    pub fn expired(&self) -> bool {
+        if !self.expired.get() && self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            self.expired.set(true);
+        }
+        self.expired.get()
+    }
+}
+
 /// The obstacles of one method and the places a path may not go.
 #[derive(Debug, Clone)]
 pub(crate) struct Scene<'a> {
@@ -32,12 +57,18 @@ pub(crate) struct Scene<'a> {
     pub fence: Option<&'a Fence>,
     /// Arrival circle.
     pub goal: Goal,
+    /// The run's deadline.
+    pub clock: Clock,
 }
 
 impl Scene<'_> {
     /// Whether segment `a`–`b` enters no obstacle other than those in `except`, and stays
-    /// inside the fence (which is convex, so its end points decide).
+    /// inside the fence (which is convex, so its end points decide). Past the deadline:
+    /// `false`, at once.
     pub fn free(&self, a: Vec2, b: Vec2, except: &[usize]) -> bool {
+        if self.clock.expired() {
+            return false;
+        }
         if let Some(f) = self.fence {
             if !f.contains(a) || !f.contains(b) {
                 return false;
@@ -115,6 +146,9 @@ impl Graph {
         }
         let mut verts: Vec<Vertex> = Vec::new();
         for (k, o) in scene.obstacles.iter().enumerate() {
+            if scene.clock.expired() {
+                break;
+            }
             let n = o.vertices.len();
             for i in 0..n {
                 let p = o.vertices[i];
@@ -135,6 +169,9 @@ impl Graph {
         }
         let mut adj = vec![Vec::new(); verts.len()];
         for a in 0..verts.len() {
+            if scene.clock.expired() {
+                break;
+            }
             for b in a + 1..verts.len() {
                 let (u, v) = (&verts[a], &verts[b]);
                 let d = v.p - u.p;
@@ -383,6 +420,7 @@ mod tests {
             obstacles: vec![square(4.0, 4.0, 2.0, 0)],
             fence: None,
             goal: Goal { center_m: Vec2::new(10.0, 5.0), radius_m: 1.0 },
+            clock: Clock::default(),
         };
         let g = Graph::build(&scene);
         let costs = g.costs_to(&scene, Target::Goal);
@@ -402,6 +440,7 @@ mod tests {
             obstacles: vec![square(4.0, 0.0, 2.0, 0), square(5.0, 1.5, 2.0, 1)],
             fence: None,
             goal: Goal { center_m: Vec2::new(10.0, 2.0), radius_m: 0.5 },
+            clock: Clock::default(),
         };
         let g = Graph::build(&scene);
         // the vertex (5, 1.5) lies inside the first square: not a node

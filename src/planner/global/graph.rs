@@ -94,6 +94,9 @@ pub fn boundary_nodes(shape: &Shape, spacing_m: f64, offset_m: f64) -> Vec<Vec2>
                 }
             }
         }
+        Shape::Polygon(g) if g.vertices_m().len() > crate::threat::INDEXED_VERTICES => {
+            polygon_nodes_by_arc(g, spacing_m, offset_m, &mut out);
+        }
         Shape::Polygon(g) => {
             let ccw = g.signed_area_m2() >= 0.0;
             let vs = g.vertices_m();
@@ -117,6 +120,50 @@ pub fn boundary_nodes(shape: &Shape, spacing_m: f64, offset_m: f64) -> Vec<Vec2>
         }
     }
     out
+}
+
+/// Turn at a vertex above which a polygon of many vertices gets corner nodes, rad (15°).
+const SHARP_TURN_RAD: f64 = 0.26;
+
+/// Boundary nodes of a polygon of many vertices ([`crate::threat::INDEXED_VERTICES`]): one
+/// every `spacing_m` of its ring, and corner nodes only at sharp corners, at most one set
+/// per quarter spacing. Three nodes at each of the 2 000 vertices of a polygon drawn as a
+/// circle crowded thousands of nodes onto its rim, each the neighbour of a thousand others,
+/// and its route took longer than any budget; the nodes of a rim drawn with more vertices
+/// are the same as with fewer.
+fn polygon_nodes_by_arc(g: &crate::threat::Polygon, spacing_m: f64, offset_m: f64, out: &mut Vec<Vec2>) {
+    let ccw = g.signed_area_m2() >= 0.0;
+    let vs = g.vertices_m();
+    let k = vs.len();
+    let normal = |a: Vec2, b: Vec2| {
+        let e = (b - a).normalize_or_zero();
+        if ccw { Vec2::new(e.y, -e.x) } else { Vec2::new(-e.y, e.x) }
+    };
+    let mut to_next = 0.0;
+    let mut last_corner: Option<Vec2> = None;
+    for i in 0..k {
+        let (prev, a, b) = (vs[(i + k - 1) % k], vs[i], vs[(i + 1) % k]);
+        let n = normal(a, b);
+        let n_prev = normal(prev, a);
+        let turn = n_prev.perp_dot(n).atan2(n_prev.dot(n)).abs();
+        if turn > SHARP_TURN_RAD && last_corner.is_none_or(|c| c.distance(a) > 0.25 * spacing_m) {
+            out.push(a + offset_m * n);
+            out.push(a + offset_m * n_prev);
+            let bis = (n + n_prev).normalize_or_zero();
+            if bis != Vec2::ZERO {
+                out.push(a + offset_m * bis);
+            }
+            last_corner = Some(a);
+        }
+        // nodes along the edge, continuing the spacing from the edge before
+        let len = a.distance(b);
+        let mut at = to_next;
+        while at < len {
+            out.push(a.lerp(b, at / len) + offset_m * n);
+            at += spacing_m;
+        }
+        to_next = at - len;
+    }
 }
 
 /// All nodes of the search graph: `(position, is_arrival)`. The start is node 0. `None` when
@@ -162,6 +209,10 @@ fn nodes(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Option<Vec<(V
     Some(out)
 }
 
+/// Edge costs between two looks at the clock: a clock reading costs about as much as one
+/// edge against a few small threats.
+const EDGES_PER_CHECK: usize = 64;
+
 /// Why [`search_until`] found no path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SearchFailure {
@@ -177,8 +228,10 @@ pub fn search(problem: &RouteProblem<'_>) -> Option<Vec<Vec2>> {
     search_until(problem, None).ok()
 }
 
-/// As [`search`], giving up once `deadline` has passed (checked every few hundred nodes, so
-/// the search overruns it by well under a millisecond on ordinary scenes).
+/// As [`search`], giving up once `deadline` has passed. It is checked at every settled node
+/// and every [`EDGES_PER_CHECK`] edge costs within one: a node among the thousands a large
+/// polygon puts on its boundary has thousands of neighbours, and a check every 256 settled
+/// nodes let a star of 5 000 vertices search for minutes past a budget of 0.05 s.
 ///
 /// # Errors
 /// [`SearchFailure::Unreachable`] or [`SearchFailure::OutOfTime`].
@@ -215,14 +268,14 @@ pub fn search_until(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Re
     dist[0] = 0.0;
     heap.push(Entry { cost: lower_bound(nodes[0].0), node: 0 });
     let r2 = radius * radius;
-    let mut settled = 0usize;
+    let past = || deadline.is_some_and(|d| Instant::now() >= d);
+    let mut edges = 0usize;
     while let Some(Entry { node, .. }) = heap.pop() {
         if done[node] {
             continue;
         }
         let cost = dist[node];
-        settled += 1;
-        if settled % 256 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+        if past() {
             return Err(SearchFailure::OutOfTime);
         }
         done[node] = true;
@@ -247,6 +300,10 @@ pub fn search_until(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Re
                     let q = nodes[v].0;
                     if p.distance_squared(q) > r2 {
                         continue;
+                    }
+                    edges += 1;
+                    if edges % EDGES_PER_CHECK == 0 && past() {
+                        return Err(SearchFailure::OutOfTime);
                     }
                     let w = problem.edge_cost(p, q);
                     if !w.is_finite() {
