@@ -8,9 +8,10 @@
 //! - [`check_plan`]: the bytes become a small [`Scene`] (a few threats of every kind,
 //!   vehicle limits, planner settings, from bounded ranges that also reach past the
 //!   validation limits), which is validated; a valid one is planned with at most 0.05 s and
-//!   30 horizons, and its result built, summarised, explained and verified. No panic; every
-//!   number of the result is finite; no false arrival; the flown path keeps the vehicle
-//!   limits as `verify` measures them.
+//!   30 horizons, and its result built, summarised, explained and verified. No panic; the
+//!   run ends within its budget and [`BUDGET_SLACK_S`]; every number of the result is
+//!   finite; no false arrival; the flown path keeps the vehicle limits as `verify` measures
+//!   them.
 
 #![allow(dead_code, reason = "each includer uses part of the harness")]
 
@@ -24,6 +25,11 @@ use uavplan::scenario::{
 };
 use uavplan::sim::metrics;
 use uavplan::threat::MotionModel;
+
+/// How far past its planning-time budget a run may end here, s: the documented slack is a
+/// few tens of milliseconds (`docs/trust.md`); this allows a loaded machine and a debug
+/// build, and still catches a run that ignores its budget (one such took 14 s on 0.05 s).
+pub const BUDGET_SLACK_S: f64 = 1.0;
 
 /// Parsing and validation of `data` as JSON and as TOML.
 pub fn check_parse(data: &[u8]) {
@@ -243,6 +249,12 @@ pub fn check_plan_case(case: &PlanCase) {
         }),
     };
     let plan = planner::plan(&s, Method::ThroughOut, &options);
+    let planned_s = plan.record.planning_time.as_secs_f64();
+    assert!(
+        planned_s <= s.planner.max_planning_time_s + BUDGET_SLACK_S,
+        "planned for {planned_s:.3} s on a budget of {} s",
+        s.planner.max_planning_time_s
+    );
     let m = metrics::evaluate(&s, &plan.record);
     let why = explain::explain(&s, &m);
     let r = PlanResult::new(&s, &plan, why, "fuzz", &ResultOptions { sample_s: 1.0, seed: case.seed });

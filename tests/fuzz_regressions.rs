@@ -1,7 +1,9 @@
 //! Every input the fuzzers (`fuzz/`) found a bug with, replayed through the same checks
-//! (`fuzz/harness.rs`) by plain `cargo test`. Inputs live in `tests/fuzz_regressions/parse/`
-//! and `tests/fuzz_regressions/plan/`, named after what they found; `docs/trust.md` says
-//! how to add one.
+//! (`fuzz/harness.rs`) by plain `cargo test`, with the hostile inputs found by review that
+//! exercise the same checks. Inputs live in `tests/fuzz_regressions/parse/` and
+//! `tests/fuzz_regressions/plan/`, named after what they found; `docs/trust.md` says how to
+//! add one. A folder that is missing or empty fails its test: a replay of nothing passes
+//! and says nothing.
 
 #[path = "../fuzz/harness.rs"]
 mod harness;
@@ -10,10 +12,7 @@ use std::path::PathBuf;
 
 fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions").join(target);
-    // git keeps no empty directory: a target without saved inputs has none
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        return Vec::new();
-    };
+    let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("the corpus {} is missing: {e}", dir.display()));
     let mut out: Vec<(PathBuf, Vec<u8>)> = entries
         .map(|e| e.expect("entry").path())
         .filter(|p| p.is_file() && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
@@ -23,6 +22,7 @@ fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
         })
         .collect();
     out.sort();
+    assert!(!out.is_empty(), "the corpus {} holds no input", dir.display());
     out
 }
 
@@ -37,9 +37,11 @@ fn replay(target: &str, check: impl Fn(&[u8]) + std::panic::RefUnwindSafe) -> us
     all.len()
 }
 
+/// Issue 18, item 20: this replayed a folder that did not exist, and so asserted nothing.
 #[test]
 fn parse_inputs_found_by_fuzzing() {
-    replay("parse", harness::check_parse);
+    let n = replay("parse", harness::check_parse);
+    assert!(n >= 10, "{n} parse inputs");
 }
 
 /// Plan inputs are saved as JSON cases (`UAVPLAN_FUZZ_DUMP=1` prints one), which stay the

@@ -1,10 +1,14 @@
 //! Property tests over random scenes (`common::scenes`): results an independent checker
 //! accepts, deterministic planning, and lossless file round trips.
 //!
-//! Every planning property runs for every method in [`METHODS`]; adding a method to the
-//! planner is one line there. Case counts are small because each case plans a whole mission
-//! (10–50 ms in release); proptest prints the failing seed, and `common::scenes::random_scene`
-//! rebuilds the scene from it.
+//! Every planning property runs for every method in [`METHODS`] (Through-out, Cross Gaps,
+//! Detour and greedy VO); adding a method to the planner is one line there. Case counts are
+//! small because each case plans a whole mission (10–50 ms in release); proptest prints the
+//! failing seed, and `common::scenes::random_scene` rebuilds the scene from it.
+//!
+//! A scene that once failed is kept as a scenario file in `tests/property_regressions/`,
+//! named after what it found, and replayed from the file: a seed means another scene as soon
+//! as the generator changes, a file means the same scene for good.
 
 mod common;
 
@@ -22,7 +26,38 @@ fn cases(default: u32) -> ProptestConfig {
 }
 
 /// The methods every planning property covers.
-const METHODS: &[Method] = &[Method::ThroughOut];
+const METHODS: &[Method] = &[Method::ThroughOut, Method::CrossGaps, Method::Detour, Method::GreedyVo];
+
+/// The folder of the regression scenes.
+fn regressions_dir() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/property_regressions")
+}
+
+/// The regression scene `name` (a file of `tests/property_regressions/`).
+fn regression(name: &str) -> uavplan::scenario::Scenario {
+    let path = regressions_dir().join(format!("{name}.json"));
+    scenario::from_path(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The property of [`results_pass_the_independent_check`] for one scene and method.
+fn check_result(s: &uavplan::scenario::Scenario, method: Method) -> Result<(), String> {
+    let r = common::plan(s, method);
+    let rep = verify(s.file(), &r);
+    if r.reached_goal {
+        if !rep.ok() {
+            return Err(format!("{method}: {:#?}", rep.violations));
+        }
+    } else {
+        if r.reason.is_none() {
+            return Err(format!("{method}: no reason for not arriving"));
+        }
+        let broken: Vec<_> = rep.violations.iter().filter(|v| VEHICLE_RULES.contains(&v.rule)).collect();
+        if !broken.is_empty() {
+            return Err(format!("{method}: {broken:#?}"));
+        }
+    }
+    Ok(())
+}
 
 /// Rules of `verify` about the vehicle limits and the path's continuity, which hold for
 /// every result, arrived or not.
@@ -46,15 +81,10 @@ proptest! {
     fn results_pass_the_independent_check(seed in any::<u64>()) {
         let s = random_scene(seed);
         for &method in METHODS {
-            let r = common::plan(&s, method);
-            let rep = verify(s.file(), &r);
-            if r.reached_goal {
-                prop_assert!(rep.ok(), "{method}, seed {seed}: {:#?}", rep.violations);
-            } else {
-                // an honest non-arrival: a reason, and a path that keeps every vehicle limit
-                prop_assert!(r.reason.is_some(), "{method}, seed {seed}: no reason for not arriving");
-                let broken: Vec<_> = rep.violations.iter().filter(|v| VEHICLE_RULES.contains(&v.rule)).collect();
-                prop_assert!(broken.is_empty(), "{method}, seed {seed}: {broken:#?}");
+            // an arrival passes every check; an honest non-arrival has a reason and keeps
+            // every vehicle limit
+            if let Err(e) = check_result(&s, method) {
+                prop_assert!(false, "seed {seed}: {e}");
             }
         }
     }
@@ -118,36 +148,59 @@ proptest! {
     }
 }
 
-/// Found by `results_pass_the_independent_check`: the first horizon's only start (the route
-/// ahead, behind the start heading) ended outside the speed limits, and that plan was flown
-/// because a static keep-out violation of the straight fallback counted as a vehicle-limit
-/// violation. The flown speed went from 89 to 236 km/h with limits [100, 150].
+/// Every scene of `tests/property_regressions/` passes the independent check with every
+/// method; the folder must be there and hold scenes (a test over nothing would pass).
+#[test]
+fn every_regression_scene_passes_the_independent_check_with_every_method() {
+    let dir = regressions_dir();
+    let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let mut names: Vec<std::path::PathBuf> =
+        entries.map(|e| e.expect("entry").path()).filter(|p| p.extension().is_some_and(|x| x == "json")).collect();
+    names.sort();
+    assert!(names.len() >= 4, "the regression scenes are gone from {}", dir.display());
+    for path in names {
+        let s = scenario::from_path(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        for &method in METHODS {
+            if let Err(e) = check_result(&s, method) {
+                panic!("{}: {e}", path.display());
+            }
+        }
+    }
+}
+
+/// Found by `results_pass_the_independent_check` (seed 13669816424114531696 of the
+/// generator then): the first horizon's only start (the route ahead, behind the start
+/// heading) ended outside the speed limits, and that plan was flown because a static
+/// keep-out violation of the straight fallback counted as a vehicle-limit violation. The
+/// flown speed went from 89 to 236 km/h with limits [100, 150].
 #[test]
 fn regression_first_horizon_outside_the_speed_limits() {
-    let s = random_scene(13_669_816_424_114_531_696);
+    let s = regression("first-horizon-outside-the-speed-limits");
     let r = common::plan(&s, Method::ThroughOut);
     let m = &verify(s.file(), &r).measured;
     assert!(m.speed_range_kmh.0 >= 99.5 && m.speed_range_kmh.1 <= 150.5, "{m:?}");
 }
 
-/// Found by `results_pass_the_independent_check`: the 1 s sample before arrival lay 0.4 mm
-/// outside the arrival circle, within the checker's 1 mm tolerance, so `verify` called the
-/// path one that "continues after entering the arrival circle".
+/// Found by `results_pass_the_independent_check` (seed 14846305724555392733): the 1 s
+/// sample before arrival lay 0.4 mm outside the arrival circle, within the checker's 1 mm
+/// tolerance, so `verify` called the path one that "continues after entering the arrival
+/// circle".
 #[test]
 fn regression_sample_grazing_the_arrival_circle_before_arrival() {
-    let s = random_scene(14_846_305_724_555_392_733);
+    let s = regression("sample-grazing-the-arrival-circle-before-arrival");
     let r = common::plan(&s, Method::ThroughOut);
     assert!(r.reached_goal);
     let rep = verify(s.file(), &r);
     assert!(rep.ok(), "{:#?}", rep.violations);
 }
 
-/// Found by the same property: the planner measured a crossing's depth at nine points of
-/// each chord, and a straight chord across a polygon has its deepest point anywhere, so the
-/// result claimed 4.04 km where the path went 4.21 km deep.
+/// Found by the same property (seed 6859425086757805154): the planner measured a
+/// crossing's depth at nine points of each chord, and a straight chord across a polygon has
+/// its deepest point anywhere, so the result claimed 4.04 km where the path went 4.21 km
+/// deep.
 #[test]
 fn regression_depth_measured_between_chord_points() {
-    let s = random_scene(6_859_425_086_757_805_154);
+    let s = regression("depth-measured-between-chord-points");
     let r = common::plan(&s, Method::ThroughOut);
     let rep = verify(s.file(), &r);
     assert!(
@@ -158,13 +211,13 @@ fn regression_depth_measured_between_chord_points() {
     );
 }
 
-/// Found by `results_pass_the_independent_check`: the path grazed a sector's edge for
-/// 150 m at most 0.1 mm deep; the 1 s samples' chords cannot see that, and `verify` called
-/// the (correct) exposure claim wrong by 0.15 km. It now checks claims against the band
-/// the chords leave open.
+/// Found by `results_pass_the_independent_check` (seed 6599695240668804227): the path
+/// grazed a sector's edge for 150 m at most 0.1 mm deep; the 1 s samples' chords cannot see
+/// that, and `verify` called the (correct) exposure claim wrong by 0.15 km. It now checks
+/// claims against the band the chords leave open.
 #[test]
 fn regression_grazing_crossing_between_samples() {
-    let s = random_scene(6_599_695_240_668_804_227);
+    let s = regression("grazing-crossing-between-samples");
     let r = common::plan(&s, Method::ThroughOut);
     let rep = verify(s.file(), &r);
     assert!(rep.ok(), "{:#?}", rep.violations);
@@ -196,6 +249,19 @@ fn planning_with_random_manoeuvres_is_deterministic() {
                 assert!(run() == run(), "{name}, {method}, seed {seed}: two runs differ");
             }
         }
+    }
+}
+
+/// Every method the planner has is in [`METHODS`] (the doc promised every method while the
+/// list held Through-out alone).
+#[test]
+fn the_properties_cover_every_method() {
+    for name in ["through-out", "cross-gaps", "detour", "greedy-vo"] {
+        let m: Method = name.parse().expect("a method");
+        assert!(METHODS.contains(&m), "{name} is not covered");
+    }
+    for m in Method::ALL {
+        assert!(METHODS.contains(&m), "{m} is not covered");
     }
 }
 
