@@ -245,3 +245,34 @@ fn plan_and_verify_agree_on_every_result() {
         }
     }
 }
+
+/// Issue 18, item 9: the exit codes are documented for every subcommand, in `--help` too.
+#[test]
+fn every_command_documents_its_exit_status() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for cmd in [
+        &["--help"][..],
+        &["plan", "--help"],
+        &["compare", "--help"],
+        &["verify", "--help"],
+        &["montecarlo", "--help"],
+        &["bench", "--help"],
+        &["import", "--help"],
+        &["scenarios", "--help"],
+        &["scenario", "--help"],
+    ] {
+        let out = run(dir.path(), cmd);
+        let help = text(&out.stdout);
+        assert_eq!(out.status.code(), Some(0), "{cmd:?}");
+        assert!(help.contains("Exit status: 0"), "{cmd:?}:\n{help}");
+    }
+    let verify = text(&run(dir.path(), &["verify", "--help"]).stdout);
+    assert!(verify.contains("1 when the result violates the scenario") && verify.contains("2 when it could not check"));
+    let plan = text(&run(dir.path(), &["plan", "--help"]).stdout);
+    assert!(plan.contains("3 when the planned result fails the check"), "{plan}");
+    // and the README's command-line section says the same
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README");
+    for needle in ["Exit status", "3", "could not check"] {
+        assert!(readme.contains(needle), "README lacks `{needle}`");
+    }
+}

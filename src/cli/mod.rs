@@ -45,9 +45,32 @@ use uavplan::scenario::{self, Scenario};
 use uavplan::sim::metrics;
 use uavplan::threat::MotionModel;
 
+/// Exit status of every command, for `--help`.
+const EXIT_HELP: &str = "Exit status: 0 on success; 1 on an error (bad input, a file that cannot be read or \
+written, standard output that cannot be written; a closed pipe is not an error); 2 on a usage error. \
+plan and compare: 3 when a planned result fails the tool's own check (the checks verify runs). \
+verify: 0 when every check holds, 1 when the result violates the scenario, 2 when it could not \
+check (the result or scenario unreadable, not in the format, of an unknown format_version).";
+
+/// Exit status of `plan` and `compare`.
+const EXIT_HELP_PLAN: &str = "Exit status: 0 when the result passes the tool's own check (arrived, or an honest \
+non-arrival with its reason); 1 on an error (bad input or option, an output that cannot be written); \
+2 on a usage error; 3 when the planned result fails the check verify runs (the result, plot and view are \
+still written, to show what went wrong; exports are not).";
+
+/// Exit status of `verify`.
+const EXIT_HELP_VERIFY: &str = "Exit status: 0 when every check holds; 1 when the result violates the scenario; \
+2 when it could not check: the result or the scenario cannot be read or is not in its format, the \
+result's format_version is unknown, its moving threats' tracks are beyond the checker's work limit, \
+the report cannot be written, or the command line is wrong.";
+
+/// Exit status of the other commands.
+const EXIT_HELP_OTHER: &str = "Exit status: 0 on success; 1 on an error (bad input or option, a file that cannot \
+be read or written, standard output that cannot be written); 2 on a usage error.";
+
 /// Threat-aware path planning for fixed-wing UAVs.
 #[derive(Debug, Parser)]
-#[command(name = "uavplan", version, about, long_about = None)]
+#[command(name = "uavplan", version, about, long_about = None, after_help = EXIT_HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -96,6 +119,7 @@ struct CommonArgs {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Plan a mission and report the flown path.
+    #[command(after_help = EXIT_HELP_PLAN)]
     Plan {
         /// Preset name (see `uavplan scenarios`) or scenario file (.json or .toml).
         scenario: String,
@@ -110,7 +134,8 @@ enum Command {
         /// Write a self-contained animated view here (.html).
         #[arg(long)]
         html: Option<PathBuf>,
-        /// Interval of the result's `samples`, s.
+        /// Interval of the result's `samples`, s: in (0, 5] (the most `verify` checks
+        /// through), and at most 1 000 000 samples over the mission-time limit.
         #[arg(long, default_value_t = 1.0)]
         sample_s: f64,
         /// Print the result JSON on stdout instead of the summary.
@@ -135,11 +160,13 @@ enum Command {
         firmware: FirmwareArg,
     },
     /// Make a scenario from other files.
+    #[command(after_help = EXIT_HELP_OTHER)]
     Import {
         #[command(subcommand)]
         command: ImportCommand,
     },
     /// Plan missions with every method (through-out, cross-gaps, detour) and compare them.
+    #[command(after_help = EXIT_HELP_PLAN)]
     Compare {
         /// Presets or scenario files.
         #[arg(required = true)]
@@ -152,13 +179,15 @@ enum Command {
         /// Write every result here (JSON).
         #[arg(long)]
         json: Option<PathBuf>,
-        /// Interval of the results' `samples`, s.
+        /// Interval of the results' `samples`, s: in (0, 5], and at most 1 000 000 samples.
         #[arg(long, default_value_t = 1.0)]
         sample_s: f64,
     },
     /// Check a result file against its scenario, independently of the planner.
     ///
-    /// Exit status 0 only when every check holds.
+    /// Exit status 0 only when every check holds, 1 when the result violates the scenario, 2
+    /// when it could not be checked.
+    #[command(after_help = EXIT_HELP_VERIFY)]
     Verify {
         /// Preset name or scenario file the result was planned for.
         scenario: String,
@@ -166,10 +195,11 @@ enum Command {
         result: PathBuf,
     },
     /// Fly many seeded variants of a scene in parallel and report the statistics.
+    #[command(after_help = EXIT_HELP_OTHER)]
     Montecarlo {
         /// Preset name or scenario file.
         scenario: String,
-        /// Number of variants.
+        /// Number of variants, at most 1 000 000.
         #[arg(long, default_value_t = 100)]
         runs: usize,
         /// Base seed (variant i uses seed + i).
@@ -189,6 +219,7 @@ enum Command {
         quiet: bool,
     },
     /// Time the planner on every preset (and, with --scaling, on growing random scenes).
+    #[command(after_help = EXIT_HELP_OTHER)]
     Bench {
         /// Runs per preset (the median is reported).
         #[arg(long, default_value_t = 5)]
@@ -209,8 +240,10 @@ enum Command {
         json: Option<PathBuf>,
     },
     /// List the built-in scenarios.
+    #[command(after_help = EXIT_HELP_OTHER)]
     Scenarios,
     /// Work with scenario files.
+    #[command(after_help = EXIT_HELP_OTHER)]
     Scenario {
         #[command(subcommand)]
         command: ScenarioCommand,
