@@ -240,11 +240,14 @@ fn a_horizon_with_no_feasible_start_keeps_the_budget() {
     }
     let s = common::scene(&common::paper_scene_toml([100.0, 0.0], 5.0, 0.0, 10.0, &extra));
     assert_within_budget(&s, Method::ThroughOut, "eight movers on the start");
-    // and the horizon did stop early: one horizon alone took 0.3 s before
+    // and the horizon stops within its budget: it overran a budget of 0.01 s by 0.3–0.45 s
+    // on this machine, and overruns it by about 2 ms now; 0.15 s allows a machine far slower
+    const HORIZON_SLACK_S: f64 = 0.15;
     let r = common::plan(&s, Method::ThroughOut);
     assert!(
-        r.horizons.iter().all(|h| h.solve_time_ms < 1000.0 * (0.01 + TEST_SLACK_S)),
-        "{:?}",
+        r.planning_time_ms / 1000.0 <= 0.01 + HORIZON_SLACK_S,
+        "{} ms over horizons of {:?} ms",
+        r.planning_time_ms,
         r.horizons.iter().map(|h| h.solve_time_ms).collect::<Vec<_>>()
     );
 }
