@@ -318,6 +318,22 @@ fn speed_not_positive() {
     bad_json(|v| v["vehicle"]["speed_kmh"] = json!([0, 150]), &["vehicle.speed_kmh[0]: must be > 0, got 0"]);
 }
 
+/// Issue 18, item 18: `[1e-9, 2e-9]` km/h was valid, and planning it ran out of memory (24 GB)
+/// densifying the route at a hundred-millionth of a metre. (Only `scenario check` here: on a
+/// build without the rule, `plan` would take the machine's memory.)
+#[test]
+fn speed_no_fixed_wing_flies() {
+    for range in [json!([1e-9, 2e-9]), json!([5, 150])] {
+        let dir = tempfile::tempdir().expect("temp dir");
+        std::fs::write(dir.path().join("s.json"), json_with(|v| v["vehicle"]["speed_kmh"] = range.clone()))
+            .expect("write");
+        assert_refused(
+            &run(dir.path(), &["scenario", "check", "s.json"]),
+            &["vehicle.speed_kmh[0]: must be ≥ 10 km/h (no fixed wing flies slower"],
+        );
+    }
+}
+
 #[test]
 fn speed_above_the_vehicle_bound() {
     bad_json(|v| v["vehicle"]["speed_kmh"] = json!([100, 2500]), &["vehicle.speed_kmh[1]: must be ≤ 2000 km/h"]);
@@ -495,6 +511,22 @@ fn fence_that_excludes_the_start() {
     );
 }
 
+/// Issue 18, item 10: static-1's arrival circle (centre (100, 100), radius 10 km) beyond
+/// a fence corner at (90.5, 90.5), 13.4 km away, passed: each edge's half-plane reaches the
+/// circle, the corner does not. A corner at (93, 93), 9.9 km away, does reach it.
+#[test]
+fn fence_whose_corner_stops_short_of_the_arrival_circle() {
+    bad_json(
+        |v| v["fence"] = json!({"min_km": [-10, -10], "max_km": [90.5, 90.5]}),
+        &["fence: the arrival circle lies wholly outside the fence: its centre is 13.435 km from the fence"],
+    );
+    let reaching = json_with(|v| v["fence"] = json!({"min_km": [-10, -10], "max_km": [93, 93]}));
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("s.json"), reaching).expect("write");
+    let out = run(dir.path(), &["scenario", "check", "s.json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
 #[test]
 fn planner_settings_out_of_range() {
     bad_json(|v| v["planner"]["horizon_segments"] = json!(0), &["planner.horizon_segments: must be in [1, 6], got 0"]);
@@ -577,11 +609,19 @@ fn bad_command_line_numbers() {
 
 #[test]
 fn result_file_that_is_not_a_result() {
+    // `verify` says "could not check" with status 2 (1 is "the result violates the scenario")
+    let unchecked = |out: &Output, expected: &str| {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "stderr:\n{stderr}");
+        assert!(stderr.starts_with("error: ") && stderr.contains(expected), "stderr:\n{stderr}");
+        assert!(!stderr.contains("panicked"), "panicked:\n{stderr}");
+    };
     let dir = tempfile::tempdir().expect("temp dir");
     std::fs::write(dir.path().join("r.json"), "{\"samples\": 3}").expect("write");
-    assert_refused(&run(dir.path(), &["verify", "static-1", "r.json"]), &["r.json is not a result file"]);
+    unchecked(&run(dir.path(), &["verify", "static-1", "r.json"]), "r.json is not a result file");
     std::fs::write(dir.path().join("r.json"), [0xff, 0xfe, 0x00]).expect("write");
-    assert_refused(&run(dir.path(), &["verify", "static-1", "r.json"]), &["cannot read r.json"]);
+    unchecked(&run(dir.path(), &["verify", "static-1", "r.json"]), "r.json is not a result file");
+    unchecked(&run(dir.path(), &["verify", "static-1", "nothing.json"]), "cannot read nothing.json");
 }
 
 // --- geographic positions ----------------------------------------------------------------
@@ -677,4 +717,62 @@ fn bad_origin_option_is_refused() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("lat_deg: must be in [-90, 90], got 91"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// Issue 18, item 13: `plan /dev/zero` read without bound (the limit came from the size the
+/// file reports, 0 for a device). Reading stops one byte past the limit.
+#[cfg(unix)]
+#[test]
+fn a_device_is_read_no_further_than_the_limit() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for args in [&["scenario", "check", "/dev/zero"][..], &["plan", "/dev/zero"]] {
+        let started = std::time::Instant::now();
+        let out = run(dir.path(), args);
+        assert_refused(&out, &["/dev/zero holds more than the limit of 64 MiB"]);
+        // a loose bound: reading 64 MiB takes well under a second, reading on never ends
+        assert!(started.elapsed().as_secs_f64() < 30.0, "{args:?}: {:?}", started.elapsed());
+    }
+}
+
+/// Result files have a limit too (they had none): a sparse file past it is refused unread.
+#[test]
+fn a_result_file_past_the_limit_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let f = std::fs::File::create(dir.path().join("huge.json")).expect("create");
+    f.set_len(uavplan::report::result::MAX_RESULT_BYTES + 1).expect("set length");
+    let out = run(dir.path(), &["verify", "static-1", "huge.json"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("huge.json holds more than the limit of 512 MiB"), "{stderr}");
+}
+
+/// The simplicity test looks only at edges whose boxes meet (an R-tree; every pair took
+/// seconds on 20 polygons of 5 000 vertices) and still names the first crossing pair, as
+/// comparing every pair does.
+#[test]
+fn a_large_polygon_that_crosses_itself_names_its_first_crossing() {
+    let n = 2_000;
+    let mut vs: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            let r = if i % 2 == 0 { 10.0 } else { 4.0 };
+            [50.0 + r * a.cos(), 50.0 + r * a.sin()]
+        })
+        .collect();
+    vs.swap(300, 1_100);
+    // every pair of non-adjacent edges, by orientation signs
+    let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+    let proper = |a, b, c, d| {
+        let (d1, d2, d3, d4) = (orient(c, d, a), orient(c, d, b), orient(a, b, c), orient(a, b, d));
+        d1 * d2 < 0.0 && d3 * d4 < 0.0
+    };
+    let first = (0..n)
+        .flat_map(|i| (i + 2..n).map(move |j| (i, j)))
+        .find(|&(i, j)| !(i == 0 && j == n - 1) && proper(vs[i], vs[(i + 1) % n], vs[j], vs[(j + 1) % n]))
+        .expect("the swap makes edges cross");
+    let expected = format!("threats[6].vertices_km: polygon is not simple: edges {} and {} cross", first.0, first.1);
+    bad_json(
+        |v| v["threats"].as_array_mut().expect("threats").push(json!({"kind": "polygon", "vertices_km": vs})),
+        &[&expected],
+    );
 }

@@ -1,22 +1,36 @@
 //! Command-line interface: parse, load and validate, call the library, write outputs.
+//!
+//! Nothing here prints with `print!` or `eprint!`: standard output goes through
+//! [`stdout::print`], which turns a failed write into an error (exit status 1) and ignores
+//! only a closed pipe; the lints below keep it so.
 
-/// `print!` that ignores a closed stdout (e.g. `uavplan … | head`) instead of panicking.
+#![deny(clippy::print_stdout, clippy::print_stderr)]
+
+/// `print!` through [`stdout::print`]: evaluates to a `Result`, an error for any failed write
+/// but a broken pipe.
 macro_rules! out {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = write!(std::io::stdout().lock(), $($arg)*);
-    }};
+    ($($arg:tt)*) => {
+        crate::cli::stdout::print(format_args!($($arg)*))
+    };
 }
 
-/// `println!` that ignores a closed stdout.
+/// `println!` through [`stdout::print`].
 macro_rules! outln {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
-    }};
+    ($($arg:tt)*) => {
+        crate::cli::stdout::print(format_args!("{}\n", format_args!($($arg)*)))
+    };
 }
 
+/// `eprintln!` that cannot panic ([`stdout::eprint`]).
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        crate::cli::stdout::eprint(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+mod montecarlo;
 mod output;
+mod stdout;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -31,9 +45,32 @@ use uavplan::scenario::{self, Scenario};
 use uavplan::sim::metrics;
 use uavplan::threat::MotionModel;
 
+/// Exit status of every command, for `--help`.
+const EXIT_HELP: &str = "Exit status: 0 on success; 1 on an error (bad input, a file that cannot be read or \
+written, standard output that cannot be written; a closed pipe is not an error); 2 on a usage error. \
+plan and compare: 3 when a planned result fails the tool's own check (the checks verify runs). \
+verify: 0 when every check holds, 1 when the result violates the scenario, 2 when it could not \
+check (the result or scenario unreadable, not in the format, of an unknown format_version).";
+
+/// Exit status of `plan` and `compare`.
+const EXIT_HELP_PLAN: &str = "Exit status: 0 when the result passes the tool's own check (arrived, or an honest \
+non-arrival with its reason); 1 on an error (bad input or option, an output that cannot be written); \
+2 on a usage error; 3 when the planned result fails the check verify runs (the result, plot and view are \
+still written, to show what went wrong; exports are not).";
+
+/// Exit status of `verify`.
+const EXIT_HELP_VERIFY: &str = "Exit status: 0 when every check holds; 1 when the result violates the scenario; \
+2 when it could not check: the result or the scenario cannot be read or is not in its format, the \
+result's format_version is unknown, its moving threats' tracks are beyond the checker's work limit, \
+the report cannot be written, or the command line is wrong.";
+
+/// Exit status of the other commands.
+const EXIT_HELP_OTHER: &str = "Exit status: 0 on success; 1 on an error (bad input or option, a file that cannot \
+be read or written, standard output that cannot be written); 2 on a usage error.";
+
 /// Threat-aware path planning for fixed-wing UAVs.
 #[derive(Debug, Parser)]
-#[command(name = "uavplan", version, about, long_about = None)]
+#[command(name = "uavplan", version, about, long_about = None, after_help = EXIT_HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -82,6 +119,7 @@ struct CommonArgs {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Plan a mission and report the flown path.
+    #[command(after_help = EXIT_HELP_PLAN)]
     Plan {
         /// Preset name (see `uavplan scenarios`) or scenario file (.json or .toml).
         scenario: String,
@@ -96,7 +134,8 @@ enum Command {
         /// Write a self-contained animated view here (.html).
         #[arg(long)]
         html: Option<PathBuf>,
-        /// Interval of the result's `samples`, s.
+        /// Interval of the result's `samples`, s: in (0, 5] (the most `verify` checks
+        /// through), and at most 1 000 000 samples over the mission-time limit.
         #[arg(long, default_value_t = 1.0)]
         sample_s: f64,
         /// Print the result JSON on stdout instead of the summary.
@@ -129,11 +168,13 @@ enum Command {
         mission_end: MissionEndArg,
     },
     /// Make a scenario from other files.
+    #[command(after_help = EXIT_HELP_OTHER)]
     Import {
         #[command(subcommand)]
         command: ImportCommand,
     },
     /// Plan missions with every method (through-out, cross-gaps, detour) and compare them.
+    #[command(after_help = EXIT_HELP_PLAN)]
     Compare {
         /// Presets or scenario files.
         #[arg(required = true)]
@@ -146,13 +187,15 @@ enum Command {
         /// Write every result here (JSON).
         #[arg(long)]
         json: Option<PathBuf>,
-        /// Interval of the results' `samples`, s.
+        /// Interval of the results' `samples`, s: in (0, 5], and at most 1 000 000 samples.
         #[arg(long, default_value_t = 1.0)]
         sample_s: f64,
     },
     /// Check a result file against its scenario, independently of the planner.
     ///
-    /// Exit status 0 only when every check holds.
+    /// Exit status 0 only when every check holds, 1 when the result violates the scenario, 2
+    /// when it could not be checked.
+    #[command(after_help = EXIT_HELP_VERIFY)]
     Verify {
         /// Preset name or scenario file the result was planned for.
         scenario: String,
@@ -160,10 +203,11 @@ enum Command {
         result: PathBuf,
     },
     /// Fly many seeded variants of a scene in parallel and report the statistics.
+    #[command(after_help = EXIT_HELP_OTHER)]
     Montecarlo {
         /// Preset name or scenario file.
         scenario: String,
-        /// Number of variants.
+        /// Number of variants, at most 1 000 000.
         #[arg(long, default_value_t = 100)]
         runs: usize,
         /// Base seed (variant i uses seed + i).
@@ -183,6 +227,7 @@ enum Command {
         quiet: bool,
     },
     /// Time the planner on every preset (and, with --scaling, on growing random scenes).
+    #[command(after_help = EXIT_HELP_OTHER)]
     Bench {
         /// Runs per preset (the median is reported).
         #[arg(long, default_value_t = 5)]
@@ -203,8 +248,10 @@ enum Command {
         json: Option<PathBuf>,
     },
     /// List the built-in scenarios.
+    #[command(after_help = EXIT_HELP_OTHER)]
     Scenarios,
     /// Work with scenario files.
+    #[command(after_help = EXIT_HELP_OTHER)]
     Scenario {
         #[command(subcommand)]
         command: ScenarioCommand,
@@ -311,11 +358,24 @@ enum FormatArg {
 
 /// Runs the tool; errors are printed with their causes and give exit code 1.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // help, version and usage errors: clap's own exit status (0, or 2 for a usage error),
+    // but a help text that cannot be written is an error like any other output
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            return match e.print() {
+                Err(io) if io.kind() != std::io::ErrorKind::BrokenPipe => {
+                    errln!("error: cannot write to standard output: {io}");
+                    ExitCode::FAILURE
+                }
+                _ => ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(1)),
+            };
+        }
+    };
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            errln!("error: {e:#}");
             ExitCode::FAILURE
         }
     }
@@ -359,87 +419,87 @@ fn apply_overrides(mut s: Scenario, run: &CommonArgs) -> Result<Scenario> {
     Ok(s)
 }
 
-/// Plans and builds the result file.
-fn plan_result(s: &Scenario, method: Method, run: &CommonArgs, sample_s: f64) -> PlanResult {
-    let (motion, motion_name) = motion_model(run.threat_motion, s);
-    let options = PlanOptions { seed: run.seed, threat_motion: motion };
-    let plan = planner::plan(s, method, &options);
-    let m = metrics::evaluate(s, &plan.record);
-    let why = explain::explain(s, &m);
-    PlanResult::new(s, &plan, why, motion_name, &ResultOptions { sample_s, seed: run.seed })
+/// Checks `--sample-s` before planning `s`: within the range `verify` checks through, and at
+/// most [`report::result::MAX_SAMPLES`] samples over the longest flight the loop allows.
+fn check_sample_s(s: &Scenario, sample_s: f64) -> Result<()> {
+    anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
+    let longest_s = uavplan::sim::SimConfig::from_scenario(s, &PlanOptions::default()).max_mission_s;
+    report::result::check_sample_interval(sample_s, longest_s)
+        .with_context(|| format!("--sample-s {sample_s}: cannot sample `{}` so", s.name))
 }
 
-/// Statistics of a Monte Carlo batch.
-#[derive(Debug, serde::Serialize)]
-struct McStats {
-    collision_rate: f64,
-    arrival_rate: f64,
-    min_separation_km: [f64; 4],
-    flight_time_s: [f64; 4],
-    planning_time_ms: [f64; 4],
-    encounters: usize,
-    extra_time_on_encounters_s_median: f64,
-    reference_flight_time_s: f64,
-    wall_time_s: f64,
-    runs_per_second: f64,
+/// A planned result and the tool's own check of it.
+struct Checked {
+    result: PlanResult,
+    /// The violations when the result fails the check (the checks `verify` runs).
+    violations: Vec<uavplan::verify::Violation>,
+    /// Why the result could not be checked, when it could not.
+    unchecked: Option<String>,
 }
 
-/// `[min, p5, p50, p95]` and `[p5, p50, p95, max]` style summaries.
-fn spread_low(v: &[f64]) -> [f64; 4] {
-    use uavplan::montecarlo::quantile;
-    [quantile(v, 0.0), quantile(v, 0.05), quantile(v, 0.5), quantile(v, 0.95)]
-}
-
-fn spread_high(v: &[f64]) -> [f64; 4] {
-    use uavplan::montecarlo::quantile;
-    [quantile(v, 0.05), quantile(v, 0.5), quantile(v, 0.95), quantile(v, 1.0)]
-}
-
-fn montecarlo_stats(r: &uavplan::montecarlo::McReport) -> McStats {
-    let n = r.runs.len().max(1) as f64;
-    let sep: Vec<f64> = r.runs.iter().map(|x| x.min_separation_m / 1000.0).filter(|x| x.is_finite()).collect();
-    let flight: Vec<f64> = r.runs.iter().map(|x| x.flight_time_s).collect();
-    let plan: Vec<f64> = r.runs.iter().map(|x| x.planning_time_s * 1000.0).collect();
-    let extra: Vec<f64> = r.runs.iter().filter(|x| x.encounter).map(|x| x.extra_time_s).collect();
-    McStats {
-        collision_rate: r.runs.iter().filter(|x| x.collisions > 0).count() as f64 / n,
-        arrival_rate: r.runs.iter().filter(|x| x.reached_goal).count() as f64 / n,
-        min_separation_km: spread_low(&sep),
-        flight_time_s: spread_high(&flight),
-        planning_time_ms: spread_high(&plan),
-        encounters: extra.len(),
-        extra_time_on_encounters_s_median: uavplan::montecarlo::quantile(&extra, 0.5),
-        reference_flight_time_s: r.reference_flight_time_s,
-        wall_time_s: r.wall_time_s,
-        runs_per_second: r.runs.len() as f64 / r.wall_time_s.max(1e-9),
+impl Checked {
+    /// A one-line account of the failure, when the result fails its check.
+    fn failure(&self) -> Option<String> {
+        let first = self.violations.first()?;
+        Some(format!("{} violation(s) of the scenario, the first: {first}", self.violations.len()))
     }
 }
 
-fn montecarlo_text(
-    name: &str,
-    method: Method,
-    motion: &str,
-    cfg: &uavplan::montecarlo::McConfig,
-    s: &McStats,
-) -> String {
-    let f = |a: [f64; 4]| format!("{:.1} / {:.1} / {:.1} / {:.1}", a[0], a[1], a[2], a[3]);
-    let f3 = |a: [f64; 4]| format!("{:.3} / {:.3} / {:.3} / {:.3}", a[0], a[1], a[2], a[3]);
-    format!(
-        "{name} ({method}), {} runs, seeds {}..{}, threats: {motion}\n  collision rate:       {:.4}\n  arrival rate:         {:.4}\n  min separation km:    {} (min / p5 / p50 / p95)\n  flight time s:        {} (p5 / p50 / p95 / max)\n  planning time ms:     {} (p5 / p50 / p95 / max)\n  encounters:           {} (runs whose threat-free reference flight would collide)\n  extra time on them:   {:.1} s median, against the reference flight of {:.0} s\n  throughput:           {:.1} runs/s ({:.1} s wall)\n",
-        cfg.runs,
-        cfg.seed,
-        cfg.seed + cfg.runs as u64 - 1,
-        s.collision_rate,
-        s.arrival_rate,
-        f3(s.min_separation_km),
-        f(s.flight_time_s),
-        f(s.planning_time_ms),
-        s.encounters,
-        s.extra_time_on_encounters_s_median,
-        s.reference_flight_time_s,
-        s.runs_per_second,
-        s.wall_time_s
-    )
+/// Plans, builds the result file, and checks it with the library's checker before anything
+/// reports success. The explanation's search for a way around shares the run's budget.
+fn plan_result(s: &Scenario, method: Method, run: &CommonArgs, sample_s: f64) -> Result<Checked> {
+    let (motion, motion_name) = motion_model(run.threat_motion, s);
+    let options = PlanOptions { seed: run.seed, threat_motion: motion };
+    let started = std::time::Instant::now();
+    let plan = planner::plan(s, method, &options);
+    // exactly, now that the flight is known (a baseline's path may be longer than the loop's
+    // limit the first check assumed)
+    let flight_s = plan.record.trajectory.end_time_s() - plan.record.trajectory.start_time_s();
+    report::result::check_sample_interval(sample_s, flight_s).with_context(|| format!("--sample-s {sample_s}"))?;
+    let m = metrics::evaluate(s, &plan.record);
+    let why = explain::explain_until(s, &m, planner::deadline(started, s));
+    let mut result = PlanResult::new(s, &plan, why, motion_name, &ResultOptions { sample_s, seed: run.seed });
+    let (violations, unchecked) = match uavplan::verify::check_plan(s, &result) {
+        Ok(rep) => (rep.violations, None),
+        Err(e) => (Vec::new(), Some(e.to_string())),
+    };
+    if let Some(first) = violations.first() {
+        let n = violations.len();
+        result.notes.push(format!(
+            "the tool's own check of this result finds {n} violation(s) of the scenario, the first: {first}"
+        ));
+    }
+    Ok(Checked { result, violations, unchecked })
+}
+
+/// The summary of a result, headed by the failure of its check instead of by whether it
+/// reached the arrival circle.
+fn checked_summary(c: &Checked) -> String {
+    let text = summary::summary(&c.result);
+    let Some(fail) = c.failure() else {
+        return text;
+    };
+    let mut lines = text.lines();
+    lines.next();
+    let mut out = format!(
+        "{} ({}): FAILED the tool's own check of its result ({} violation(s) of the scenario)\n",
+        c.result.scenario,
+        c.result.method,
+        c.violations.len()
+    );
+    for l in lines {
+        out.push_str(l);
+        out.push('\n');
+    }
+    out.push_str(&format!("  check:         FAILED: {fail}\n"));
+    const SHOWN: usize = 10;
+    for v in c.violations.iter().take(SHOWN) {
+        out.push_str(&format!("    VIOLATION {v}\n"));
+    }
+    if c.violations.len() > SHOWN {
+        out.push_str(&format!("    … and {} more (uavplan verify lists them all)\n", c.violations.len() - SHOWN));
+    }
+    out
 }
 
 /// `MIN,MAX`.
@@ -455,6 +515,57 @@ fn check_plot_extension(path: &Path) -> Result<()> {
     match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
         Some("svg" | "png") => Ok(()),
         _ => anyhow::bail!("--plot {}: unsupported plot format; use a .svg or .png file", path.display()),
+    }
+}
+
+/// Exit status of `verify` when the result violates the scenario.
+const EXIT_VIOLATED: u8 = 1;
+/// Exit status of `verify` when the result could not be checked (and of a usage error).
+const EXIT_UNCHECKED: u8 = 2;
+/// Exit status of `plan` and `compare` when a planned result fails the tool's own check.
+const EXIT_CHECK_FAILED: u8 = 3;
+
+/// `uavplan verify`: 0 when every check holds, [`EXIT_VIOLATED`] when one does not; an error
+/// is "could not check".
+fn verify_command(name: &str, result: &Path, inputs: &mut Inputs) -> Result<ExitCode> {
+    let s = load(name, inputs)?;
+    let r = report::result::read(result)?;
+    // a geographic scenario planned with --origin is checked in the plane it was planned in
+    let s = match &r.origin {
+        Some(o) if o.source == "option" => s
+            .with_origin(GeoPoint::new(o.lat_deg, o.lon_deg))
+            .context("cannot place the scenario at the result's origin")?,
+        _ => s,
+    };
+    let rep = uavplan::verify::check_plan(&s, &r)
+        .with_context(|| format!("cannot check {} against `{name}`", result.display()))?;
+    let m = &rep.measured;
+    outln!(
+        "{}: {} samples; arrived {}; length {:.2} km; exposure {:.3} km; max depth {:.3} km; speed {:.1}–{:.1} km/h; accel {:.2}..{:.2} m/s²; turn ≤ {:.0}% of the bank limit",
+        result.display(),
+        r.samples.len(),
+        m.arrived,
+        m.length_km,
+        m.exposure_km,
+        m.max_depth_km,
+        m.speed_range_kmh.0,
+        m.speed_range_kmh.1,
+        m.accel_range_mps2.0,
+        m.accel_range_mps2.1,
+        100.0 * m.turn_ratio_max
+    )?;
+    if let Some(sep) = m.min_separation_km {
+        outln!("  closest approach to a moving threat's edge: {sep:.3} km")?;
+    }
+    if rep.ok() {
+        outln!("  all checks hold")?;
+        Ok(ExitCode::SUCCESS)
+    } else {
+        for v in &rep.violations {
+            outln!("  VIOLATION {v}")?;
+        }
+        outln!("  {} violation(s)", rep.violations.len())?;
+        Ok(ExitCode::from(EXIT_VIOLATED))
     }
 }
 
@@ -476,8 +587,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             firmware,
             mission_end,
         } => {
-            anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let s = apply_overrides(load(&scenario, &mut inputs)?, &run.common)?;
+            check_sample_s(&s, sample_s)?;
             // every check that can fail without planning comes first, so that a bad output
             // argument costs nothing and leaves nothing behind
             for p in out.iter().chain(plot.iter()).chain(html.iter()).chain(exports.iter()) {
@@ -514,25 +625,30 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     .map(PathBuf::as_path)
                     .collect::<Vec<_>>(),
             )?;
-            let result = plan_result(&s, run.method, &run.common, sample_s);
-            let text = serde_json::to_string_pretty(&result).context("cannot encode the result")?;
+            let checked = plan_result(&s, run.method, &run.common, sample_s)?;
+            let failure = checked.failure();
+            let result = &checked.result;
+            let text = serde_json::to_string_pretty(result).context("cannot encode the result")?;
             // all outputs are complete in temporary files before any is renamed into place
             let mut staged = Vec::new();
             if let Some(path) = &plot {
                 staged.push(Staged::with(&inputs, path, |tmp| {
-                    report::plot(&s, &result, tmp).with_context(|| format!("cannot draw {}", path.display()))
+                    report::plot(&s, result, tmp).with_context(|| format!("cannot draw {}", path.display()))
                 })?);
             }
             if let Some(path) = &out {
                 staged.push(Staged::bytes(&inputs, path, text.as_bytes())?);
             }
             if let Some(path) = &html {
-                staged.push(Staged::bytes(&inputs, path, report::html::html(&s, &result).as_bytes())?);
+                staged.push(Staged::bytes(&inputs, path, report::html::html(&s, result).as_bytes())?);
             }
             let mut export_notes = Vec::new();
             let mut export_warnings = Vec::new();
-            for (path, format) in exports.iter().zip(&formats) {
-                let e = export::export(&s, &result, *format, &export_options)
+            // a mission that fails its check is not exported for flight; the result, plot and
+            // view are still written, to show what went wrong
+            let exported: &[PathBuf] = if failure.is_some() { &[] } else { &exports };
+            for (path, format) in exported.iter().zip(&formats) {
+                let e = export::export(&s, result, *format, &export_options)
                     .with_context(|| format!("cannot export {}", path.display()))?;
                 staged.push(Staged::bytes(&inputs, path, e.text.as_bytes())?);
                 for n in e.notes {
@@ -550,49 +666,67 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 output.commit()?;
             }
             if json {
-                outln!("{text}");
+                outln!("{text}")?;
                 // stdout holds the JSON: what the crew must know goes to stderr
                 for n in &export_warnings {
-                    use std::io::Write as _;
-                    let _ = writeln!(std::io::stderr().lock(), "export WARNING: {n}");
+                    errln!("export WARNING: {n}");
                 }
             } else {
-                out!("{}", summary::summary(&result));
+                out!("{}", checked_summary(&checked))?;
                 if let Some(p) = &out {
-                    outln!("  result:        {}", p.display());
+                    outln!("  result:        {}", p.display())?;
                 }
                 if let Some(p) = &plot {
-                    outln!("  plot:          {}", p.display());
+                    outln!("  plot:          {}", p.display())?;
                 }
                 if let Some(p) = &html {
-                    outln!("  view:          {}", p.display());
+                    outln!("  view:          {}", p.display())?;
                 }
-                for (p, f) in exports.iter().zip(&formats) {
-                    outln!("  export:        {} ({})", p.display(), f.name());
+                for (p, f) in exported.iter().zip(&formats) {
+                    outln!("  export:        {} ({})", p.display(), f.name())?;
+                }
+                if failure.is_some() && !exports.is_empty() {
+                    outln!("  export:        none written: the result fails its check")?;
                 }
                 for n in &export_notes {
-                    outln!("  export note:   {n}");
+                    outln!("  export note:   {n}")?;
                 }
                 for n in &export_warnings {
-                    outln!("  export WARNING: {n}");
+                    outln!("  export WARNING: {n}")?;
                 }
+            }
+            if let Some(why) = &checked.unchecked {
+                errln!("warning: the result could not be checked: {why}");
+            }
+            if let Some(f) = failure {
+                errln!("error: the planned result fails the tool's own check: {f}");
+                return Ok(ExitCode::from(EXIT_CHECK_FAILED));
             }
             Ok(ExitCode::SUCCESS)
         }
         Command::Compare { scenarios, common, plot, json, sample_s } => {
-            anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let mut loaded = Vec::with_capacity(scenarios.len());
             for name in &scenarios {
-                loaded.push(apply_overrides(load(name, &mut inputs)?, &common)?);
+                let s = apply_overrides(load(name, &mut inputs)?, &common)?;
+                check_sample_s(&s, sample_s)?;
+                loaded.push(s);
             }
             for p in json.iter().chain(plot.iter()) {
                 inputs.check(p)?;
             }
             let mut comparisons = Vec::with_capacity(loaded.len());
+            let mut failures = 0;
             for s in &loaded {
-                let results = Method::ALL.iter().map(|m| plan_result(s, *m, &common, sample_s)).collect();
-                let c = Comparison { scenario: s.name.clone(), results };
-                out!("{}", compare::table(&c));
+                let checked =
+                    Method::ALL.iter().map(|m| plan_result(s, *m, &common, sample_s)).collect::<Result<Vec<_>>>()?;
+                let failed: Vec<Option<String>> = checked.iter().map(Checked::failure).collect();
+                failures += failed.iter().flatten().count();
+                for c in checked.iter().filter_map(|c| c.unchecked.as_ref().map(|w| (c.result.method.as_str(), w))) {
+                    errln!("warning: the {} result could not be checked: {}", c.0, c.1);
+                }
+                let c =
+                    Comparison { scenario: s.name.clone(), results: checked.into_iter().map(|c| c.result).collect() };
+                out!("{}", compare::table_checked(&c, &failed))?;
                 comparisons.push(c);
             }
             if let Some(path) = &json {
@@ -600,7 +734,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     CompareFile { format_version: compare::COMPARE_FORMAT_VERSION, comparisons: comparisons.clone() };
                 let text = serde_json::to_string_pretty(&file).context("cannot encode the results")?;
                 write_atomic(&inputs, path, text.as_bytes())?;
-                outln!("results: {}", path.display());
+                outln!("results: {}", path.display())?;
             }
             if let Some(path) = &plot {
                 let scenes: Vec<(&Scenario, &[PlanResult])> =
@@ -608,55 +742,25 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 write_atomic_with(&inputs, path, |tmp| {
                     report::plot_compare(&scenes, tmp).with_context(|| format!("cannot draw {}", path.display()))
                 })?;
-                outln!("plot:    {}", path.display());
+                outln!("plot:    {}", path.display())?;
+            }
+            if failures > 0 {
+                errln!("error: {failures} planned result(s) fail the tool's own check (rows marked FAILED)");
+                return Ok(ExitCode::from(EXIT_CHECK_FAILED));
             }
             Ok(ExitCode::SUCCESS)
         }
         Command::Verify { scenario: name, result } => {
-            let s = load(&name, &mut inputs)?;
-            let text = std::fs::read_to_string(&result).with_context(|| format!("cannot read {}", result.display()))?;
-            let r: PlanResult = serde_json::from_str(&text)
-                .with_context(|| format!("{} is not a result file in the documented format", result.display()))?;
-            // a geographic scenario planned with --origin is checked in the plane it was planned in
-            let s = match &r.origin {
-                Some(o) if o.source == "option" => s
-                    .with_origin(GeoPoint::new(o.lat_deg, o.lon_deg))
-                    .context("cannot place the scenario at the result's origin")?,
-                _ => s,
-            };
-            let mut rep = uavplan::verify::verify(s.file(), &r);
-            rep.violations.extend(uavplan::verify::verify_geo(s.frame(), &r));
-            let m = &rep.measured;
-            outln!(
-                "{}: {} samples; arrived {}; length {:.2} km; exposure {:.3} km; max depth {:.3} km; speed {:.1}–{:.1} km/h; accel {:.2}..{:.2} m/s²; turn ≤ {:.0}% of the bank limit",
-                result.display(),
-                r.samples.len(),
-                m.arrived,
-                m.length_km,
-                m.exposure_km,
-                m.max_depth_km,
-                m.speed_range_kmh.0,
-                m.speed_range_kmh.1,
-                m.accel_range_mps2.0,
-                m.accel_range_mps2.1,
-                100.0 * m.turn_ratio_max
-            );
-            if let Some(sep) = m.min_separation_km {
-                outln!("  closest approach to a moving threat's edge: {sep:.3} km");
-            }
-            if rep.ok() {
-                outln!("  all checks hold");
-                Ok(ExitCode::SUCCESS)
-            } else {
-                for v in &rep.violations {
-                    outln!("  VIOLATION {v}");
-                }
-                outln!("  {} violation(s)", rep.violations.len());
-                Ok(ExitCode::FAILURE)
-            }
+            // 1 means "the result violates the scenario": anything that stops the check,
+            // down to a report that cannot be written, is 2, "could not check"
+            Ok(verify_command(&name, &result, &mut inputs).unwrap_or_else(|e| {
+                errln!("error: {e:#}");
+                ExitCode::from(EXIT_UNCHECKED)
+            }))
         }
         Command::Montecarlo { scenario: name, runs, seed, method, threat_motion, json, quiet } => {
-            anyhow::ensure!(runs > 0, "--runs: must be > 0");
+            use uavplan::montecarlo::MAX_RUNS;
+            anyhow::ensure!((1..=MAX_RUNS).contains(&runs), "--runs: must be in [1, {MAX_RUNS}], got {runs}");
             let s = load(&name, &mut inputs)?;
             if let Some(p) = &json {
                 inputs.check(p)?;
@@ -673,28 +777,21 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 indicatif::ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} runs, {per_sec}, eta {eta}")
                     .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
             );
-            let report = uavplan::montecarlo::run(&s, &cfg, &|| bar.inc(1));
-            bar.finish_and_clear();
-            let stats = montecarlo_stats(&report);
-            out!("{}", montecarlo_text(&s.name, method, motion_name, &cfg, &stats));
-            if let Some(p) = &json {
-                let doc = serde_json::json!({
-                    "scenario": s.name,
-                    "method": method.name(),
-                    "threat_motion": motion_name,
-                    "runs": runs,
-                    "seed": seed,
-                    "summary": stats,
-                    "reference_flight_time_s": report.reference_flight_time_s,
-                    "variants": report.runs,
-                });
-                write_atomic(&inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
-                outln!("  json:                 {}", p.display());
-            }
+            let text = montecarlo::run(&s, &cfg, motion_name, json.as_deref(), &inputs, &bar)?;
+            out!("{text}")?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench { runs, scaling, montecarlo, spread, json } => {
-            anyhow::ensure!(runs > 0, "--runs: must be > 0");
+            // each count is a loop of whole plans: far above any useful figure, far below an
+            // allocation that overflows
+            const MAX_BENCH_RUNS: usize = 10_000;
+            anyhow::ensure!(
+                (1..=MAX_BENCH_RUNS).contains(&runs),
+                "--runs: must be in [1, {MAX_BENCH_RUNS}], got {runs}"
+            );
+            anyhow::ensure!(spread <= MAX_BENCH_RUNS, "--spread: must be at most {MAX_BENCH_RUNS}, got {spread}");
+            let max_mc = uavplan::montecarlo::MAX_RUNS;
+            anyhow::ensure!(montecarlo <= max_mc, "--montecarlo: must be at most {max_mc}, got {montecarlo}");
             if let Some(p) = &json {
                 inputs.check(p)?;
             }
@@ -710,7 +807,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 "horizon max",
                 "evals/h",
                 "peak MB"
-            );
+            )?;
             for r in &rows {
                 outln!(
                     "{:<13} {:>8} {:>10.1} {:>9} {:>8} {:>11.3} {:>11.3} {:>10.1} {:>8}",
@@ -723,11 +820,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     r.horizon_max_ms,
                     r.evaluations_per_horizon,
                     r.peak_mb.map_or("-".into(), |m| format!("{m:.1}"))
-                );
+                )?;
             }
             let mut sweeps = Vec::new();
             if scaling {
-                outln!("\nscaling: random circles and sectors, one per 2500 km², mission along y = 0");
+                outln!("\nscaling: random circles and sectors, one per 2500 km², mission along y = 0")?;
                 outln!(
                     "{:>8} {:>12} {:>11} {:>10} {:>9} {:>11} {:>8}",
                     "threats",
@@ -737,7 +834,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     "horizons",
                     "horizon ms",
                     "reached"
-                );
+                )?;
                 let mut cases: Vec<(usize, f64)> = [10usize, 100, 1_000, 10_000].iter().map(|&n| (n, 300.0)).collect();
                 cases.extend([(100usize, 100.0), (1_000, 1_000.0), (10_000, 3_000.0)]);
                 for (n, km) in cases {
@@ -752,7 +849,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         pt.horizons,
                         pt.horizon_median_ms,
                         pt.reached_goal
-                    );
+                    )?;
                     sweeps.push(pt);
                 }
             }
@@ -761,7 +858,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 outln!(
                     "\nspread: {spread} variants, start heading turned by up to {:.4}°",
                     ((spread / 2) as f64 * uavplan::bench::SPREAD_STEP_RAD).to_degrees()
-                );
+                )?;
                 outln!(
                     "{:<13} {:>10} {:>8} {:>10} {:>9} {:>9} {:>9}",
                     "scenario",
@@ -771,7 +868,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     "C min",
                     "C median",
                     "C max"
-                );
+                )?;
                 for name in ["static-1", "static-2"] {
                     let s = scenario::resolve(name).context("a preset failed to load")?;
                     let sp = uavplan::bench::spread(&s, spread);
@@ -784,7 +881,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         sp.cost_km[0],
                         sp.cost_km[1],
                         sp.cost_km[2]
-                    );
+                    )?;
                     spreads.push(sp);
                 }
             }
@@ -800,13 +897,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     m.runs_per_s,
                     m.collisions,
                     m.arrival_rate
-                );
+                )?;
                 Some(m)
             } else {
                 None
             };
             let targets = uavplan::bench::targets(&rows, mc.as_ref());
-            outln!("\ntargets");
+            outln!("\ntargets")?;
             for t in &targets {
                 outln!(
                     "  {:<40} {:>9.2} {:<2} (limit {} {}) {}",
@@ -816,7 +913,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     t.limit,
                     t.unit,
                     if t.met { "met" } else { "MISSED" }
-                );
+                )?;
             }
             if let Some(p) = &json {
                 let doc = serde_json::json!({"presets": rows, "scaling": sweeps, "spread": spreads, "runs": runs, "montecarlo": mc, "targets": targets});
@@ -861,9 +958,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 match &out {
                     Some(p) => {
                         write_atomic(&inputs, p, format!("{doc}\n").as_bytes())?;
-                        eprintln!("scenario: {}", p.display());
+                        errln!("scenario: {}", p.display());
                     }
-                    None => outln!("{doc}"),
+                    None => outln!("{doc}")?,
                 }
                 Ok(ExitCode::SUCCESS)
             }
@@ -871,30 +968,30 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Scenarios => {
             for p in scenario::PRESETS {
                 let s = p.load().with_context(|| format!("preset {} is broken", p.name))?;
-                outln!("{:<12} {}", p.name, s.description.unwrap_or_default());
+                outln!("{:<12} {}", p.name, s.description.unwrap_or_default())?;
             }
             Ok(ExitCode::SUCCESS)
         }
         Command::Scenario { command } => match command {
             ScenarioCommand::Show { scenario: name, format } => {
                 if let (Some(p), FormatArg::Toml) = (scenario::preset(&name), format) {
-                    out!("{}", p.source);
+                    out!("{}", p.source)?;
                     return Ok(ExitCode::SUCCESS);
                 }
                 let s = load(&name, &mut inputs)?;
                 // a geographic scenario is shown as written, not as its projection
                 match (format, s.source_document()) {
                     (FormatArg::Toml, Some(doc)) => {
-                        out!("{}", toml::to_string_pretty(doc).context("cannot encode TOML")?)
+                        out!("{}", toml::to_string_pretty(doc).context("cannot encode TOML")?)?
                     }
                     (FormatArg::Json, Some(doc)) => {
-                        outln!("{}", serde_json::to_string_pretty(doc).context("cannot encode JSON")?)
+                        outln!("{}", serde_json::to_string_pretty(doc).context("cannot encode JSON")?)?
                     }
                     (FormatArg::Toml, None) => {
-                        out!("{}", toml::to_string_pretty(s.file()).context("cannot encode TOML")?)
+                        out!("{}", toml::to_string_pretty(s.file()).context("cannot encode TOML")?)?
                     }
                     (FormatArg::Json, None) => {
-                        outln!("{}", serde_json::to_string_pretty(s.file()).context("cannot encode JSON")?)
+                        outln!("{}", serde_json::to_string_pretty(s.file()).context("cannot encode JSON")?)?
                     }
                 }
                 Ok(ExitCode::SUCCESS)
@@ -912,21 +1009,21 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     s.goal.center_m.x / 1e3,
                     s.goal.center_m.y / 1e3,
                     s.goal.radius_m / 1e3
-                );
+                )?;
                 let inside: Vec<usize> = (0..field.len())
                     .filter(|&k| field.shape(k).contains(s.start.position_m))
                     .map(|k| field.id(k))
                     .collect();
                 if !inside.is_empty() {
-                    println!(
+                    outln!(
                         "  the start lies inside threats {inside:?}: allowed; the planner leaves by the cheapest way"
-                    );
+                    )?;
                 }
                 if s.goal.contains(s.start.position_m) {
-                    println!("  the start lies inside the arrival circle: the mission is complete before it starts");
+                    outln!("  the start lies inside the arrival circle: the mission is complete before it starts")?;
                 }
                 if let Some(ids) = explain::goal_cover(&s, &field) {
-                    outln!("  the arrival circle is covered by threats {ids:?}: every way in crosses a threat");
+                    outln!("  the arrival circle is covered by threats {ids:?}: every way in crosses a threat")?;
                 }
                 Ok(ExitCode::SUCCESS)
             }

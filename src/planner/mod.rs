@@ -133,7 +133,7 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes() }
         }
         Method::GreedyVo => {
-            let mut pilot = greedy::GreedyVo::new(scenario);
+            let mut pilot = greedy::GreedyVo::with_deadline(scenario, deadline(started, scenario));
             // one decision a second: bounded by the mission-time limit, not the horizon count
             let config = SimConfig { max_horizons: (config.max_mission_s / greedy::STEP_S) as usize + 1, ..config };
             let mut record = sim::run(scenario, &mut pilot, &config, started);
@@ -141,10 +141,11 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             Plan { method, record, route: None, notes: Vec::new() }
         }
         Method::Detour | Method::CrossGaps => {
+            let until = deadline(started, scenario);
             let path = if method == Method::Detour {
-                baseline::detour::plan(scenario)
+                baseline::detour::plan_until(scenario, until)
             } else {
-                baseline::cross_gaps::plan(scenario)
+                baseline::cross_gaps::plan_until(scenario, until)
             };
             fly_baseline(scenario, method, path, config, started)
         }
@@ -164,7 +165,7 @@ fn fly_baseline(
     let duration_s = path.segments.last().map_or(0.0, crate::geometry::TimedBezier::t1_s);
     config.max_horizons = usize::MAX;
     config.max_wall_s = f64::INFINITY;
-    config.max_mission_s = config.max_mission_s.max(duration_s + 60.0);
+    config.max_mission_s = config.max_mission_s.max(duration_s + 60.0).min(sim::MAX_MISSION_S);
     // the scripted pilot ignores moving threats: replanning on a predicted conflict or a risk
     // would only repeat its plan (tracks, separation and collisions are still recorded)
     config.check_interval_s = f64::INFINITY;

@@ -32,13 +32,20 @@ pub const MAX_TOTAL_VERTICES: usize = 100_000;
 pub const MAX_COORDINATE_KM: f64 = 10_000.0;
 /// Largest radius of a threat or of the arrival circle, km.
 pub const MAX_RADIUS_KM: f64 = 5_000.0;
+/// Slowest airspeed a vehicle's speed range may start at, km/h. The slowest fixed wings
+/// (ultralights, hand-launched UAVs) stall at 20–30 km/h; below 10 km/h a file holds a
+/// unit mistake, not an aircraft, and the work that scales with the flight (route points,
+/// world steps, samples) per km flown grows without bound: `[1e-9, 2e-9]` km/h asked for
+/// route points a hundred-millionth of a metre apart and ran out of memory.
+pub const MIN_SPEED_KMH: f64 = 10.0;
 /// Largest absolute angle (headings, sector axes), degrees: one turn either way is enough
 /// to write any direction; a larger value is almost certainly a unit mistake (radians × 1000?).
 pub const MAX_ANGLE_DEG: f64 = 360.0;
 
 /// Largest scenario file read, bytes (64 MiB): far above any scenario within the other
-/// limits, and small enough that a wrong path (a disk image, a log) fails at once instead of
-/// filling the memory.
+/// limits, and small enough that a wrong path (a disk image, a log, `/dev/zero`) fails at
+/// once instead of filling the memory. Reading stops one byte past it whatever size the file
+/// reports: a device or a pipe reports none.
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
 
 /// One problem found in a scenario: the field's path and what is wrong with it.
@@ -76,6 +83,13 @@ pub enum ScenarioError {
         path: String,
         /// Its size.
         bytes: u64,
+    },
+    /// A device, pipe or growing file gave more than [`MAX_FILE_BYTES`] when read (it reported
+    /// no size, or a smaller one): most likely not a scenario.
+    #[error("{path} holds more than the limit of {} MiB for an input file (reading stopped there)", MAX_FILE_BYTES >> 20)]
+    TooLong {
+        /// File that was refused.
+        path: String,
     },
     /// The file is empty.
     #[error("the file is empty; expected a scenario (see docs/formats.md)")]
@@ -284,18 +298,28 @@ fn with_hint(text: &str, message: String) -> String {
 }
 
 /// Reads an input file as text: refused when over [`MAX_FILE_BYTES`] (most likely not what
-/// the user meant to give) or not UTF-8.
+/// the user meant to give) or not UTF-8. At most one byte past the limit is ever read.
 ///
 /// # Errors
-/// [`ScenarioError::Io`], [`ScenarioError::TooLarge`], or [`ScenarioError::Parse`] for bytes
+/// [`ScenarioError::Io`], [`ScenarioError::TooLarge`] (by the size the file reports),
+/// [`ScenarioError::TooLong`] (by what reading gave), or [`ScenarioError::Parse`] for bytes
 /// that are not UTF-8.
 pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    use std::io::Read;
     let io = |source| ScenarioError::Io { path: path.display().to_string(), source };
-    let size = std::fs::metadata(path).map_err(io)?.len();
+    let file = std::fs::File::open(path).map_err(io)?;
+    // a regular file that says it is too large is refused without reading it
+    let size = file.metadata().map_err(io)?.len();
     if size > MAX_FILE_BYTES {
         return Err(ScenarioError::TooLarge { path: path.display().to_string(), bytes: size });
     }
-    let bytes = std::fs::read(path).map_err(io)?;
+    // the reported size is 0 for devices and pipes (`/dev/zero`): read at most one byte past
+    // the limit whatever it said
+    let mut bytes = Vec::with_capacity(usize::try_from(size).unwrap_or(0));
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(ScenarioError::TooLong { path: path.display().to_string() });
+    }
     String::from_utf8(bytes).map_err(|e| ScenarioError::Parse {
         format: "text",
         path: ".".into(),
@@ -478,6 +502,15 @@ fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         } else if smax > 2000.0 {
             ck.fail("vehicle.speed_kmh[1]", format!("must be ≤ 2000 km/h, got {}", num(smax)));
             vehicle_ok = false;
+        } else if smin < MIN_SPEED_KMH {
+            ck.fail(
+                "vehicle.speed_kmh[0]",
+                format!(
+                    "must be ≥ {MIN_SPEED_KMH} km/h (no fixed wing flies slower; is the unit km/h?), got {}",
+                    num(smin)
+                ),
+            );
+            vehicle_ok = false;
         }
     } else {
         vehicle_ok = false;
@@ -554,9 +587,17 @@ fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         if !fence.contains(start_pos) {
             ck.fail("fence", "the start position lies outside the fence");
         }
-        let reach = fence.halfplanes().iter().all(|(n, c)| n.dot(goal.center_m) - goal.radius_m <= *c);
-        if !reach {
-            ck.fail("fence", "the arrival circle lies wholly outside the fence");
+        // exactly: a test per half-plane misses a corner that stops short of the circle
+        let gap_m = fence.distance_m(goal.center_m);
+        if gap_m >= goal.radius_m {
+            ck.fail(
+                "fence",
+                format!(
+                    "the arrival circle lies wholly outside the fence: its centre is {:.3} km from the fence, its radius {:.3} km",
+                    gap_m / 1000.0,
+                    goal.radius_m / 1000.0
+                ),
+            );
         }
     }
 
@@ -827,17 +868,37 @@ fn simple_polygon_problem(ring: &[Vec2]) -> Option<String> {
         }
     }
     let seg = |i: usize| (ring[i], ring[(i + 1) % n]);
+    // Each edge is tested against the edges whose boxes meet its own, found in an R-tree:
+    // the same first pair (i, j) as testing every pair, in O(n log n) for the usual ring
+    // instead of n², which took seconds on a scenario of 20 polygons of 5 000 vertices.
+    let tree: rstar::RTree<rstar::primitives::GeomWithData<rstar::primitives::Rectangle<[f64; 2]>, usize>> =
+        rstar::RTree::bulk_load(
+            (0..n)
+                .map(|i| {
+                    let (a, b) = seg(i);
+                    let r = rstar::primitives::Rectangle::from_corners(
+                        [a.x.min(b.x), a.y.min(b.y)],
+                        [a.x.max(b.x), a.y.max(b.y)],
+                    );
+                    rstar::primitives::GeomWithData::new(r, i)
+                })
+                .collect(),
+        );
     for i in 0..n {
-        for j in i + 1..n {
+        let (a, b) = seg(i);
+        let env = rstar::AABB::from_corners([a.x.min(b.x), a.y.min(b.y)], [a.x.max(b.x), a.y.max(b.y)]);
+        let first = tree
+            .locate_in_envelope_intersecting(&env)
+            .map(|e| e.data)
             // adjacent edges share a vertex and are allowed to touch there
-            if j == i + 1 || (i == 0 && j == n - 1) {
-                continue;
-            }
-            let (a, b) = seg(i);
-            let (c, d) = seg(j);
-            if segments_intersect(a, b, c, d) {
-                return Some(format!("polygon is not simple: edges {i} and {j} cross"));
-            }
+            .filter(|&j| j > i && !(j == i + 1 || (i == 0 && j == n - 1)))
+            .filter(|&j| {
+                let (c, d) = seg(j);
+                segments_intersect(a, b, c, d)
+            })
+            .min();
+        if let Some(j) = first {
+            return Some(format!("polygon is not simple: edges {i} and {j} cross"));
         }
     }
     // after the crossing test, so that a figure-eight, whose two halves cancel, is called

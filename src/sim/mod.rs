@@ -28,6 +28,13 @@ use crate::trajectory::Trajectory;
 use crate::vehicle::VehicleState;
 use std::time::{Duration, Instant};
 
+/// Longest mission the closed loop flies, s (about 5.8 days, longer than any fixed wing
+/// but the solar ones stays up): the mission-time limit is three area diagonals at the
+/// slowest speed plus 10 minutes, but never more than this. It bounds everything that grows
+/// with the flight time (world steps, samples, tracks), and `verify` refuses a result whose
+/// times go beyond it.
+pub const MAX_MISSION_S: f64 = 500_000.0;
+
 /// Ticks between checks of the wall-time budget while flying a plan.
 const WALL_CHECK_TICKS: u64 = 256;
 
@@ -114,7 +121,8 @@ pub struct SimConfig {
     pub max_horizons: usize,
     /// Most planning wall time, s.
     pub max_wall_s: f64,
-    /// Longest mission, s of flight.
+    /// Longest mission, s of flight (at most [`MAX_MISSION_S`] as [`SimConfig::from_scenario`]
+    /// sets it).
     pub max_mission_s: f64,
     /// Seed of random threat manoeuvres.
     pub seed: u64,
@@ -144,7 +152,7 @@ impl SimConfig {
             dt_s: s.planner.world_step_s,
             max_horizons: s.planner.max_horizons,
             max_wall_s: s.planner.max_planning_time_s,
-            max_mission_s: 3.0 * span / s.vehicle.speed_min_mps + 600.0,
+            max_mission_s: (3.0 * span / s.vehicle.speed_min_mps + 600.0).min(MAX_MISSION_S),
             seed: options.seed,
             threat_motion: options.threat_motion.unwrap_or(MotionModel::ConstantVelocity),
             sensing_range_m: s.sensing_range_m,
@@ -483,9 +491,12 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
         if replan_due(replan_at, t, dt) && trigger.is_none() {
             trigger = Some(Trigger::SegmentEnd);
         }
-        // the budget is also checked between horizons, in case one horizon is flown for many ticks
+        // the budget is also checked between horizons, in case one horizon is flown for many
+        // ticks: every WALL_CHECK_TICKS ticks, and at every tick with moving threats, whose
+        // ticks cost work per threat (a clock reading is nothing beside 10 000 of them)
         let out_of_time = |started: Instant| started.elapsed().as_secs_f64() > config.max_wall_s;
-        if trigger.is_none() && k % WALL_CHECK_TICKS == 0 && out_of_time(started) {
+        let check_wall = k % WALL_CHECK_TICKS == 0 || !tracks.is_empty();
+        if trigger.is_none() && check_wall && out_of_time(started) {
             if let Some(first) = plan.first() {
                 commit(&mut record.trajectory, &plan, first.t0_s, t);
             }
