@@ -165,8 +165,8 @@ fn unknown_top_level_field() {
 fn unknown_field_in_start() {
     bad_toml(
         "speed_kmh = 125.0",
-        "speed_kmh = 125.0\naltitude_m = 300",
-        &["TOML error: start.altitude_m: unknown field"],
+        "speed_kmh = 125.0\naltitude_ft = 300",
+        &["TOML error: start.altitude_ft: unknown field"],
     );
 }
 

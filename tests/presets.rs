@@ -50,13 +50,15 @@ fn every_preset_round_trips_through_its_file() {
             Some(doc) => serde_json::to_string(doc).expect("encode"),
             None => serde_json::to_string(s.file()).expect("encode"),
         };
-        let back = scenario::from_str(&json, scenario::Format::Json).expect("decode");
+        // DEMs are named relative to the preset files' directory
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let back = scenario::from_str_in_dir(&json, scenario::Format::Json, &dir).expect("decode");
         assert_eq!(back, s, "{}", p.name);
         let toml = match s.source_document() {
             Some(doc) => toml::to_string(doc).expect("encode"),
             None => toml::to_string(s.file()).expect("encode"),
         };
-        let back = scenario::from_str(&toml, scenario::Format::Toml).expect("decode");
+        let back = scenario::from_str_in_dir(&toml, scenario::Format::Toml, &dir).expect("decode");
         assert_eq!(back, s, "{}", p.name);
     }
 }

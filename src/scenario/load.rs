@@ -153,12 +153,22 @@ pub enum Format {
     Toml,
 }
 
-/// Parses and validates scenario text.
+/// Parses and validates scenario text; a DEM it names is looked for relative to the
+/// working directory.
 ///
 /// # Errors
 /// [`ScenarioError::Empty`], [`ScenarioError::Parse`] or [`ScenarioError::Invalid`].
 pub fn from_str(text: &str, format: Format) -> Result<Scenario, ScenarioError> {
     from_str_in(text, format, &TerrainSource::Dir(PathBuf::from(".")))
+}
+
+/// As [`from_str`], with a DEM the text names looked for relative to `dir` (where the text's
+/// file would live), the way [`from_path`] reads it.
+///
+/// # Errors
+/// As [`from_str`].
+pub fn from_str_in_dir(text: &str, format: Format, dir: &Path) -> Result<Scenario, ScenarioError> {
+    from_str_in(text, format, &TerrainSource::Dir(dir.to_path_buf()))
 }
 
 /// As [`from_str`], with the DEM looked for in `source`.

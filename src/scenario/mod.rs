@@ -19,7 +19,7 @@ pub use import::{AREA_MARGIN_FRACTION, AREA_MARGIN_MIN_KM, ImportError, ImportSe
 pub use load::{
     FieldProblem, Format, MAX_ANGLE_DEG, MAX_AREA_SIDE_KM, MAX_COORDINATE_KM, MAX_FILE_BYTES, MAX_POLYGON_VERTICES,
     MAX_RADIUS_KM, MAX_THREAT_SPEED_KMH, MAX_THREATS, MAX_TOTAL_VERTICES, ScenarioError, from_file, from_path,
-    from_str, read_text, resolve,
+    from_str, from_str_in_dir, read_text, resolve,
 };
 
 use crate::airspace::Airspace;
@@ -237,7 +237,7 @@ impl PlannerSettings {
 }
 
 /// A validated scenario in SI units.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Scenario {
     /// Name.
     pub name: String,
@@ -275,6 +275,51 @@ pub struct Scenario {
     pub(crate) frame: LocalFrame,
     /// The document as written, when it was geographic (its `file` is then the projection).
     pub(crate) source: Option<serde_json::Value>,
+}
+
+/// Two scenarios are equal when they describe the same flight: where the DEM was read
+/// from (a directory or the compiled-in presets) is not part of that, the DEM itself is.
+impl PartialEq for Scenario {
+    fn eq(&self, other: &Self) -> bool {
+        // destructured so that a new field cannot be forgotten here
+        let Scenario {
+            name,
+            description,
+            area,
+            fence,
+            start,
+            goal,
+            vehicle,
+            sensing_range_m,
+            threats,
+            threat_motion,
+            planner,
+            vertical,
+            terrain,
+            airspace,
+            terrain_source: _,
+            file,
+            frame,
+            source,
+        } = self;
+        *name == other.name
+            && *description == other.description
+            && *area == other.area
+            && *fence == other.fence
+            && *start == other.start
+            && *goal == other.goal
+            && *vehicle == other.vehicle
+            && *sensing_range_m == other.sensing_range_m
+            && *threats == other.threats
+            && *threat_motion == other.threat_motion
+            && *planner == other.planner
+            && *vertical == other.vertical
+            && *terrain == other.terrain
+            && *airspace == other.airspace
+            && *file == other.file
+            && *frame == other.frame
+            && *source == other.source
+    }
 }
 
 impl Scenario {
