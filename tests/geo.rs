@@ -399,10 +399,25 @@ fn check_plan(text: &str, s: &Scenario, r: &PlanResult, o: &ExportOptions) {
 }
 
 /// Checks a CSV export with the `csv` crate.
-fn check_csv(text: &str, r: &PlanResult) {
+fn check_csv(text: &str, r: &PlanResult, level_amsl_m: f64) {
     let mut rd = csv::Reader::from_reader(text.as_bytes());
     let header: Vec<String> = rd.headers().expect("header").iter().map(str::to_string).collect();
-    assert_eq!(header, ["t_s", "x_km", "y_km", "lat_deg", "lon_deg", "speed_kmh", "heading_deg", "course_deg"]);
+    // the columns the format started with, then the altitudes (issue 14)
+    assert_eq!(
+        header,
+        [
+            "t_s",
+            "x_km",
+            "y_km",
+            "lat_deg",
+            "lon_deg",
+            "speed_kmh",
+            "heading_deg",
+            "course_deg",
+            "altitude_m",
+            "ground_m"
+        ]
+    );
     let rows: Vec<csv::StringRecord> = rd.records().map(|x| x.expect("row")).collect();
     assert_eq!(rows.len(), r.samples.len());
     for (row, s) in rows.iter().zip(&r.samples) {
@@ -411,6 +426,9 @@ fn check_csv(text: &str, r: &PlanResult) {
         assert!((f(1) - s.x_km).abs() < 1e-6 && (f(2) - s.y_km).abs() < 1e-6);
         assert!((f(3) - s.lat_deg.expect("lat")).abs() < 1e-7 && (f(4) - s.lon_deg.expect("lon")).abs() < 1e-7);
         assert!((0.0..360.0).contains(&f(7)));
+        // planned in the plane: the height the .plan and the KML fly, over unknown ground
+        assert!((f(8) - level_amsl_m).abs() < 1e-3, "altitude_m {}", f(8));
+        assert!(row[9].is_empty(), "no terrain, no ground_m");
     }
 }
 
@@ -422,12 +440,13 @@ fn check_exports(s: &Scenario, r: &PlanResult, source: Option<&geojson::FeatureC
         home_altitude_m: 45.0,
         firmware: Firmware::Ardupilot,
         mission_end: MissionEnd::Loiter,
+        ..ExportOptions::default()
     };
     let text = |f| export(s, r, f, &o).expect("export").text;
     check_geojson(&text(ExportFormat::GeoJson), s, r, source);
     check_kml(&text(ExportFormat::Kml), s, r, o.home_altitude_m + o.altitude_m);
     check_plan(&text(ExportFormat::QgcPlan), s, r, &o);
-    check_csv(&text(ExportFormat::Csv), r);
+    check_csv(&text(ExportFormat::Csv), r, o.home_altitude_m + o.altitude_m);
 }
 
 #[test]

@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use uavplan::geo::GeoPoint;
 use uavplan::planner::{self, Method, PlanOptions};
-use uavplan::report::export::{self, ExportFormat, ExportOptions, Firmware, MissionEnd};
+use uavplan::report::export::{self, AltitudeFrame, ExportFormat, ExportOptions, Firmware, MissionEnd};
 use uavplan::report::{self, CompareFile, Comparison, PlanResult, ResultOptions, compare, explain, summary};
 use uavplan::scenario::{self, Scenario};
 use uavplan::sim::metrics;
@@ -111,15 +111,22 @@ enum Command {
         /// what it clears.
         #[arg(long, default_value_t = 1.0)]
         waypoint_spacing_km: f64,
-        /// Flight altitude above home (the start) in .plan and .kml exports, m: the .plan
-        /// writes it relative to home, the .kml as an absolute altitude (home altitude plus
-        /// this, above mean sea level), so both put the path at the same height.
+        /// Flight altitude above home (the start) in .plan and .kml exports of a scenario
+        /// planned in the plane, m: the .plan writes it relative to home, the .kml as an
+        /// absolute altitude (home altitude plus this, above mean sea level), so both put the
+        /// path at the same height. Where altitude is planned (terrain, threats with floors or
+        /// ceilings, radars) the exports carry the planned altitudes instead.
         #[arg(long, default_value_t = 100.0)]
         altitude_m: f64,
         /// Altitude of the home position (the start) above mean sea level in .plan and
-        /// .kml exports, m.
+        /// .kml exports, m (with terrain, home is on the DEM's ground instead).
         #[arg(long, default_value_t = 0.0)]
         home_altitude_m: f64,
+        /// Altitude reference of a .plan's waypoints where altitude is planned: amsl (above
+        /// mean sea level, MAV_FRAME_GLOBAL) or terrain (above the DEM's ground under each
+        /// waypoint, MAV_FRAME_GLOBAL_TERRAIN_ALT; needs terrain in the scenario).
+        #[arg(long, value_enum, default_value = "amsl")]
+        altitude_frame: AltitudeFrameArg,
         /// Autopilot a .plan export is for (its `firmwareType`).
         #[arg(long, value_enum, default_value = "px4")]
         firmware: FirmwareArg,
@@ -262,6 +269,24 @@ enum ImportCommand {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// Altitude reference of a `.plan` export where altitude is planned.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum AltitudeFrameArg {
+    /// Above mean sea level (MAV_FRAME_GLOBAL).
+    Amsl,
+    /// Above the terrain under each waypoint (MAV_FRAME_GLOBAL_TERRAIN_ALT).
+    Terrain,
+}
+
+impl From<AltitudeFrameArg> for AltitudeFrame {
+    fn from(f: AltitudeFrameArg) -> Self {
+        match f {
+            AltitudeFrameArg::Amsl => AltitudeFrame::Amsl,
+            AltitudeFrameArg::Terrain => AltitudeFrame::Terrain,
+        }
+    }
 }
 
 /// Autopilot of a `.plan` export.
@@ -475,6 +500,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             home_altitude_m,
             firmware,
             mission_end,
+            altitude_frame,
         } => {
             anyhow::ensure!(sample_s.is_finite() && sample_s > 0.0, "--sample-s: must be > 0, got {sample_s}");
             let s = apply_overrides(load(&scenario, &mut inputs)?, &run.common)?;
@@ -492,6 +518,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 home_altitude_m,
                 firmware: firmware.into(),
                 mission_end: mission_end.into(),
+                altitude_frame: altitude_frame.into(),
             };
             let formats = exports
                 .iter()
@@ -506,6 +533,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 .collect::<Result<Vec<_>>>()?;
             // checked before planning, like every other argument
             export_options.check()?;
+            if formats.contains(&ExportFormat::QgcPlan) {
+                export_options.check_plan_for(&s)?;
+            }
             check_distinct(
                 &out.iter()
                     .chain(plot.iter())

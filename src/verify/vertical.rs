@@ -251,7 +251,8 @@ pub fn verify_vertical(scenario: &Scenario, result: &PlanResult) -> (Vec<Violati
         }
         let (seen, sure, maybe) = (seen / 1e3, sure / 1e3, maybe / 1e3);
         m.radar_exposure_km.push((r.id, seen));
-        let claimed: f64 = result.crossings.iter().filter(|c| c.threat == r.id).map(|c| c.exposure_km).fold(0.0, |a, b| a + b);
+        let claimed: f64 =
+            result.crossings.iter().filter(|c| c.threat == r.id).map(|c| c.exposure_km).fold(0.0, |a, b| a + b);
         let outside = |c: f64| {
             let tol = |x: f64| CLAIM_RELATIVE * x.abs().max(c.abs()) + CLAIM_ABSOLUTE_KM;
             (c < sure && sure - c > tol(sure)) || (c > maybe && c - maybe > tol(maybe))
@@ -273,7 +274,12 @@ pub fn verify_vertical(scenario: &Scenario, result: &PlanResult) -> (Vec<Violati
 /// their floors and ceilings), per threat: `(id, exposure, sure, maybe)` in km, with the
 /// band a chord leaves open (`band_km` in the plane, `band_z_m` in altitude).
 #[must_use]
-pub fn prism_exposure(scenario: &Scenario, result: &PlanResult, band_km: f64, band_z_m: f64) -> Vec<(usize, f64, f64, f64)> {
+pub fn prism_exposure(
+    scenario: &Scenario,
+    result: &PlanResult,
+    band_km: f64,
+    band_z_m: f64,
+) -> Vec<(usize, f64, f64, f64)> {
     let samples = &result.samples;
     let areas: Vec<(usize, Area, (f64, f64))> = scenario
         .file()

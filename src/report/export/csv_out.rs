@@ -1,11 +1,16 @@
 //! CSV: one row per sample of the result, in both frames, with a header row.
+//!
+//! `altitude_m` is the altitude the exports fly there, m above mean sea level: the planned
+//! altitude where altitude is planned, else home's altitude plus the export altitude above
+//! it (as the `.plan` and the KML fly it). `ground_m` is the DEM's ground under the sample,
+//! m above mean sea level, empty without terrain (the ground is unknown).
 
 use super::{Export, ExportError, Mission, encode};
 use crate::geometry::Vec2;
 
 /// The header row.
-pub(super) const HEADER: [&str; 8] =
-    ["t_s", "x_km", "y_km", "lat_deg", "lon_deg", "speed_kmh", "heading_deg", "course_deg"];
+pub(super) const HEADER: [&str; 10] =
+    ["t_s", "x_km", "y_km", "lat_deg", "lon_deg", "speed_kmh", "heading_deg", "course_deg", "altitude_m", "ground_m"];
 
 pub(super) fn write(m: &Mission<'_>) -> Result<Export, ExportError> {
     let err = encode("CSV");
@@ -23,6 +28,8 @@ pub(super) fn write(m: &Mission<'_>) -> Result<Export, ExportError> {
             format!("{:.3}", p.speed_kmh),
             format!("{:.3}", p.heading_deg),
             format!("{course:.3}"),
+            format!("{:.3}", p.altitude_m),
+            p.ground_m.map_or_else(String::new, |g| format!("{g:.3}")),
         ])
         .map_err(|e| err(&e))?;
     }

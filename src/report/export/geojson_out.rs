@@ -7,6 +7,15 @@
 //! `id` property to the FID, which collided with the sequential FIDs of the other features,
 //! and `ogr2ogr -f GPKG` failed on a UNIQUE constraint. The threats' `id` property (their
 //! index in the scenario) stays, as an ordinary attribute.
+//!
+//! # Altitude
+//! Where altitude is planned the flown path's positions (and the start's) are `[lon, lat,
+//! alt]`, `alt` the planned altitude in metres above mean sea level, as the DEM and the
+//! `.plan` have it; the path's `altitude_reference` property says so. RFC 7946 (§3.1.1)
+//! takes a third coordinate as height above the WGS 84 ellipsoid: the two differ by the
+//! geoid's undulation there (tens of metres), which the tools we write for ignore. Threats
+//! with a floor or a ceiling carry `floor_m` and `ceiling_m` (m above mean sea level).
+//! A scenario planned in the plane writes `[lon, lat]`, as before.
 
 use super::{Export, ExportError, Mission, encode};
 use crate::geo::GeoPoint;
@@ -15,6 +24,14 @@ use geojson::{Feature, FeatureCollection, Geometry, GeometryValue, JsonObject, J
 
 fn position(p: GeoPoint) -> Vec<f64> {
     vec![p.lon_deg, p.lat_deg]
+}
+
+/// `[lon, lat, alt]` where the altitude is planned, else `[lon, lat]`.
+fn position3(p: GeoPoint, alt_m: Option<f64>) -> Vec<f64> {
+    match alt_m {
+        Some(a) => vec![p.lon_deg, p.lat_deg, a],
+        None => position(p),
+    }
 }
 
 fn closed(ring: &[GeoPoint]) -> Vec<Vec<f64>> {
@@ -37,19 +54,30 @@ fn props(pairs: &[(&str, JsonValue)]) -> JsonObject {
 
 pub(super) fn write(m: &Mission<'_>) -> Result<Export, ExportError> {
     let r = m.result;
+    let planned = m.planned();
+    let alt = |a: f64| planned.then_some(a);
+    let mut path_props = props(&[
+        ("role", "path".into()),
+        ("scenario", r.scenario.clone().into()),
+        ("method", r.method.clone().into()),
+        ("reached_goal", r.reached_goal.into()),
+        ("length_km", r.metrics.length_km.into()),
+        ("exposure_km", r.metrics.exposure_km.into()),
+        ("flight_time_s", r.metrics.flight_time_s.into()),
+    ]);
+    if planned {
+        path_props.insert("altitude_reference".into(), "mean sea level".into());
+        if let Some(c) = r.metrics.min_clearance_m {
+            path_props.insert("min_clearance_m".into(), c.into());
+        }
+    }
     let mut features = vec![feature(
-        GeometryValue::new_line_string(m.path.iter().map(|p| position(p.geo))),
-        props(&[
-            ("role", "path".into()),
-            ("scenario", r.scenario.clone().into()),
-            ("method", r.method.clone().into()),
-            ("reached_goal", r.reached_goal.into()),
-            ("length_km", r.metrics.length_km.into()),
-            ("exposure_km", r.metrics.exposure_km.into()),
-            ("flight_time_s", r.metrics.flight_time_s.into()),
-        ]),
+        GeometryValue::new_line_string(m.path.iter().map(|p| position3(p.geo, alt(p.altitude_m)))),
+        path_props,
     )];
-    features.push(feature(GeometryValue::new_point(position(m.start())), props(&[("role", "start".into())])));
+    let start_alt = m.path.first().and_then(|p| alt(p.altitude_m));
+    features
+        .push(feature(GeometryValue::new_point(position3(m.start(), start_alt)), props(&[("role", "start".into())])));
     features.push(feature(
         GeometryValue::new_polygon([closed(&m.goal_ring)]),
         props(&[
@@ -80,6 +108,12 @@ pub(super) fn write(m: &Mission<'_>) -> Result<Export, ExportError> {
         }
         if t.moving {
             p.insert("moving".into(), true.into());
+        }
+        if t.band_m.0 > f64::NEG_INFINITY {
+            p.insert("floor_m".into(), t.band_m.0.into());
+        }
+        if t.band_m.1 < f64::INFINITY {
+            p.insert("ceiling_m".into(), t.band_m.1.into());
         }
         features.push(feature(GeometryValue::new_polygon([closed(&t.outline.geo)]), p));
     }

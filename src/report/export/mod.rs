@@ -12,9 +12,16 @@
 //! the mission ends as [`MissionEnd`] says ([`mission_plan`]; `waypoints.rs`).
 //!
 //! # Altitude
-//! The planner is 2-D: the exported path flies at [`ExportOptions::altitude_m`] above home
-//! (the start), whose altitude above mean sea level is [`ExportOptions::home_altitude_m`].
-//! The `.plan` writes it relative to home (MAV_FRAME_GLOBAL_RELATIVE_ALT); KML has no
+//! Where altitude is planned ([`Scenario::plans_altitude`]) every export carries the planned
+//! altitudes, in metres above mean sea level (AMSL) as the planner and the DEM have them: the
+//! `.plan` in MAV_FRAME_GLOBAL (or, with [`AltitudeFrame::Terrain`], above the terrain at
+//! each waypoint, MAV_FRAME_GLOBAL_TERRAIN_ALT), KML `absolute`, GeoJSON `[lon, lat, alt]`
+//! and CSV `altitude_m` beside `ground_m`. Without terrain the ground under the path is
+//! unknown: the planner assumed it at sea level, and the notes say so.
+//!
+//! A scenario planned in the plane flies at [`ExportOptions::altitude_m`] above home (the
+//! start), whose altitude above mean sea level is [`ExportOptions::home_altitude_m`]. The
+//! `.plan` writes it relative to home (MAV_FRAME_GLOBAL_RELATIVE_ALT); KML has no
 //! relative-to-home mode, so it writes the same altitude as `absolute` (home altitude plus
 //! altitude above home, above mean sea level). Both files therefore put the path at the same
 //! height. The formats are documented in `docs/formats.md`.
@@ -25,12 +32,14 @@ mod geojson_out;
 mod kml;
 mod outline;
 mod qgc;
+mod vertical;
 mod waypoints;
 
 pub use outline::{ARC_OVERSHOOT_MAX_M, ARC_STEP_DEG, EDGE_RENDER_TOLERANCE_M, EXPORT_TOLERANCE_M, OUTLINE_OFFSET_M};
+pub use vertical::{GROUND_TOLERANCE_M, LEG_GROUND_STEP_M, LOITER_GROUND_MARGIN_M, PlanFrame, SIGHT_STEP_M};
 pub use waypoints::{
     CHECK_STEP_M, EndItems, LANDING_GLIDE_DEG, LEG_TOLERANCE_M, LOITER_RADIUS_TURN_RATIO, LegCheck, LegsReport,
-    MissionPlan, Waypoint,
+    MissionPlan, RadarSeen, Waypoint,
 };
 
 use crate::geo::{GeoPoint, LocalFrame};
@@ -135,6 +144,36 @@ impl MissionEnd {
     }
 }
 
+/// The altitude reference of a `.plan` export's waypoints where altitude is planned.
+///
+/// A scenario planned in the plane is always written relative to home
+/// (MAV_FRAME_GLOBAL_RELATIVE_ALT, at [`ExportOptions::altitude_m`]); this chooses between the
+/// two references that carry a planned altitude.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AltitudeFrame {
+    /// Metres above mean sea level, MAV_FRAME_GLOBAL (0): the altitudes as planned, whatever
+    /// terrain data the autopilot has. Each leg is then flown with its altitude linear
+    /// between its two waypoints.
+    #[default]
+    Amsl,
+    /// Metres above the terrain at each waypoint, MAV_FRAME_GLOBAL_TERRAIN_ALT (10): the
+    /// planned altitude less the DEM's ground there. The autopilot holds its height above
+    /// its own terrain data, linear between the two waypoints' heights, so its data must
+    /// agree with the scenario's DEM. Needs terrain in the scenario.
+    Terrain,
+}
+
+impl AltitudeFrame {
+    /// Name as on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            AltitudeFrame::Amsl => "amsl",
+            AltitudeFrame::Terrain => "terrain",
+        }
+    }
+}
+
 /// Settings of the exported mission.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExportOptions {
@@ -150,6 +189,9 @@ pub struct ExportOptions {
     pub firmware: Firmware,
     /// How a `.plan` mission ends.
     pub mission_end: MissionEnd,
+    /// The altitude reference of a `.plan` export where altitude is planned (a scenario
+    /// planned in the plane is written relative to home whatever this says).
+    pub altitude_frame: AltitudeFrame,
 }
 
 impl ExportOptions {
@@ -170,6 +212,22 @@ impl ExportOptions {
         }
         Ok(())
     }
+
+    /// Checks the settings against the scenario a `.plan` is exported for: the terrain frame
+    /// needs terrain.
+    ///
+    /// # Errors
+    /// [`ExportError::Option`] for `--altitude-frame terrain` without terrain.
+    pub fn check_plan_for(&self, scenario: &Scenario) -> Result<(), ExportError> {
+        if self.altitude_frame == AltitudeFrame::Terrain && scenario.terrain.is_none() {
+            return Err(ExportError::Option(format!(
+                "--altitude-frame terrain: scenario `{}` has no terrain, so the height of its waypoints above the \
+                 ground is unknown; give it a DEM (`terrain.file`) or use --altitude-frame amsl",
+                scenario.name
+            )));
+        }
+        Ok(())
+    }
 }
 
 impl Default for ExportOptions {
@@ -180,6 +238,7 @@ impl Default for ExportOptions {
             home_altitude_m: 0.0,
             firmware: Firmware::Px4,
             mission_end: MissionEnd::Loiter,
+            altitude_frame: AltitudeFrame::Amsl,
         }
     }
 }
@@ -230,10 +289,13 @@ pub fn export(
     if result.samples.is_empty() {
         return Err(ExportError::NoSamples);
     }
-    let mission = Mission::new(scenario, result);
+    if format == ExportFormat::QgcPlan {
+        options.check_plan_for(scenario)?;
+    }
+    let mission = Mission::new(scenario, result, options);
     match format {
         ExportFormat::GeoJson => geojson_out::write(&mission),
-        ExportFormat::Kml => kml::write(&mission, options),
+        ExportFormat::Kml => kml::write(&mission),
         ExportFormat::QgcPlan => qgc::write(&mission, options),
         ExportFormat::Csv => csv_out::write(&mission),
     }
@@ -253,8 +315,9 @@ pub fn mission_plan(
     if result.samples.is_empty() {
         return Err(ExportError::NoSamples);
     }
-    let mission = Mission::new(scenario, result);
-    Ok(waypoints::plan(&mission, options.waypoint_spacing_km, options.altitude_m, options.mission_end))
+    options.check_plan_for(scenario)?;
+    let mission = Mission::new(scenario, result, options);
+    Ok(waypoints::plan(&mission, options))
 }
 
 /// One sample of the flown path in both frames.
@@ -265,6 +328,29 @@ struct PathPoint {
     geo: GeoPoint,
     speed_kmh: f64,
     heading_deg: f64,
+    /// Altitude as exported, m above mean sea level (see [`Heights`]).
+    altitude_m: f64,
+    /// The ground under it, m above mean sea level, where the scenario has terrain.
+    ground_m: Option<f64>,
+}
+
+/// Where the exported altitudes come from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Heights {
+    /// A scenario planned in the plane: level at `above_home_m` over home, whose altitude
+    /// above mean sea level is `home_m`.
+    Level {
+        /// Altitude above home, m.
+        above_home_m: f64,
+        /// Home above mean sea level, m.
+        home_m: f64,
+    },
+    /// The planned altitudes, above mean sea level; `terrain`: whether the ground under the
+    /// path is known (otherwise the planner took it at sea level).
+    Planned {
+        /// Whether the scenario has a DEM.
+        terrain: bool,
+    },
 }
 
 /// The outline of one threat, ready to write.
@@ -284,6 +370,27 @@ struct ThreatOut {
     /// A static circle's `.plan` fence circle.
     fence_circle: Option<FenceCircle>,
     moving: bool,
+    /// The altitudes it covers, `(floor, ceiling)`, m above mean sea level (`±∞` for the
+    /// whole column; a radar's is its band).
+    band_m: (f64, f64),
+}
+
+impl ThreatOut {
+    /// Whether it covers less than the whole column (a floor or a ceiling).
+    fn banded(&self) -> bool {
+        self.band_m.0 > f64::NEG_INFINITY || self.band_m.1 < f64::INFINITY
+    }
+
+    /// Its floor and ceiling in words, for descriptions (`None` for the whole column).
+    fn band_text(&self) -> Option<String> {
+        let (f, c) = self.band_m;
+        match (f > f64::NEG_INFINITY, c < f64::INFINITY) {
+            (false, false) => None,
+            (true, false) => Some(format!("from {f:.0} m above mean sea level up")),
+            (false, true) => Some(format!("up to {c:.0} m above mean sea level")),
+            (true, true) => Some(format!("from {f:.0} m to {c:.0} m above mean sea level")),
+        }
+    }
 }
 
 /// A `.plan` fence circle: a geodesic circle round the centre as written, containing the
@@ -316,20 +423,39 @@ struct Mission<'a> {
     /// The fence's exported outline (inside the fence as drawn).
     fence: Option<Outline>,
     goal_ring: Vec<GeoPoint>,
+    heights: Heights,
+    /// The options the mission is exported with.
+    options: ExportOptions,
 }
 
 impl<'a> Mission<'a> {
-    fn new(scenario: &'a Scenario, result: &'a PlanResult) -> Self {
+    fn new(scenario: &'a Scenario, result: &'a PlanResult, options: &ExportOptions) -> Self {
         let frame = *scenario.frame();
+        let heights = if scenario.plans_altitude() {
+            Heights::Planned { terrain: scenario.terrain.is_some() }
+        } else {
+            Heights::Level { above_home_m: options.altitude_m, home_m: options.home_altitude_m }
+        };
         let path = result
             .samples
             .iter()
-            .map(|s| PathPoint {
-                t_s: s.t_s,
-                local_km: [s.x_km, s.y_km],
-                geo: frame.km_to_geo([s.x_km, s.y_km]),
-                speed_kmh: s.speed_kmh,
-                heading_deg: s.heading_deg,
+            .map(|s| {
+                let at_m = Vec2::new(s.x_km * 1000.0, s.y_km * 1000.0);
+                let ground_m = s.ground_m.or_else(|| scenario.terrain.as_ref().and_then(|t| t.height_m(at_m)));
+                let altitude_m = match heights {
+                    Heights::Level { above_home_m, home_m } => home_m + above_home_m,
+                    // a result from a tool without altitudes: level at the start's
+                    Heights::Planned { .. } => s.altitude_m.unwrap_or(scenario.start_altitude_m()),
+                };
+                PathPoint {
+                    t_s: s.t_s,
+                    local_km: [s.x_km, s.y_km],
+                    geo: frame.km_to_geo([s.x_km, s.y_km]),
+                    speed_kmh: s.speed_kmh,
+                    heading_deg: s.heading_deg,
+                    altitude_m,
+                    ground_m,
+                }
             })
             .collect();
         let threats = scenario
@@ -338,6 +464,11 @@ impl<'a> Mission<'a> {
             .enumerate()
             .map(|(id, t)| {
                 let name = t.name().map(str::to_string);
+                let band_m = match t {
+                    ThreatSpec::Static { floor_m, ceiling_m, .. } => (*floor_m, *ceiling_m),
+                    ThreatSpec::Radar { radar, .. } => radar.band_m(),
+                    ThreatSpec::Moving { .. } => (f64::NEG_INFINITY, f64::INFINITY),
+                };
                 let out = |kind, circle, sector, radius_m, ring: Vec<Vec2>, fence_circle, moving| ThreatOut {
                     id,
                     name: name.clone(),
@@ -348,6 +479,7 @@ impl<'a> Mission<'a> {
                     outline: outline::outline(&frame, ring, Side::Outside),
                     fence_circle,
                     moving,
+                    band_m,
                 };
                 match t {
                     ThreatSpec::Static { shape: Shape::Circle(c), .. } => out(
@@ -396,7 +528,12 @@ impl<'a> Mission<'a> {
         let fence = scenario.fence.as_ref().map(|f| outline::outline(&frame, f.vertices_m().to_vec(), Side::Inside));
         let goal_ring =
             outline::outline(&frame, circle_ring(scenario.goal.center_m, scenario.goal.radius_m), Side::Outside).geo;
-        Self { scenario, result, frame, path, threats, fence, goal_ring }
+        Self { scenario, result, frame, path, threats, fence, goal_ring, heights, options: *options }
+    }
+
+    /// Whether the exported altitudes are the planned ones.
+    fn planned(&self) -> bool {
+        matches!(self.heights, Heights::Planned { .. })
     }
 
     fn start(&self) -> GeoPoint {
@@ -415,6 +552,29 @@ impl<'a> Mission<'a> {
                 "the scenario has no origin: (0, 0) km is placed at the default {} (set one with --origin LAT,LON)",
                 self.frame.origin()
             ));
+        }
+        match self.heights {
+            Heights::Level { above_home_m, home_m } => notes.push(format!(
+                "the scenario is planned in the plane and has no terrain: the path flies level at {above_home_m} m \
+                 above home ({} m above mean sea level, --home-altitude-m {home_m}); the ground under it is unknown: \
+                 check that it clears the terrain",
+                home_m + above_home_m
+            )),
+            Heights::Planned { terrain: false } => notes.push(
+                "the scenario has no terrain: the altitudes are the planned ones above mean sea level, over a ground \
+                 the planner took at sea level; the ground under the path is unknown: check that it clears the terrain"
+                    .to_string(),
+            ),
+            Heights::Planned { terrain: true } => {
+                let d = ExportOptions::default();
+                if self.options.altitude_m != d.altitude_m || self.options.home_altitude_m != d.home_altitude_m {
+                    notes.push(
+                        "--altitude-m and --home-altitude-m are not used: the altitudes are the planned ones, above \
+                         mean sea level, and home is on the DEM's ground"
+                            .to_string(),
+                    );
+                }
+            }
         }
         notes
     }
