@@ -1513,15 +1513,9 @@ mod tests {
         let xs: Vec<f64> = (0..=400).map(|k| -2_000.0 + 10.0 * f64::from(k)).collect();
         let points = xs.iter().map(|x| Vec2::new(*x, 0.0)).collect();
         let z = xs.iter().map(|x| 900.0 + 100.0 * (1.0 - (x / 2_000.0).powi(2))).collect();
-        let area = Area::new(
-            "threat 0".into(),
-            0,
-            false,
-            Shape::Circle(Circle::new(Vec2::ZERO, 1_000.0)),
-            0.0,
-            Drawn::Plane,
-        )
-        .with_band((0.0, 900.0));
+        let area =
+            Area::new("threat 0".into(), 0, false, Shape::Circle(Circle::new(Vec2::ZERO, 1_000.0)), 0.0, Drawn::Plane)
+                .with_band((0.0, 900.0));
         (frame, points, z, vec![area])
     }
 
@@ -1555,6 +1549,44 @@ mod tests {
         }
         let report = ck.verify_legs(&idx);
         assert!(report.problems.is_empty(), "{:?}", report.problems);
+    }
+
+    #[test]
+    fn legs_over_a_ridge_the_flown_path_hugs_are_split_to_keep_the_clearance() {
+        // a triangular ridge of 800 m at x = 0 over ground of 200 m, and a flown path 120 m
+        // above it, in points every 10 m
+        let frame = LocalFrame::new(GeoPoint::new(46.0, 11.0), OriginSource::Scenario);
+        let region = Aabb::from_corners(Vec2::new(-3_000.0, -1_000.0), Vec2::new(3_000.0, 1_000.0));
+        let ridge = |p: Vec2| 200.0 + 600.0 * (1.0 - p.x.abs() / 1_500.0).max(0.0);
+        let dem = crate::terrain::synth::dem_from_fn(&frame, &region, 50.0, ridge);
+        let terrain = crate::terrain::Terrain::new(dem, frame, "ridge");
+        let points: Vec<Vec2> = (0..=500).map(|k| Vec2::new(-2_500.0 + 10.0 * f64::from(k), 0.0)).collect();
+        let z: Vec<f64> = points.iter().map(|p| terrain.height_m(*p).expect("covered") + 120.0).collect();
+        let vertical = Vertical::new(&points, z.clone(), Some(&terrain), 100.0, 5_000.0, PlanFrame::Amsl);
+        let ck = Checker::new(&frame, points.clone(), Vec::new(), Vec::new(), Some(vertical));
+        let last = points.len() - 1;
+        let whole = ck.check_leg(0, last);
+        let (what, leg, _) = whole.shortfall.clone().expect("a straight leg runs into the ridge");
+        assert_eq!(what, "the ground");
+        assert!(leg < -300.0, "{leg}");
+        let (idx, _, failed) = ck.choose(5_000.0);
+        assert!(failed.is_empty(), "{failed:?}");
+        // a waypoint near the crest at least: the chords up each flank clear it
+        assert!(idx.len() >= 3, "{idx:?}");
+        assert!(idx.iter().any(|&k| points[k].x.abs() <= 100.0), "{idx:?}");
+        for w in idx.windows(2) {
+            let (a, b) = (points[w[0]], points[w[1]]);
+            for k in 0..=1000 {
+                let f = f64::from(k) / 1000.0;
+                let alt = z[w[0]] + f * (z[w[1]] - z[w[0]]);
+                let clear = alt - terrain.height_m(a.lerp(b, f)).expect("covered");
+                assert!(clear >= 100.0 - GROUND_TOLERANCE_M, "leg {w:?} at {f}: {clear} m above the ground");
+            }
+        }
+        let report = ck.verify_legs(&idx);
+        assert!(report.problems.is_empty(), "{:?}", report.problems);
+        let (least, required) = report.ground_clearance_min_m.expect("over terrain");
+        assert!(least >= 100.0 - GROUND_TOLERANCE_M && required == 100.0, "{least} {required}");
     }
 
     #[test]
