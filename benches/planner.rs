@@ -7,11 +7,13 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
 use uavplan::geometry::{QuadBezier, Vec2};
+use uavplan::mission;
 use uavplan::objective::terms::ChordCost;
+use uavplan::planner::Method;
+use uavplan::planner::Pilot;
 use uavplan::planner::through_out::ThroughOut;
-use uavplan::planner::{self, Method, PlanOptions};
 use uavplan::scenario::{self, Scenario};
-use uavplan::sim::Pilot;
+use uavplan::sim::PlanOptions;
 use uavplan::vehicle::VehicleState;
 
 fn preset(name: &str) -> Scenario {
@@ -54,7 +56,7 @@ fn whole_plans(c: &mut Criterion) {
     for name in ["static-1", "static-2", "dynamic-1", "dynamic-2"] {
         let s = preset(name);
         g.bench_function(name, |b| {
-            b.iter(|| black_box(planner::plan(&s, Method::ThroughOut, &PlanOptions::default())));
+            b.iter(|| black_box(mission::plan(&s, Method::ThroughOut, &PlanOptions::default())));
         });
     }
     g.finish();

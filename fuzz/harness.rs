@@ -17,12 +17,14 @@
 
 use arbitrary::{Arbitrary, Unstructured};
 use serde::{Deserialize, Serialize};
-use uavplan::planner::{self, Method, PlanOptions};
+use uavplan::mission;
+use uavplan::planner::Method;
 use uavplan::report::{PlanResult, ResultOptions, explain, summary};
 use uavplan::scenario::{
     AreaFile, FenceFile, Format, GoalFile, MotionFile, PlannerFile, ScenarioError, ScenarioFile, StartFile, ThreatFile,
     VehicleFile, from_file, from_str,
 };
+use uavplan::sim::PlanOptions;
 use uavplan::sim::metrics;
 use uavplan::threat::MotionModel;
 
@@ -259,7 +261,7 @@ pub fn check_plan_case(case: &PlanCase) {
             },
         }),
     };
-    let plan = planner::plan(&s, Method::ThroughOut, &options);
+    let plan = mission::plan(&s, Method::ThroughOut, &options);
     let planned_s = plan.record.planning_time.as_secs_f64();
     assert!(
         planned_s <= s.planner.max_planning_time_s + BUDGET_SLACK_S,

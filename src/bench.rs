@@ -5,8 +5,10 @@
 //! Memory is the process's peak resident set (Linux `VmHWM`), reset before each scene where
 //! the kernel allows (`/proc/self/clear_refs`).
 
-use crate::planner::{self, Method, PlanOptions};
+use crate::mission;
+use crate::planner::Method;
 use crate::scenario::{self, AreaFile, GoalFile, Scenario, ScenarioFile, StartFile, ThreatFile, VehicleFile};
+use crate::sim::PlanOptions;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -42,7 +44,7 @@ pub struct SceneTiming {
 /// Median of `v` (`NaN` when empty).
 #[must_use]
 pub fn median(v: &[f64]) -> f64 {
-    crate::montecarlo::quantile(v, 0.5)
+    crate::mission::montecarlo::quantile(v, 0.5)
 }
 
 fn reset_peak_memory() {
@@ -66,7 +68,7 @@ pub fn time_scene(scenario: &Scenario, paper_s: Option<f64>, runs: usize) -> Sce
     let mut last = None;
     for _ in 0..runs.max(1) {
         let t = Instant::now();
-        let plan = planner::plan(scenario, Method::ThroughOut, &PlanOptions::default());
+        let plan = mission::plan(scenario, Method::ThroughOut, &PlanOptions::default());
         walls.push(t.elapsed().as_secs_f64() * 1e3);
         last = Some(plan);
     }
@@ -137,12 +139,12 @@ pub fn spread(scenario: &Scenario, variants: usize) -> Spread {
         let mut s = scenario.clone();
         s.start.velocity_mps = crate::geometry::rotate(s.start.velocity_mps, (k as f64 - half) * SPREAD_STEP_RAD);
         let t = Instant::now();
-        let plan = planner::plan(&s, Method::ThroughOut, &PlanOptions::default());
+        let plan = mission::plan(&s, Method::ThroughOut, &PlanOptions::default());
         walls.push(t.elapsed().as_secs_f64() * 1e3);
         evals += plan.record.horizons.iter().map(|h| h.plan.evaluations).sum::<usize>();
         costs.push(crate::sim::metrics::evaluate(&s, &plan.record).cost_m / 1e3);
     }
-    let q = crate::montecarlo::quantile;
+    let q = crate::mission::montecarlo::quantile;
     Spread {
         scenario: scenario.name.clone(),
         variants: n,
@@ -254,7 +256,7 @@ pub fn scaling_scene(
 #[must_use]
 pub fn time_scaling(s: &Scenario) -> ScalingPoint {
     let t = Instant::now();
-    let plan = planner::plan(s, Method::ThroughOut, &PlanOptions::default());
+    let plan = mission::plan(s, Method::ThroughOut, &PlanOptions::default());
     let total_ms = t.elapsed().as_secs_f64() * 1e3;
     let solves: Vec<f64> = plan.record.horizons.iter().map(|x| x.solve_time_s * 1e3).collect();
     let field = s.static_field();
@@ -299,9 +301,9 @@ pub struct MonteCarloTiming {
 /// paper's bounds, as `montecarlo` does by default) on every core, and times the batch.
 #[must_use]
 pub fn montecarlo(scenario: &Scenario, runs: usize) -> MonteCarloTiming {
-    let threat_motion = crate::montecarlo::random_motion(scenario);
-    let cfg = crate::montecarlo::McConfig { runs, seed: 1, method: Method::ThroughOut, threat_motion };
-    let rep = crate::montecarlo::run(scenario, &cfg, &|| {});
+    let threat_motion = crate::mission::montecarlo::random_motion(scenario);
+    let cfg = crate::mission::montecarlo::McConfig { runs, seed: 1, method: Method::ThroughOut, threat_motion };
+    let rep = crate::mission::montecarlo::run(scenario, &cfg, &|| {});
     MonteCarloTiming {
         scenario: scenario.name.clone(),
         runs,

@@ -4,7 +4,7 @@ pub mod airspace;
 pub mod bench;
 pub mod geo;
 pub mod geometry;
-pub mod montecarlo;
+pub mod mission;
 pub mod objective;
 pub mod planner;
 pub mod report;

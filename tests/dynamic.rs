@@ -5,12 +5,15 @@
 mod common;
 
 use uavplan::geometry::TimedBezier;
-use uavplan::montecarlo::{McConfig, run};
+use uavplan::mission;
+use uavplan::mission::montecarlo::{McConfig, run};
+use uavplan::planner::Method;
 use uavplan::planner::through_out::ThroughOut;
-use uavplan::planner::{self, Method, PlanOptions};
+use uavplan::planner::{HorizonPlan, Pilot};
 use uavplan::report::{PlanResult, ResultOptions};
 use uavplan::scenario;
-use uavplan::sim::{self, HorizonPlan, Pilot, SimConfig};
+use uavplan::sim::PlanOptions;
+use uavplan::sim::{self, SimConfig};
 use uavplan::threat::{MotionModel, MovingState};
 use uavplan::vehicle::VehicleState;
 use uavplan::verify::verify;
@@ -104,7 +107,7 @@ fn random_manoeuvres_repeat_bit_for_bit_with_the_seed() {
         MotionModel::ConstantVelocity => panic!("dynamic-2x defines random manoeuvres"),
     };
     let go = |seed| {
-        let plan = planner::plan(&s, Method::ThroughOut, &PlanOptions { seed, threat_motion: Some(random) });
+        let plan = mission::plan(&s, Method::ThroughOut, &PlanOptions { seed, threat_motion: Some(random) });
         let mut r = PlanResult::new(&s, &plan, None, "random_manoeuvre", &ResultOptions { sample_s: 1.0, seed });
         r.planning_time_ms = 0.0;
         for h in &mut r.horizons {

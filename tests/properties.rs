@@ -226,8 +226,9 @@ fn regression_grazing_crossing_between_samples() {
 /// Determinism with moving threats too: random manoeuvres are drawn from the seed alone.
 #[test]
 fn planning_with_random_manoeuvres_is_deterministic() {
-    use uavplan::planner::{self, PlanOptions};
+    use uavplan::mission;
     use uavplan::report::ResultOptions;
+    use uavplan::sim::PlanOptions;
     use uavplan::threat::MotionModel;
     let motion = MotionModel::RandomManoeuvre {
         speed_max_mps: 50.0 / 3.6,
@@ -241,7 +242,7 @@ fn planning_with_random_manoeuvres_is_deterministic() {
             for &method in METHODS {
                 let options = PlanOptions { seed, threat_motion: Some(motion) };
                 let run = || {
-                    let plan = planner::plan(&s, method, &options);
+                    let plan = mission::plan(&s, method, &options);
                     let r =
                         PlanResult::new(&s, &plan, None, "random_manoeuvre", &ResultOptions { sample_s: 1.0, seed });
                     serde_json::to_string(&without_times(r)).expect("encode")

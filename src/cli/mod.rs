@@ -38,10 +38,12 @@ use output::{Inputs, Staged, check_distinct, write_atomic, write_atomic_with};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use uavplan::geo::GeoPoint;
-use uavplan::planner::{self, Method, PlanOptions};
+use uavplan::mission;
+use uavplan::planner::Method;
 use uavplan::report::export::{self, AltitudeFrame, ExportFormat, ExportOptions, Firmware, MissionEnd};
 use uavplan::report::{self, CompareFile, Comparison, PlanResult, ResultOptions, compare, explain, summary};
 use uavplan::scenario::{self, Scenario};
+use uavplan::sim::PlanOptions;
 use uavplan::sim::metrics;
 use uavplan::threat::MotionModel;
 
@@ -418,7 +420,7 @@ fn load(name: &str, inputs: &mut Inputs) -> Result<Scenario> {
 fn motion_model(arg: ThreatMotionArg, s: &Scenario) -> (Option<MotionModel>, &'static str) {
     match arg {
         ThreatMotionArg::Constant => (Some(MotionModel::ConstantVelocity), "constant_velocity"),
-        ThreatMotionArg::Random => (Some(uavplan::montecarlo::random_motion(s)), "random_manoeuvre"),
+        ThreatMotionArg::Random => (Some(uavplan::mission::montecarlo::random_motion(s)), "random_manoeuvre"),
     }
 }
 
@@ -476,13 +478,13 @@ fn plan_result(s: &Scenario, method: Method, run: &CommonArgs, sample_s: f64) ->
     let (motion, motion_name) = motion_model(run.threat_motion, s);
     let options = PlanOptions { seed: run.seed, threat_motion: motion };
     let started = std::time::Instant::now();
-    let plan = planner::plan(s, method, &options);
+    let plan = mission::plan(s, method, &options);
     // exactly, now that the flight is known (a baseline's path may be longer than the loop's
     // limit the first check assumed)
     let flight_s = plan.record.trajectory.end_time_s() - plan.record.trajectory.start_time_s();
     report::result::check_sample_interval(sample_s, flight_s).with_context(|| format!("--sample-s {sample_s}"))?;
     let m = metrics::evaluate(s, &plan.record);
-    let why = explain::explain_until(s, &m, planner::deadline(started, s));
+    let why = explain::explain_until(s, &m, uavplan::planner::deadline(started, s));
     let mut result = PlanResult::new(s, &plan, why, motion_name, &ResultOptions { sample_s, seed: run.seed });
     let (violations, unchecked) = match uavplan::verify::check_plan(s, &result) {
         Ok(rep) => (rep.violations, None),
@@ -789,14 +791,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }))
         }
         Command::Montecarlo { scenario: name, runs, seed, method, threat_motion, json, quiet } => {
-            use uavplan::montecarlo::MAX_RUNS;
+            use uavplan::mission::montecarlo::MAX_RUNS;
             anyhow::ensure!((1..=MAX_RUNS).contains(&runs), "--runs: must be in [1, {MAX_RUNS}], got {runs}");
             let s = load(&name, &mut inputs)?;
             if let Some(p) = &json {
                 inputs.check(p)?;
             }
             let (motion, motion_name) = motion_model(threat_motion, &s);
-            let cfg = uavplan::montecarlo::McConfig {
+            let cfg = uavplan::mission::montecarlo::McConfig {
                 runs,
                 seed,
                 method,
@@ -820,7 +822,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 "--runs: must be in [1, {MAX_BENCH_RUNS}], got {runs}"
             );
             anyhow::ensure!(spread <= MAX_BENCH_RUNS, "--spread: must be at most {MAX_BENCH_RUNS}, got {spread}");
-            let max_mc = uavplan::montecarlo::MAX_RUNS;
+            let max_mc = uavplan::mission::montecarlo::MAX_RUNS;
             anyhow::ensure!(montecarlo <= max_mc, "--montecarlo: must be at most {max_mc}, got {montecarlo}");
             if let Some(p) = &json {
                 inputs.check(p)?;

@@ -2,7 +2,7 @@
 //! the file of every variant.
 //!
 //! Variants arrive from the library in seed order as each chunk completes
-//! ([`uavplan::montecarlo::run_each`]); each is written to the output's temporary file at
+//! ([`uavplan::mission::montecarlo::run_each`]); each is written to the output's temporary file at
 //! once and only the few numbers the statistics need are kept, so a batch of a million
 //! variants costs tens of megabytes, not one record per variant up front.
 //!
@@ -16,7 +16,7 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
-use uavplan::montecarlo::{McConfig, McRun, quantile};
+use uavplan::mission::montecarlo::{McConfig, McRun, quantile};
 use uavplan::planner::Method;
 use uavplan::scenario::Scenario;
 
@@ -183,7 +183,7 @@ pub fn run(
     let batch = |w: Option<&mut dyn Write>| -> Result<(Summary, Timing)> {
         let sink = std::cell::RefCell::new(Sink { w, failed: None, variants: 0 });
         let mut tally = Tally::default();
-        let sum = uavplan::montecarlo::run_each(
+        let sum = uavplan::mission::montecarlo::run_each(
             s,
             cfg,
             &mut |reference_s| {

@@ -247,7 +247,7 @@ impl ChordCost {
     }
 
     /// Cost of flying straight from `p` into the arrival circle, to the point
-    /// [`ARRIVAL_INSET_M`](crate::planner::global::ARRIVAL_INSET_M) inside the rim nearest `p`
+    /// [`ARRIVAL_INSET_M`](crate::scenario::ARRIVAL_INSET_M) inside the rim nearest `p`
     /// (so a plan ending there has arrived); adds its gradient into `grad` when given. Zero
     /// inside the circle.
     pub fn to_goal(&self, p: Vec2, grad: Option<&mut Vec2>) -> f64 {
@@ -259,7 +259,7 @@ impl ChordCost {
         }
         let u = off / dist;
         // aim a little inside the rim, so that a plan ending there has arrived
-        let inset = crate::planner::global::arrival_radius_m(&g);
+        let inset = g.aim_radius_m();
         let q = g.center_m + inset * u;
         let Some(gp) = grad else {
             return self.chord(p, q, None);
@@ -301,7 +301,7 @@ mod tests {
         let v = c.chord(Vec2::new(-20_000.0, 0.0), Vec2::new(20_000.0, 0.0), None);
         assert_relative_eq!(v, 40_000.0 + 10.0 * 20_000.0, max_relative = 1e-12);
         assert_eq!(c.goal_entry(Vec2::new(40_000.0, 0.0), Vec2::new(60_000.0, 0.0)), Some(0.25));
-        let inset = crate::planner::global::ARRIVAL_INSET_M;
+        let inset = crate::scenario::ARRIVAL_INSET_M;
         assert_relative_eq!(c.to_goal(Vec2::new(40_000.0, 0.0), None), 5_000.0 + inset, max_relative = 1e-12);
         let seg = c.bezier(&QuadBezier::line(Vec2::new(30_000.0, 0.0), Vec2::new(60_000.0, 0.0)), 8, None);
         assert!(seg.arrived);

@@ -244,7 +244,7 @@ impl VolumeCost {
             return 0.0;
         }
         let u = off / dist;
-        let inset = crate::planner::global::arrival_radius_m(&g);
+        let inset = g.aim_radius_m();
         let q2 = g.center_m + inset * u;
         let q = Vec3::new(q2.x, q2.y, p.z);
         let Some(gp) = grad else {

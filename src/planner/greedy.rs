@@ -8,11 +8,11 @@
 //! slow: it turns away late and hard.
 
 use super::global::{Route, RouteProblem};
-use super::velocity_obstacle::closest_approach;
 use crate::geometry::{QuadBezier, TimedBezier, Vec2, rotate};
+use crate::planner::{HorizonPlan, Pilot};
 use crate::scenario::Scenario;
-use crate::sim::{HorizonPlan, Pilot};
 use crate::threat::MovingState;
+use crate::threat::velocity_obstacle::closest_approach;
 use crate::vehicle::VehicleState;
 
 /// Decision interval, s.

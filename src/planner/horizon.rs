@@ -7,7 +7,7 @@
 
 use crate::geometry::TimedBezier;
 use crate::objective::{HorizonProblem, HorizonSpec, Violations};
-use crate::sim::HorizonPlan;
+use crate::planner::HorizonPlan;
 use crate::solver::slsqp::FEASIBILITY_TOL;
 use crate::solver::{self, NlpProblem, SolverSettings};
 

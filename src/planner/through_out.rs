@@ -10,15 +10,15 @@
 
 use super::global::{self, Route, RouteProblem};
 use super::horizon;
-use super::velocity_obstacle::{AbsoluteCone, closest_approach, risk};
 use super::vertical::Altitude;
 use crate::geometry::{Aabb, TimedBezier, Vec2, Vec3};
 use crate::objective::chain::ChainFrame;
 use crate::objective::terms::ChordCost;
 use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3};
+use crate::planner::{HorizonPlan, Pilot};
 use crate::scenario::Scenario;
-use crate::sim::{HorizonPlan, Pilot};
 use crate::solver::SolverSettings;
+use crate::threat::velocity_obstacle::{AbsoluteCone, closest_approach, risk};
 use crate::threat::{MovingState, ThreatField};
 use crate::vehicle::VehicleState;
 use std::time::Instant;
@@ -444,7 +444,7 @@ impl ThroughOut<'_> {
     /// The route ahead flown from `state`: a turn from the present heading onto the route,
     /// then the route's legs with their corners rounded at a flyable radius.
     fn track_route(&self, state: VehicleState, t_s: f64) -> Option<Vec<TimedBezier>> {
-        use super::baseline::smooth::{EndRule, Flight, StartTurn, build, start_turn};
+        use crate::trajectory::smooth::{EndRule, Flight, StartTurn, build, start_turn};
         let g = self.guidance.as_ref()?;
         let l = &self.scenario.vehicle;
         let p0 = state.position_m;

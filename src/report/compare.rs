@@ -94,9 +94,11 @@ pub fn table_checked(c: &Comparison, failed: &[Option<String>]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::{self, Method, PlanOptions};
+    use crate::mission;
+    use crate::planner::Method;
     use crate::report::result::ResultOptions;
     use crate::scenario;
+    use crate::sim::PlanOptions;
 
     #[test]
     fn table_has_a_row_per_method_and_the_reasons_of_those_that_stop() {
@@ -104,7 +106,7 @@ mod tests {
         let results = [Method::CrossGaps, Method::Detour]
             .iter()
             .map(|m| {
-                let plan = planner::plan(&s, *m, &PlanOptions::default());
+                let plan = mission::plan(&s, *m, &PlanOptions::default());
                 PlanResult::new(&s, &plan, None, "constant_velocity", &ResultOptions::default())
             })
             .collect();

@@ -6,8 +6,8 @@
 //! its scenario from `samples` alone.
 
 use crate::geometry::{TimedBezier, Vec2};
-use crate::planner::Plan;
 use crate::scenario::Scenario;
+use crate::sim::Plan;
 use crate::sim::metrics::{self, Metrics};
 use crate::units::{m_to_km, mps_to_kmh, rad_to_deg};
 use serde::{Deserialize, Serialize};

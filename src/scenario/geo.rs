@@ -12,7 +12,7 @@
 //! The plane's origin is the file's `origin`, else its geographic start position; a file
 //! whose start is in km but which gives other positions in lat/lon must name an `origin`.
 
-use super::load::FieldProblem;
+use super::error::FieldProblem;
 use crate::geo::{GeoPoint, LocalFrame, MAX_RANGE_KM, OriginSource};
 use serde_json::{Map, Value};
 

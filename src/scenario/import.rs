@@ -11,7 +11,8 @@
 //! The scenario's origin is the start position; its area is the latitude-longitude box around
 //! the start, the arrival circle and the threats, grown by a margin.
 
-use super::load::{Format, ScenarioError, from_geographic};
+use super::error::ScenarioError;
+use super::load::{Format, from_geographic};
 use crate::geo::{GeoPoint, LocalFrame, OriginSource};
 use geojson::{Feature, GeoJson, GeometryValue, Position};
 use serde::Serialize;

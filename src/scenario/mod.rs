@@ -3,24 +3,28 @@
 //! A [`Scenario`] is the validated, SI-unit form of a [`ScenarioFile`]. It keeps the file it
 //! came from, so writing a scenario back out reproduces exactly what was read.
 
-mod builtin;
+mod check;
+mod embedded;
+mod error;
 mod file;
 mod geo;
 mod import;
+mod limits;
 mod load;
 mod vertical;
 
-pub use builtin::{PRESETS, Preset, preset, preset_names};
+pub use embedded::{PRESETS, Preset, preset, preset_names};
+pub use error::{FieldProblem, ScenarioError};
 pub use file::{
     AreaFile, FenceFile, GoalFile, MotionFile, PlannerFile, ScenarioFile, StartFile, TerrainFile, ThreatFile,
     VehicleFile,
 };
 pub use import::{AREA_MARGIN_FRACTION, AREA_MARGIN_MIN_KM, ImportError, ImportSettings, geojson_scenario};
-pub use load::{
-    FieldProblem, Format, MAX_ANGLE_DEG, MAX_AREA_SIDE_KM, MAX_COORDINATE_KM, MAX_FILE_BYTES, MAX_POLYGON_VERTICES,
-    MAX_RADIUS_KM, MAX_THREAT_SPEED_KMH, MAX_THREATS, MAX_TOTAL_VERTICES, ScenarioError, from_file, from_path,
-    from_str, from_str_in_dir, read_text, resolve,
+pub use limits::{
+    MAX_ANGLE_DEG, MAX_AREA_SIDE_KM, MAX_COORDINATE_KM, MAX_FILE_BYTES, MAX_POLYGON_VERTICES, MAX_RADIUS_KM,
+    MAX_THREAT_SPEED_KMH, MAX_THREATS, MAX_TOTAL_VERTICES, MIN_SPEED_KMH,
 };
+pub use load::{Format, from_file, from_path, from_str, from_str_in_dir, read_text, resolve};
 
 use crate::airspace::Airspace;
 use crate::geo::{GeoPoint, LocalFrame, OriginSource};
@@ -40,7 +44,19 @@ pub struct Goal {
     pub radius_m: f64,
 }
 
+/// How far inside the arrival circle routes and horizons aim, m: a route that ends exactly
+/// on the rim leaves the UAV a rounding error short of arriving, and a receding horizon
+/// aiming there creeps along the rim.
+pub const ARRIVAL_INSET_M: f64 = 30.0;
+
 impl Goal {
+    /// Radius of the circle on which routes end, m: [`ARRIVAL_INSET_M`] inside the rim, but
+    /// never less than half the radius.
+    #[must_use]
+    pub fn aim_radius_m(&self) -> f64 {
+        (self.radius_m - ARRIVAL_INSET_M).max(0.5 * self.radius_m)
+    }
+
     /// Signed distance to the arrival circle, m (negative inside).
     #[must_use]
     pub fn signed_distance_m(&self, p: Vec2) -> f64 {

@@ -6,7 +6,7 @@
 //! scenario then carries the [`Airspace`] the planner reads, built here once (terrain
 //! envelope, radar surfaces, best coverage), so that every run of the scenario shares it.
 
-use super::load::{Check, num};
+use super::error::{Check, num};
 use super::{Scenario, ScenarioError, ThreatSpec};
 use crate::airspace::Airspace;
 use crate::geometry::{Aabb, Vec2};
@@ -149,7 +149,7 @@ pub(super) fn check_radar(
 
 /// The bytes of a preset's DEM, by the file name its scenario gives.
 fn embedded(name: &str) -> Option<&'static [u8]> {
-    super::builtin::TERRAIN_FILES.iter().find(|(n, _)| *n == name).map(|(_, b)| *b)
+    super::embedded::TERRAIN_FILES.iter().find(|(n, _)| *n == name).map(|(_, b)| *b)
 }
 
 /// Reads the DEM (if the scenario names one), sets the start's altitude, places the radars

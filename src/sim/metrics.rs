@@ -4,34 +4,13 @@
 //! [`FLATTEN_TOLERANCE_M`] of the curve, each chord clipped exactly against every threat, so
 //! the only error is the chord's distance from the curve.
 
-use crate::geometry::Vec2;
 use crate::scenario::Scenario;
 use crate::sim::SimRecord;
-use crate::threat::{Intervals, ThreatField};
+pub use crate::threat::{Crossing, DEPTH_SPACING_M, crossings};
 use crate::trajectory::Trajectory;
 
 /// Largest distance between the flattened polyline and the curve, m.
 pub const FLATTEN_TOLERANCE_M: f64 = 0.25;
-
-/// Largest spacing of the points where the depth of a crossing is measured, m.
-pub const DEPTH_SPACING_M: f64 = 5.0;
-/// Most depth samples on one chord's piece inside a threat.
-const DEPTH_SAMPLES_MAX: usize = 20_000;
-
-/// One stretch of the path inside one static threat.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Crossing {
-    /// Threat id (index in the scenario's threat list).
-    pub threat: usize,
-    /// Time of entry, s.
-    pub enter_t_s: f64,
-    /// Time of exit (or of the end of the path), s.
-    pub exit_t_s: f64,
-    /// Length flown inside, m.
-    pub exposure_m: f64,
-    /// Deepest penetration, m.
-    pub max_depth_m: f64,
-}
 
 /// Extremes of the vehicle's kinematics over the path.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -83,80 +62,6 @@ pub struct Metrics {
     pub radars: Vec<vertical::RadarSight>,
 }
 
-/// Flattened trajectory: `(time, position)` vertices.
-#[must_use]
-pub fn flatten(trajectory: &Trajectory, tolerance_m: f64) -> Vec<(f64, Vec2)> {
-    let mut out: Vec<(f64, Vec2)> = Vec::new();
-    for seg in trajectory.segments() {
-        let pts = seg.curve.flatten(tolerance_m);
-        let n = pts.len().saturating_sub(1).max(1);
-        for (j, p) in pts.into_iter().enumerate() {
-            if j == 0 && !out.is_empty() {
-                continue;
-            }
-            out.push((seg.t0_s + seg.duration_s * j as f64 / n as f64, p));
-        }
-    }
-    out
-}
-
-/// Stretches of a polyline inside each static threat.
-#[must_use]
-pub fn crossings(field: &ThreatField, polyline: &[(f64, Vec2)]) -> Vec<Crossing> {
-    let mut out: Vec<Crossing> = Vec::new();
-    let mut iv = Intervals::new();
-    for k in 0..field.len() {
-        let shape = field.shape(k);
-        let bbox = field.bounding_box(k);
-        let mut open: Option<Crossing> = None;
-        for w in polyline.windows(2) {
-            let ((ta, a), (tb, b)) = (w[0], w[1]);
-            iv.clear();
-            if bbox.intersects(&crate::geometry::Aabb::from_corners(a, b)) {
-                shape.inside_intervals(a, b, &mut iv);
-            }
-            let len = a.distance(b);
-            for (t0, t1) in iv.iter() {
-                let enter = ta + t0 * (tb - ta);
-                let exit = ta + t1 * (tb - ta);
-                // depth: the deepest point of the piece, sampled every DEPTH_SPACING_M at
-                // most. Depth is 1-Lipschitz, so this is within half a spacing of the truth;
-                // a fixed handful of points per chord was not, as chords of straight flight
-                // are kilometres long and the deepest point of a polygon lies anywhere.
-                let piece_m = (t1 - t0) * len;
-                let n = ((piece_m / DEPTH_SPACING_M).ceil() as usize).clamp(8, DEPTH_SAMPLES_MAX);
-                let mut depth = 0.0f64;
-                for q in 0..=n {
-                    let u = t0 + (t1 - t0) * q as f64 / n as f64;
-                    depth = depth.max(shape.depth_m(a.lerp(b, u)));
-                }
-                match &mut open {
-                    Some(c) if t0 <= 1e-12 && (c.exit_t_s - enter).abs() <= 1e-6 => {
-                        c.exit_t_s = exit;
-                        c.exposure_m += (t1 - t0) * len;
-                        c.max_depth_m = c.max_depth_m.max(depth);
-                    }
-                    _ => {
-                        if let Some(c) = open.take() {
-                            out.push(c);
-                        }
-                        open = Some(Crossing {
-                            threat: field.id(k),
-                            enter_t_s: enter,
-                            exit_t_s: exit,
-                            exposure_m: (t1 - t0) * len,
-                            max_depth_m: depth,
-                        });
-                    }
-                }
-            }
-        }
-        out.extend(open);
-    }
-    out.sort_by(|a, b| a.enter_t_s.total_cmp(&b.enter_t_s));
-    out
-}
-
 /// Kinematic extremes of a trajectory, exact per segment (speed extremes analytically,
 /// accelerations at the points where they peak), against `scenario`'s limits.
 #[must_use]
@@ -200,7 +105,7 @@ pub fn evaluate(scenario: &Scenario, record: &SimRecord) -> Metrics {
     }
     let field = scenario.static_field();
     let traj = &record.trajectory;
-    let poly = flatten(traj, FLATTEN_TOLERANCE_M);
+    let poly = traj.flatten(FLATTEN_TOLERANCE_M);
     let crossings = crossings(&field, &poly);
     // folded from +0 (an empty `sum` of floats is −0, which prints as "-0.00")
     let exposure_m = crossings.iter().fold(0.0, |acc, c| acc + c.exposure_m);
@@ -266,28 +171,6 @@ pub mod vertical {
         pub below_horizon_m: f64,
         /// Below its lowest elevation or outside its altitude band, m.
         pub outside_m: f64,
-    }
-
-    /// The flown path as 3-D chords within [`FLATTEN_TOLERANCE_M`] of the curve, in the
-    /// plane and in altitude: `(time, point)` vertices.
-    #[must_use]
-    pub fn flatten3(trajectory: &Trajectory, tolerance_m: f64) -> Vec<(f64, Vec3)> {
-        let mut out: Vec<(f64, Vec3)> = Vec::new();
-        for seg in trajectory.segments() {
-            let bend = seg.curve.second_deriv().length();
-            let z = seg.z_m;
-            let bend_z = (2.0 * (z[2] - 2.0 * z[1] + z[0])).abs();
-            let n = ((bend.max(bend_z) / (8.0 * tolerance_m.max(1e-9))).sqrt().ceil() as usize).clamp(1, 4096);
-            for j in 0..=n {
-                if j == 0 && !out.is_empty() {
-                    continue;
-                }
-                let u = j as f64 / n as f64;
-                let p = seg.curve.point(u);
-                out.push((seg.t0_s + seg.duration_s * u, Vec3::new(p.x, p.y, seg.altitude_m(u))));
-            }
-        }
-        out
     }
 
     /// Depth of a point inside a prism: the least way out, sideways, down or up.
@@ -516,7 +399,7 @@ pub mod vertical {
     #[must_use]
     pub fn evaluate(scenario: &Scenario, record: &SimRecord) -> Metrics {
         let traj = &record.trajectory;
-        let poly = flatten3(traj, FLATTEN_TOLERANCE_M);
+        let poly = traj.flatten3(FLATTEN_TOLERANCE_M);
         let volumes: Vec<(usize, Volume)> = scenario.airspace().map(|a| a.volumes().to_vec()).unwrap_or_default();
         let mut crossings = prism_crossings(&volumes, &poly);
         let mut radars = Vec::new();

@@ -20,9 +20,10 @@
 pub mod metrics;
 
 use crate::geometry::{TimedBezier, Vec2};
-use crate::planner::PlanOptions;
-use crate::planner::velocity_obstacle::risk;
+use crate::planner::global::Route;
+use crate::planner::{HorizonPlan, Method, Pilot};
 use crate::scenario::{Goal, Scenario};
+use crate::threat::velocity_obstacle::risk;
 use crate::threat::{MotionModel, MovingState, ThreatTracks};
 use crate::trajectory::Trajectory;
 use crate::vehicle::VehicleState;
@@ -37,37 +38,6 @@ pub const MAX_MISSION_S: f64 = 500_000.0;
 
 /// Ticks between checks of the wall-time budget while flying a plan.
 const WALL_CHECK_TICKS: u64 = 256;
-
-/// A planner as the closed loop drives it.
-pub trait Pilot {
-    /// Plans a horizon from `state` at `t_s`. `known` are the moving threats in sensing range;
-    /// `previous` is the rest of the last plan from `t_s` on (empty at the start).
-    fn plan(&mut self, state: VehicleState, t_s: f64, known: &[MovingState], previous: &[TimedBezier]) -> HorizonPlan;
-}
-
-/// One planned horizon.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HorizonPlan {
-    /// The planned C1 chain, starting at the state it was planned from.
-    pub segments: Vec<TimedBezier>,
-    /// Objective evaluations spent.
-    pub evaluations: usize,
-    /// Whether the plan meets every constraint of its program.
-    pub feasible: bool,
-    /// Whether it is a fallback (no solve succeeded).
-    pub fallback: bool,
-    /// Replan when this time is reached, s; `None`: at the end of the first segment (the
-    /// paper's receding horizon).
-    pub replan_after_s: Option<f64>,
-}
-
-impl HorizonPlan {
-    /// When the loop replans if nothing else triggers it, s.
-    #[must_use]
-    pub fn replan_time_s(&self) -> Option<f64> {
-        self.replan_after_s.or_else(|| self.segments.first().map(TimedBezier::t1_s))
-    }
-}
 
 /// Why a horizon was planned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -162,6 +132,45 @@ impl SimConfig {
             check_interval_s: 1.0,
             risk_replan_s: 30.0,
         }
+    }
+}
+
+/// Options of one planning run that are not part of the scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlanOptions {
+    /// Seed of the random threat manoeuvres.
+    pub seed: u64,
+    /// Motion model of moving threats; `None` uses each threat's model and else constant
+    /// velocity (the scenario's `threat_motion` applies only when asked for, e.g. by
+    /// `montecarlo`).
+    pub threat_motion: Option<MotionModel>,
+}
+
+/// Result of a planning run.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// Method that produced it.
+    pub method: Method,
+    /// Closed-loop record: flown trajectory, horizons, threat tracks.
+    pub record: SimRecord,
+    /// The global route the horizons were guided by, if any; for the baselines, their planned
+    /// polyline.
+    pub route: Option<Route>,
+    /// Remarks for the summary (e.g. the start lies inside a threat).
+    pub notes: Vec<String>,
+}
+
+impl Plan {
+    /// Whether the UAV entered the arrival circle.
+    #[must_use]
+    pub fn reached_goal(&self) -> bool {
+        self.record.reached_goal
+    }
+
+    /// Why the arrival circle was not reached, when it was not.
+    #[must_use]
+    pub fn reason(&self) -> Option<&str> {
+        self.record.reason.as_deref()
     }
 }
 

@@ -23,6 +23,7 @@ mod dem;
 mod geotiff;
 mod grid;
 mod hgt;
+mod io;
 pub mod synth;
 
 pub use dem::{Crs, Dem, MAX_FILE_BYTES, MAX_POSTS, PixelTransform};

@@ -11,14 +11,17 @@
 //!   segment's crossings with every boundary piece.
 
 mod circle;
+mod crossing;
 mod field;
 mod moving;
 mod polygon;
 mod radar;
 mod sector;
+pub mod velocity_obstacle;
 mod volume;
 
 pub use circle::Circle;
+pub use crossing::{Crossing, DEPTH_SPACING_M, crossings};
 pub use field::ThreatField;
 pub use moving::{MotionModel, MovingCircle, MovingState, ThreatTracks};
 pub use polygon::{INDEXED_VERTICES, Polygon};

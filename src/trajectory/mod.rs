@@ -1,8 +1,9 @@
 //! Flown or planned paths: C1 chains of timed quadratic Bézier segments.
 
 pub mod altitude;
+pub(crate) mod smooth;
 
-use crate::geometry::{TimedBezier, Vec2};
+use crate::geometry::{TimedBezier, Vec2, Vec3};
 use crate::vehicle::VehicleState;
 
 /// A chain of [`TimedBezier`] segments, each starting where and when the previous one ends.
@@ -37,6 +38,48 @@ impl Trajectory {
     #[must_use]
     pub fn from_segments(segments: Vec<TimedBezier>) -> Self {
         Self { segments }
+    }
+
+    /// The path as chords within `tolerance_m` of the curve: `(time, position)` vertices,
+    /// each segment's shared end point once.
+    #[must_use]
+    pub fn flatten(&self, tolerance_m: f64) -> Vec<(f64, Vec2)> {
+        let mut out: Vec<(f64, Vec2)> = Vec::new();
+        for seg in &self.segments {
+            let pts = seg.curve.flatten(tolerance_m);
+            let n = pts.len().saturating_sub(1).max(1);
+            for (j, p) in pts.into_iter().enumerate() {
+                if j == 0 && !out.is_empty() {
+                    continue;
+                }
+                out.push((seg.t0_s + seg.duration_s * j as f64 / n as f64, p));
+            }
+        }
+        out
+    }
+
+    /// The path as 3-D chords within `tolerance_m` of the curve, in the plane and in
+    /// altitude: `(time, point)` vertices. The chord count of a segment bounds the larger
+    /// of its plane and altitude second derivatives (a chord of a quadratic is within
+    /// `|B''|/8 · (1/n)²` of it).
+    #[must_use]
+    pub fn flatten3(&self, tolerance_m: f64) -> Vec<(f64, Vec3)> {
+        let mut out: Vec<(f64, Vec3)> = Vec::new();
+        for seg in &self.segments {
+            let bend = seg.curve.second_deriv().length();
+            let z = seg.z_m;
+            let bend_z = (2.0 * (z[2] - 2.0 * z[1] + z[0])).abs();
+            let n = ((bend.max(bend_z) / (8.0 * tolerance_m.max(1e-9))).sqrt().ceil() as usize).clamp(1, 4096);
+            for j in 0..=n {
+                if j == 0 && !out.is_empty() {
+                    continue;
+                }
+                let u = j as f64 / n as f64;
+                let p = seg.curve.point(u);
+                out.push((seg.t0_s + seg.duration_s * u, Vec3::new(p.x, p.y, seg.altitude_m(u))));
+            }
+        }
+        out
     }
 
     /// Appends a segment.

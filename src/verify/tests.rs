@@ -1,13 +1,15 @@
 //! The checker on planned presets, and on results broken on purpose.
 
 use super::*;
-use crate::planner::{self, Method, PlanOptions};
+use crate::mission;
+use crate::planner::Method;
 use crate::report::result::{PlanResult, ResultOptions, SampleOut};
 use crate::scenario;
+use crate::sim::PlanOptions;
 
 fn planned(name: &str) -> (ScenarioFile, PlanResult) {
     let s = scenario::resolve(name).expect("preset");
-    let plan = planner::plan(&s, Method::ThroughOut, &PlanOptions::default());
+    let plan = mission::plan(&s, Method::ThroughOut, &PlanOptions::default());
     let r = PlanResult::new(&s, &plan, None, "constant_velocity", &ResultOptions::default());
     (s.file().clone(), r)
 }
@@ -150,7 +152,7 @@ fn an_unknown_format_version_cannot_be_checked() {
 fn a_result_sampled_at_the_largest_step_passes() {
     for name in ["static-1", "static-2", "dynamic-1", "mixed-1"] {
         let s = scenario::resolve(name).expect("preset");
-        let plan = planner::plan(&s, Method::ThroughOut, &PlanOptions::default());
+        let plan = mission::plan(&s, Method::ThroughOut, &PlanOptions::default());
         let options = ResultOptions { sample_s: MAX_SAMPLE_GAP_S, seed: 0 };
         let r = PlanResult::new(&s, &plan, None, "constant_velocity", &options);
         let rep = verify(s.file(), &r);

@@ -3,13 +3,15 @@
 
 pub mod scenes;
 
-use uavplan::planner::{self, Method, PlanOptions};
+use uavplan::mission;
+use uavplan::planner::Method;
 use uavplan::report::{PlanResult, ResultOptions};
 use uavplan::scenario::{self, Format, Scenario};
+use uavplan::sim::PlanOptions;
 
 /// Plans `s` with `method` and returns the result file.
 pub fn plan(s: &Scenario, method: Method) -> PlanResult {
-    let plan = planner::plan(s, method, &PlanOptions::default());
+    let plan = mission::plan(s, method, &PlanOptions::default());
     PlanResult::new(s, &plan, None, "constant_velocity", &ResultOptions::default())
 }
 

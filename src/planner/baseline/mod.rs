@@ -33,19 +33,17 @@
 pub mod cross_gaps;
 pub mod detour;
 mod obstacle;
-pub(crate) mod smooth;
 mod visibility;
 
 use crate::geometry::{TimedBezier, Vec2};
+use crate::planner::{HorizonPlan, Pilot};
 use crate::scenario::Scenario;
-use crate::sim::metrics;
-use crate::sim::{HorizonPlan, Pilot};
 use crate::threat::{MovingState, ThreatField};
 use crate::trajectory::Trajectory;
+use crate::trajectory::smooth::{self, EndRule, Flight, StartTurn};
 use crate::units::m_to_km;
 use crate::vehicle::VehicleState;
 use obstacle::Obstacle;
-use smooth::{EndRule, Flight, StartTurn};
 use visibility::{Clock, Costs, Graph, Scene, Target};
 
 /// Fillet radius over the tightest turn radius.
@@ -303,11 +301,12 @@ impl<'a> Planner<'a> {
     /// Checks a finished chain against the exact shapes, the fence and the vehicle limits.
     fn check(&self, segments: &[TimedBezier]) -> Result<(), Rejection> {
         let traj = Trajectory::from_segments(segments.to_vec());
-        let poly = metrics::flatten(&traj, CHECK_TOLERANCE_M);
+        let poly = traj.flatten(CHECK_TOLERANCE_M);
         // entries after the path is first outside every threat are failures; before that it
         // is leaving a threat it started in
         let t_free = poly.iter().find(|(_, p)| self.field.coverage(*p) == 0).map_or(f64::INFINITY, |(t, _)| *t);
-        if let Some(c) = metrics::crossings(&self.field, &poly).into_iter().find(|c| c.enter_t_s > t_free + 1e-9) {
+        if let Some(c) = crate::threat::crossings(&self.field, &poly).into_iter().find(|c| c.enter_t_s > t_free + 1e-9)
+        {
             return Err(Rejection { t_s: c.enter_t_s, what: format!("it would enter threat {}", c.threat) });
         }
         if let Some(f) = self.scenario.fence.as_ref() {
@@ -588,6 +587,17 @@ impl Scripted {
     #[must_use]
     pub fn new(chain: Vec<TimedBezier>) -> Self {
         Self { chain, cursor: 0 }
+    }
+
+    /// Pilot flying `chain`, planned in the plane, with its altitude given: level at the
+    /// start's altitude, or where altitude is planned the lowest climb-limited profile over
+    /// the ground. Where the ground rises faster than the vehicle can climb the chain is cut
+    /// before it, and the second value says why.
+    #[must_use]
+    pub fn over_ground(scenario: &Scenario, chain: Vec<TimedBezier>) -> (Self, Option<String>) {
+        let start = scenario.start;
+        let (chain, cut) = super::vertical::give_altitude(scenario, chain, start.altitude_m, start.climb_mps);
+        (Self::new(chain), cut)
     }
 }
 

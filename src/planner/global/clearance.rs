@@ -184,7 +184,7 @@ impl Guard<'_> {
         }
         let field = self.problem.field;
         let goal = self.problem.goal;
-        let r = super::arrival_radius_m(&goal);
+        let r = goal.aim_radius_m();
         let a0 = (end - goal.center_m).to_angle();
         let da = END_SLIDE_STEP_M / r;
         let steps = (END_SLIDE_M / END_SLIDE_STEP_M) as usize;

@@ -201,7 +201,7 @@ fn nodes(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Option<Vec<(V
     let n = ((std::f64::consts::TAU * g.radius_m / spacing).ceil() as usize).max(32);
     for k in 0..n {
         let a = std::f64::consts::TAU * k as f64 / n as f64;
-        let p = g.center_m + super::arrival_radius_m(&g) * Vec2::new(a.cos(), a.sin());
+        let p = g.center_m + g.aim_radius_m() * Vec2::new(a.cos(), a.sin());
         if problem.fence.is_none_or(|f| f.contains(p)) {
             out.push((p, true));
         }
@@ -262,7 +262,7 @@ pub fn search_until(problem: &RouteProblem<'_>, deadline: Option<Instant>) -> Re
     // nodes' circle is a consistent lower bound of the cost left, and the first arrival node
     // settled is still the cheapest one
     let goal = problem.goal;
-    let arrival_r = super::arrival_radius_m(&goal);
+    let arrival_r = goal.aim_radius_m();
     let lower_bound = |p: Vec2| (p.distance(goal.center_m) - arrival_r).max(0.0);
     let mut heap = BinaryHeap::new();
     dist[0] = 0.0;

@@ -30,17 +30,6 @@ use crate::threat::ThreatField;
 pub use graph::SearchFailure;
 use std::time::Instant;
 
-/// How far inside the arrival circle routes end, m: a route that ends exactly on the rim
-/// leaves the UAV a rounding error short of arriving, and a receding horizon aiming there
-/// creeps along the rim.
-pub const ARRIVAL_INSET_M: f64 = 30.0;
-
-/// Radius of the circle on which routes end.
-#[must_use]
-pub fn arrival_radius_m(goal: &Goal) -> f64 {
-    (goal.radius_m - ARRIVAL_INSET_M).max(0.5 * goal.radius_m)
-}
-
 /// The cost model shared by the graph search and the refinement.
 #[derive(Debug, Clone, Copy)]
 pub struct RouteProblem<'a> {

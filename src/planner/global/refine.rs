@@ -153,7 +153,7 @@ fn relax(problem: &RouteProblem<'_>, pts: &mut [Vec2], first_step_m: f64, deadli
                     [p + step * along, p - step * along, p + step * across, p - step * across]
                 } else {
                     // the last vertex slides along the arrival circle
-                    let r = super::arrival_radius_m(&g);
+                    let r = g.aim_radius_m();
                     let a = (p - g.center_m).to_angle();
                     let da = step / g.radius_m;
                     let on = |x: f64| g.center_m + r * Vec2::new(x.cos(), x.sin());

@@ -11,8 +11,10 @@
 //! batch's memory is one chunk's, not one record per variant allocated up front (a count
 //! of 2⁶⁴ − 1 overflowed that allocation, 10¹² asked for 56 TB).
 
-use crate::planner::{self, Method, PlanOptions};
+use crate::mission;
+use crate::planner::Method;
 use crate::scenario::{Scenario, ThreatSpec};
+use crate::sim::PlanOptions;
 use crate::threat::{MotionModel, ThreatTracks};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
@@ -167,7 +169,7 @@ pub fn run_each(
     cfg.check()?;
     let started = Instant::now();
     let calm = without_moving_threats(scenario);
-    let reference = planner::plan(&calm, cfg.method, &PlanOptions::default());
+    let reference = mission::plan(&calm, cfg.method, &PlanOptions::default());
     let reference_time = reference.record.trajectory.end_time_s();
     on_started(reference_time);
     let mut first = 0;
@@ -203,14 +205,14 @@ pub fn run(scenario: &Scenario, cfg: &McConfig, on_done: &(dyn Fn() + Sync)) -> 
 fn variant(
     scenario: &Scenario,
     cfg: &McConfig,
-    reference: &planner::Plan,
+    reference: &crate::sim::Plan,
     reference_time: f64,
     i: usize,
     on_done: &(dyn Fn() + Sync),
 ) -> McRun {
     let seed = cfg.seed.wrapping_add(i as u64);
     let opts = PlanOptions { seed, threat_motion: Some(cfg.threat_motion) };
-    let plan = planner::plan(scenario, cfg.method, &opts);
+    let plan = mission::plan(scenario, cfg.method, &opts);
     let r = &plan.record;
     let flight = r.trajectory.end_time_s();
     let out = McRun {

@@ -21,7 +21,7 @@
 //! A fillet lies in the triangle of its two tangent points and the corner, which is within
 //! the cut length `R·tan(θ/2)` of the corner; the quadratic pieces lie outside the arc they
 //! approximate but inside that triangle. The planner checks every finished chain against the
-//! exact threat shapes and the vehicle limits anyway (see [`super`]).
+//! exact threat shapes and the vehicle limits anyway (see `planner::baseline`).
 
 use crate::geometry::{QuadBezier, TimedBezier, Vec2};
 use std::f64::consts::PI;
@@ -222,8 +222,9 @@ pub(crate) fn build(
             break;
         }
         let dirs: Vec<Vec2> = w.windows(2).map(|s| (s[1] - s[0]).normalize_or_zero()).collect();
-        // drop corners that do not turn
-        if let Some(i) = (1..n - 1).find(|&i| turn(dirs[i - 1], dirs[i]).abs() < MIN_TURN_RAD) {
+        // drop corners that do not turn; not the first, whose leg leaves the start turn on
+        // its tangent (a tiny fillet there is flown as one piece)
+        if let Some(i) = (2..n - 1).find(|&i| turn(dirs[i - 1], dirs[i]).abs() < MIN_TURN_RAD) {
             w.remove(i);
             continue;
         }
@@ -252,6 +253,23 @@ pub(crate) fn build(
                     w.remove(n - 2);
                 }
             }
+            continue;
+        }
+        if i == 1 {
+            // the first leg leaves the start turn on its tangent: keep its direction, and
+            // merge both corners where its line meets the leg after next (moving the first
+            // corner elsewhere would leave a kink where the turn ends)
+            let (d0, d2) = (dirs[0], dirs[2]);
+            let denom = d0.perp_dot(d2);
+            if denom.abs() < 1e-9 {
+                return None;
+            }
+            let t = (w[2] - w[0]).perp_dot(d2) / denom;
+            if t <= 0.0 {
+                return None;
+            }
+            w[1] = w[0] + d0 * t;
+            w.remove(2);
             continue;
         }
         // a short leg between two fillets: replace both corners by its midpoint
@@ -363,6 +381,27 @@ mod tests {
                     assert!(p.distance(center) >= f.radius_m - 1e-6);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_short_second_leg_keeps_the_first_leg_on_the_start_turns_tangent() {
+        // the leg between the first two corners is too short for both fillets: merging them
+        // at its midpoint turned the first leg off the tangent the start turn ends on, a
+        // velocity jump where the turn ends (found by the property tests)
+        let f = flight();
+        let target = Vec2::new(6000.0, 1500.0);
+        for (side, short) in [(1.0, 60.0), (-1.0, 60.0), (1.0, 5.0)] {
+            let turn = start_turn(Vec2::ZERO, Vec2::new(1.0, 0.3).normalize(), f.radius_m, side, target)
+                .expect("outside");
+            let d1 = (target - turn.exit).normalize();
+            let second = target + short * Vec2::new(d1.x - d1.y, d1.y + d1.x).normalize();
+            let legs = vec![turn.exit, target, second, Vec2::new(9000.0, 9000.0), Vec2::new(15_000.0, 9000.0)];
+            let segs = build(Vec2::ZERO, &turn, &legs, f, EndRule::Fixed).expect("fits");
+            limits_hold(&segs, &f, 5.0);
+            // the chain starts along the start heading
+            let v0 = segs[0].velocity(0.0).normalize();
+            assert!((v0 - Vec2::new(1.0, 0.3).normalize()).length() < 1e-9, "{v0:?}");
         }
     }
 

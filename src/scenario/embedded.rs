@@ -1,10 +1,8 @@
-//! The published scenarios, embedded in the binary.
+//! The published scenarios and their DEMs, embedded in the binary (data only: reading them
+//! is [`super::load`]'s).
 //!
 //! Each preset is a scenario file under `scenarios/`, compiled in with `include_str!`, so
 //! `uavplan scenario show <name>` prints exactly the file a user would start from.
-
-use super::load::{Format, ScenarioError, from_str_in};
-use super::{Scenario, TerrainSource};
 
 /// A built-in scenario.
 #[derive(Debug, Clone, Copy)]
@@ -15,16 +13,6 @@ pub struct Preset {
     pub source: &'static str,
     /// Planning time reported by the paper for this scene, s, where it gives one.
     pub paper_time_s: Option<f64>,
-}
-
-impl Preset {
-    /// Parses and validates the preset.
-    ///
-    /// # Errors
-    /// Never for the shipped presets (a test checks every one).
-    pub fn load(&self) -> Result<Scenario, ScenarioError> {
-        from_str_in(self.source, Format::Toml, &TerrainSource::Embedded)
-    }
 }
 
 /// Every built-in scenario.
@@ -67,18 +55,4 @@ pub fn preset(name: &str) -> Option<&'static Preset> {
 #[must_use]
 pub fn preset_names() -> Vec<&'static str> {
     PRESETS.iter().map(|p| p.name).collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_preset_loads_and_keeps_its_name() {
-        for p in PRESETS {
-            let s = p.load().unwrap_or_else(|e| panic!("{}: {e}", p.name));
-            assert_eq!(s.name, p.name);
-            assert!(s.description.is_some(), "{} needs a description", p.name);
-        }
-    }
 }
