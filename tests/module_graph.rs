@@ -181,7 +181,7 @@ fn graphs(src: &Path) -> (Graph, BTreeMap<String, Graph>) {
         let rel = file.strip_prefix(src).expect("inside src").display().to_string();
         top.entry(here[0].clone()).or_default();
         for target in references(&code_of(&text), here) {
-            if !known.contains(&target[..1].to_vec()) {
+            if !known.contains(&target[..1]) {
                 continue;
             }
             if target[0] != here[0] {
@@ -189,7 +189,7 @@ fn graphs(src: &Path) -> (Graph, BTreeMap<String, Graph>) {
             } else if here.len() >= 2
                 && target.len() >= 2
                 && here[1] != target[1]
-                && known.contains(&target[..2].to_vec())
+                && known.contains(&target[..2])
             {
                 inner
                     .entry(here[0].clone())

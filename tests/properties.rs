@@ -244,7 +244,7 @@ fn planning_with_random_manoeuvres_is_deterministic() {
                 let run = || {
                     let plan = mission::plan(&s, method, &options);
                     let r =
-                        PlanResult::new(&s, &plan, None, "random_manoeuvre", &ResultOptions { sample_s: 1.0, seed });
+                        PlanResult::new(&s, &plan, None, uavplan::threat::MotionKind::RandomManoeuvre, &ResultOptions { sample_s: 1.0, seed });
                     serde_json::to_string(&without_times(r)).expect("encode")
                 };
                 assert!(run() == run(), "{name}, {method}, seed {seed}: two runs differ");

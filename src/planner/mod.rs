@@ -52,6 +52,36 @@ impl Method {
     }
 }
 
+impl Method {
+    /// The same as [`Method::name`], for code that reads a method like a string.
+    #[must_use]
+    pub fn as_str(&self) -> &'static str {
+        self.name()
+    }
+}
+
+/// A method equals its name (`Method::Detour == "detour"`).
+impl PartialEq<&str> for Method {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
+/// Written in files as its [`Method::name`].
+impl serde::Serialize for Method {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+/// Read from its name or one of the spellings [`Method::from_str`] accepts.
+impl<'de> serde::Deserialize<'de> for Method {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        name.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())

@@ -107,7 +107,7 @@ mod tests {
             .iter()
             .map(|m| {
                 let plan = mission::plan(&s, *m, &PlanOptions::default());
-                PlanResult::new(&s, &plan, None, "constant_velocity", &ResultOptions::default())
+                PlanResult::new(&s, &plan, None, crate::threat::MotionKind::ConstantVelocity, &ResultOptions::default())
             })
             .collect();
         let t = table(&Comparison { scenario: s.name.clone(), results });

@@ -593,7 +593,7 @@ fn compare_panel<DB: DrawingBackend>(
     let paths: Vec<Vec<(f64, f64)>> =
         results.iter().map(|r| r.samples.iter().map(|s| (s.x_km, s.y_km)).collect()).collect();
     for r in results {
-        let (color, dash, gap) = method_style(&r.method);
+        let (color, dash, gap) = method_style(r.method.name());
         let style = color.stroke_width(2);
         let path: Vec<(f64, f64)> = r.samples.iter().map(|s| (s.x_km, s.y_km)).collect();
         let label = format!(

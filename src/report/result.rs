@@ -7,7 +7,9 @@
 
 use crate::geometry::{TimedBezier, Vec2};
 use crate::scenario::Scenario;
-use crate::sim::Plan;
+use crate::planner::Method;
+use crate::sim::{Plan, Trigger};
+use crate::threat::MotionKind;
 use crate::sim::metrics::{self, Metrics};
 use crate::units::{m_to_km, mps_to_kmh, rad_to_deg};
 use serde::{Deserialize, Serialize};
@@ -382,7 +384,7 @@ pub struct HorizonOut {
     /// When it was planned, s.
     pub t_s: f64,
     /// Why: `start`, `segment_end`, `new_threat`, `clearance` or `risk`.
-    pub trigger: String,
+    pub trigger: Trigger,
     /// Whether the plan met every constraint of its program.
     pub feasible: bool,
     /// Objective evaluations spent.
@@ -402,8 +404,8 @@ pub struct PlanResult {
     pub format_version: u32,
     /// Scenario name.
     pub scenario: String,
-    /// Method: `through-out`, `detour` or `cross-gaps`.
-    pub method: String,
+    /// Method: `through-out`, `cross-gaps`, `detour` or `greedy-vo`.
+    pub method: Method,
     /// Whether the UAV entered the arrival circle.
     pub reached_goal: bool,
     /// Why not, when not.
@@ -414,8 +416,9 @@ pub struct PlanResult {
     pub explanation: Option<String>,
     /// Seed of the random threat manoeuvres.
     pub seed: u64,
-    /// Motion model of the moving threats in this run.
-    pub threat_motion: String,
+    /// Motion model of the moving threats in this run: `constant_velocity` or
+    /// `random_manoeuvre`.
+    pub threat_motion: MotionKind,
     /// Mission metrics.
     pub metrics: MetricsOut,
     /// Wall time of the whole run, ms.
@@ -501,7 +504,7 @@ impl PlanResult {
         scenario: &Scenario,
         plan: &Plan,
         explanation: Option<String>,
-        threat_motion: &str,
+        threat_motion: MotionKind,
         options: &ResultOptions,
     ) -> Self {
         let m = metrics::evaluate(scenario, &plan.record);
@@ -539,12 +542,12 @@ impl PlanResult {
         Self {
             format_version: FORMAT_VERSION,
             scenario: scenario.name.clone(),
-            method: plan.method.name().to_string(),
+            method: plan.method,
             reached_goal: plan.reached_goal(),
             reason: plan.reason().map(str::to_string),
             explanation,
             seed: options.seed,
-            threat_motion: threat_motion.to_string(),
+            threat_motion,
             metrics: MetricsOut::from_metrics(&m, scenario.planner.exposure_weight),
             planning_time_ms: plan.record.planning_time.as_secs_f64() * 1e3,
             segments: traj.segments().iter().map(SegmentOut::from_timed).collect(),
@@ -581,7 +584,7 @@ impl PlanResult {
                 .iter()
                 .map(|h| HorizonOut {
                     t_s: h.t_s,
-                    trigger: h.trigger.name().to_string(),
+                    trigger: h.trigger,
                     feasible: h.plan.feasible,
                     evaluations: h.plan.evaluations,
                     solve_time_ms: h.solve_time_s * 1e3,
@@ -649,7 +652,7 @@ mod tests {
             samples.push_str(sample);
         }
         format!(
-            r#"{{"format_version":1,"scenario":"s","method":"m","reached_goal":false,"seed":0,"threat_motion":"constant_velocity","metrics":{metrics},"planning_time_ms":0,"segments":[],"samples":[{samples}],"sample_s":1,"crossings":[]}}"#
+            r#"{{"format_version":1,"scenario":"s","method":"through-out","reached_goal":false,"seed":0,"threat_motion":"constant_velocity","metrics":{metrics},"planning_time_ms":0,"segments":[],"samples":[{samples}],"sample_s":1,"crossings":[]}}"#
         )
     }
 

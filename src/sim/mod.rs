@@ -39,8 +39,9 @@ pub const MAX_MISSION_S: f64 = 500_000.0;
 /// Ticks between checks of the wall-time budget while flying a plan.
 const WALL_CHECK_TICKS: u64 = 256;
 
-/// Why a horizon was planned.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Why a horizon was planned (named in result files as [`Trigger::name`] gives).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Trigger {
     /// First horizon.
     Start,
@@ -53,6 +54,19 @@ pub enum Trigger {
     Clearance,
     /// Periodic replan while a threat is a risk.
     Risk,
+}
+
+/// A trigger equals its name (`Trigger::Start == "start"`).
+impl PartialEq<&str> for Trigger {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
+impl std::fmt::Display for Trigger {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl Trigger {

@@ -23,7 +23,7 @@ mod volume;
 pub use circle::Circle;
 pub use crossing::{Crossing, DEPTH_SPACING_M, crossings};
 pub use field::ThreatField;
-pub use moving::{MotionModel, MovingCircle, MovingState, ThreatTracks};
+pub use moving::{MotionKind, MotionModel, MovingCircle, MovingState, ThreatTracks};
 pub use polygon::{INDEXED_VERTICES, Polygon};
 pub use radar::{
     EARTH_RADIUS_M, EFFECTIVE_EARTH_RADIUS_M, REFRACTION_FACTOR, Radar, RadarMask, Visibility, bulge_m, horizon_range_m,

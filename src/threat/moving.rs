@@ -32,7 +32,51 @@ pub enum MotionModel {
     },
 }
 
+/// The kind of a [`MotionModel`], as result files name it (`constant_velocity`,
+/// `random_manoeuvre`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// Straight lines at the initial velocities.
+    ConstantVelocity,
+    /// Seeded random manoeuvres.
+    RandomManoeuvre,
+}
+
+impl MotionKind {
+    /// Name used in files.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            MotionKind::ConstantVelocity => "constant_velocity",
+            MotionKind::RandomManoeuvre => "random_manoeuvre",
+        }
+    }
+}
+
+/// A kind equals its name (`MotionKind::ConstantVelocity == "constant_velocity"`).
+impl PartialEq<&str> for MotionKind {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
+impl std::fmt::Display for MotionKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl MotionModel {
+    /// Its kind, without its bounds.
+    #[must_use]
+    pub fn kind(&self) -> MotionKind {
+        match self {
+            MotionModel::ConstantVelocity => MotionKind::ConstantVelocity,
+            MotionModel::RandomManoeuvre { .. } => MotionKind::RandomManoeuvre,
+        }
+    }
+
     /// Random manoeuvres within the paper's bounds: speed 0–50 km/h, acceleration ±1 m/s²,
     /// turn rate ±0.2 rad/s, each command held 10 s.
     pub const PAPER_RANDOM: MotionModel = MotionModel::RandomManoeuvre {

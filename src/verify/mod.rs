@@ -700,9 +700,6 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
                 }
             }
             Err(shapes::TrackError::InvalidScenario(e)) => return Err(Unchecked::InvalidScenario(e)),
-            Err(shapes::TrackError::UnknownMotion(other)) => {
-                fail(None, "threat_tracks", format!("unknown threat_motion `{other}`"));
-            }
         }
     }
 

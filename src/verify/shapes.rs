@@ -10,7 +10,7 @@
 
 use crate::report::result::PlanResult;
 use crate::scenario::{FenceFile, ScenarioFile, ThreatFile};
-use crate::threat::{MotionModel, ThreatTracks};
+use crate::threat::{MotionKind, MotionModel, ThreatTracks};
 
 /// A static threat area in km.
 #[derive(Debug, Clone)]
@@ -318,8 +318,6 @@ impl Area {
 pub enum TrackError {
     /// The scenario does not validate: nothing to check against.
     InvalidScenario(String),
-    /// The result names a motion model the checker does not know: the result is at fault.
-    UnknownMotion(String),
 }
 
 /// The moving threats of a scenario as the world model moves them, walked forward in time:
@@ -341,9 +339,9 @@ impl Walker {
     /// the world step of the scenario.
     pub fn new(scenario: &ScenarioFile, result: &PlanResult) -> Result<Self, TrackError> {
         let s = crate::scenario::from_file(scenario.clone()).map_err(|e| TrackError::InvalidScenario(e.to_string()))?;
-        let model = match result.threat_motion.as_str() {
-            "constant_velocity" => MotionModel::ConstantVelocity,
-            "random_manoeuvre" => match s.threat_motion {
+        let model = match result.threat_motion {
+            MotionKind::ConstantVelocity => MotionModel::ConstantVelocity,
+            MotionKind::RandomManoeuvre => match s.threat_motion {
                 m @ MotionModel::RandomManoeuvre { .. } => m,
                 MotionModel::ConstantVelocity => MotionModel::RandomManoeuvre {
                     speed_max_mps: 50.0 / 3.6,
@@ -352,7 +350,6 @@ impl Walker {
                     command_hold_s: 10.0,
                 },
             },
-            other => return Err(TrackError::UnknownMotion(other.to_string())),
         };
         let movers = s.moving_threats();
         let world = ThreatTracks::new(&movers, model, result.seed);

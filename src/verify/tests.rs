@@ -10,7 +10,7 @@ use crate::sim::PlanOptions;
 fn planned(name: &str) -> (ScenarioFile, PlanResult) {
     let s = scenario::resolve(name).expect("preset");
     let plan = mission::plan(&s, Method::ThroughOut, &PlanOptions::default());
-    let r = PlanResult::new(&s, &plan, None, "constant_velocity", &ResultOptions::default());
+    let r = PlanResult::new(&s, &plan, None, crate::threat::MotionKind::ConstantVelocity, &ResultOptions::default());
     (s.file().clone(), r)
 }
 
@@ -154,10 +154,10 @@ fn a_result_sampled_at_the_largest_step_passes() {
         let s = scenario::resolve(name).expect("preset");
         let plan = mission::plan(&s, Method::ThroughOut, &PlanOptions::default());
         let options = ResultOptions { sample_s: MAX_SAMPLE_GAP_S, seed: 0 };
-        let r = PlanResult::new(&s, &plan, None, "constant_velocity", &options);
+        let r = PlanResult::new(&s, &plan, None, crate::threat::MotionKind::ConstantVelocity, &options);
         let rep = verify(s.file(), &r);
         assert!(rep.ok(), "{name}: {:?}", rep.violations);
-        let coarse = PlanResult::new(&s, &plan, None, "constant_velocity", &ResultOptions { sample_s: 6.0, seed: 0 });
+        let coarse = PlanResult::new(&s, &plan, None, crate::threat::MotionKind::ConstantVelocity, &ResultOptions { sample_s: 6.0, seed: 0 });
         assert!(rules(&verify(s.file(), &coarse)).contains(&"sample_gap"), "{name}");
     }
 }

@@ -12,7 +12,7 @@ use uavplan::sim::PlanOptions;
 /// Plans `s` with `method` and returns the result file.
 pub fn plan(s: &Scenario, method: Method) -> PlanResult {
     let plan = mission::plan(s, method, &PlanOptions::default());
-    PlanResult::new(s, &plan, None, "constant_velocity", &ResultOptions::default())
+    PlanResult::new(s, &plan, None, uavplan::threat::MotionKind::ConstantVelocity, &ResultOptions::default())
 }
 
 /// A scenario from TOML text.

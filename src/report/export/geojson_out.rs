@@ -59,7 +59,7 @@ pub(super) fn write(m: &Mission<'_>) -> Result<Export, ExportError> {
     let mut path_props = props(&[
         ("role", "path".into()),
         ("scenario", r.scenario.clone().into()),
-        ("method", r.method.clone().into()),
+        ("method", r.method.name().into()),
         ("reached_goal", r.reached_goal.into()),
         ("length_km", r.metrics.length_km.into()),
         ("exposure_km", r.metrics.exposure_km.into()),
