@@ -217,3 +217,177 @@ fn png_text_keeps_each_glyph_where_its_font_puts_it() {
         &runs[..9]
     );
 }
+
+/// A filled rectangle of an SVG written by plotters: position, size, fill and opacity.
+#[derive(Debug, Clone)]
+struct Rect {
+    x: f64,
+    y: f64,
+    w: f64,
+    h: f64,
+    fill: String,
+    opacity: f64,
+}
+
+fn rects(svg: &str) -> Vec<Rect> {
+    svg.split('<')
+        .filter(|t| t.starts_with("rect "))
+        .map(|t| {
+            let tag = format!("<{t}");
+            let num = |k: &str| attr(&tag, k).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+            Rect {
+                x: num("x"),
+                y: num("y"),
+                w: num("width"),
+                h: num("height"),
+                fill: attr(&tag, "fill").unwrap_or_default(),
+                opacity: num("opacity"),
+            }
+        })
+        .collect()
+}
+
+/// The y pixel of the profile panel's caption: everything below it is the profile.
+fn profile_top(els: &[El]) -> f64 {
+    els.iter()
+        .find(|e| e.tag == "text" && e.text == "vertical profile along the flown path")
+        .expect("a profile panel")
+        .points[0]
+        .1
+}
+
+#[test]
+fn a_3d_plot_draws_the_terrain_and_a_profile_with_the_path_over_a_low_ceiling() {
+    let s = common::scene(common::scenes3d::LOW_CEILING);
+    let r = common::plan(&s, Method::ThroughOut);
+    let svg = svg_of(&s, &r);
+    let els = elements(&svg);
+    let texts: Vec<&str> = els.iter().filter(|e| e.tag == "text").map(|e| e.text.as_str()).collect();
+    for want in [
+        "distance flown (km)",
+        "altitude (m AMSL)",
+        "ground (m)",
+        "0: 0–900 m",
+        "1: 1500–6000 m",
+        "threat with a floor or a ceiling (m AMSL)",
+        "threat: floor to ceiling",
+        "ground (DEM)",
+        "clearance (100 m above the ground)",
+        "flown altitude",
+    ] {
+        assert!(texts.contains(&want), "no `{want}` in {texts:?}");
+    }
+    let top = profile_top(&els);
+    let all = rects(&svg);
+    // the terrain under the plan view: runs of small cells
+    let cells = all.iter().filter(|r| r.y < top && r.h <= 4.0 && r.fill != "#FFFFFF").count();
+    assert!(cells > 500, "{cells} terrain cells");
+    // one pass over threat 0 in the profile, from the ground up to its ceiling; the flown
+    // altitude runs above it all the way across
+    let bands: Vec<&Rect> = all
+        .iter()
+        .filter(|r| r.y > top && r.fill == "#D62728" && (r.opacity - 0.22).abs() < 1e-9 && r.h > 20.0)
+        .collect();
+    assert_eq!(bands.len(), 1, "{bands:?}");
+    let band = bands[0];
+    let path: Vec<(f64, f64)> = els
+        .iter()
+        // the altitude line, not the axes (two points each)
+        .filter(|e| {
+            e.tag == "polyline" && e.color == "#000000" && e.points.len() > 10 && e.points.iter().all(|p| p.1 > top)
+        })
+        .flat_map(|e| e.points.iter().copied())
+        .filter(|p| p.0 > band.x + 1.0 && p.0 < band.x + band.w - 1.0)
+        .collect();
+    assert!(path.len() > 10, "the flown altitude across the band");
+    // (at the rim the path passes within a pixel of the ceiling: rounding)
+    let low: Vec<&(f64, f64)> = path.iter().filter(|p| p.1 > band.y).collect();
+    assert!(low.is_empty(), "the altitude dips into the band {band:?}: {low:?}");
+}
+
+#[test]
+fn a_radar_is_shaded_where_it_sees_the_uav_and_its_exposure_marked_on_the_profile() {
+    let s = common::scene(common::scenes3d::RADAR);
+    let r = common::plan(&s, Method::ThroughOut);
+    let seen_km = r.radar_sight[0].seen_km;
+    assert!(seen_km > 1.0 && seen_km < r.metrics.length_km - 0.5, "partly seen: {seen_km} km");
+    let svg = svg_of(&s, &r);
+    let els = elements(&svg);
+    let texts: Vec<&str> = els.iter().filter(|e| e.tag == "text").map(|e| e.text.as_str()).collect();
+    for want in [
+        "radar 0 would see the UAV here, at the altitude flown nearest",
+        "radar site and range",
+        "seen by radar 0 (line of sight)",
+    ] {
+        assert!(texts.contains(&want), "no `{want}`");
+    }
+    let top = profile_top(&els);
+    // on the profile: the stretch drawn in the radar's colour is the seen share of the path
+    let span = |color: Option<&str>| {
+        let xs: Vec<f64> = els
+            .iter()
+            .filter(|e| e.tag == "polyline" && e.points.iter().all(|p| p.1 > top) && color.is_none_or(|c| e.color == c))
+            .filter(|e| color.is_some() || (e.color == "#000000" && e.points.len() > 10))
+            .flat_map(|e| e.points.iter().map(|p| p.0))
+            .collect();
+        xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, x| (a.0.min(*x), a.1.max(*x)))
+    };
+    let (x0, x1) = span(None);
+    let radar = els
+        .iter()
+        .find(|e| {
+            e.tag == "polyline" && e.points.iter().all(|p| p.1 > top) && e.color != "#000000" && e.points.len() > 20
+        })
+        .map(|e| e.color.clone())
+        .expect("a coloured stretch");
+    let (s0, s1) = span(Some(&radar));
+    let drawn = (s1 - s0) / (x1 - x0);
+    let want = seen_km / r.metrics.length_km;
+    assert!((drawn - want).abs() < 0.05, "{drawn} of the profile drawn seen, {want} of the path seen");
+    // on the plan view: the samples the radar sees lie in its shading
+    let plan: Vec<El> = els.iter().filter(|e| e.points.iter().all(|p| p.1 < top)).cloned().collect();
+    let (x_km, y_km) = axis_maps(&plan);
+    let shade: Vec<Rect> = rects(&svg).into_iter().filter(|q| q.y < top && (q.opacity - 0.28).abs() < 1e-9).collect();
+    assert!(!shade.is_empty());
+    let c = &r.crossings[0];
+    let mut tested = 0;
+    for p in r.samples.iter().filter(|p| p.t_s > c.enter_t_s + 60.0 && p.t_s < c.exit_t_s - 60.0) {
+        let inside = shade.iter().any(|q| {
+            let (a, b) = ((x_km(q.x), y_km(q.y + q.h)), (x_km(q.x + q.w), y_km(q.y)));
+            p.x_km >= a.0 - 0.3 && p.x_km <= b.0 + 0.3 && p.y_km >= a.1 - 0.3 && p.y_km <= b.1 + 0.3
+        });
+        assert!(inside, "the radar sees the sample at {} s, unshaded", p.t_s);
+        tested += 1;
+    }
+    assert!(tested > 100);
+}
+
+#[test]
+fn a_plot_of_a_scene_planned_in_the_plane_has_no_profile_and_no_terrain() {
+    let (s, r) = static_1();
+    let svg = svg_of(&s, &r);
+    assert!(!svg.contains("vertical profile") && !svg.contains("ground (m)"));
+    assert!(rects(&svg).iter().filter(|q| q.h <= 4.0 && q.w > 0.0 && q.fill != "#FFFFFF").count() < 50);
+}
+
+#[test]
+fn a_comparison_of_a_3d_scene_has_a_profile_strip_with_every_method() {
+    let s = common::scene(common::scenes3d::LOW_CEILING);
+    let results: Vec<PlanResult> =
+        [Method::ThroughOut, Method::CrossGaps, Method::Detour].iter().map(|m| common::plan(&s, *m)).collect();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("c.svg");
+    uavplan::report::plot_compare(&[(&s, &results[..])], &path).expect("plot");
+    let svg = std::fs::read_to_string(path).expect("read");
+    let els = elements(&svg);
+    assert!(els.iter().any(|e| e.tag == "text" && e.text == "distance flown (km)"));
+    for r in &results {
+        assert!(
+            els.iter()
+                .any(|e| e.tag == "text" && e.text.starts_with(&format!("{}: ", r.method)) && e.text.contains("–")),
+            "a profile legend entry for {}",
+            r.method
+        );
+    }
+    assert!(els.iter().any(|e| e.tag == "text" && e.text == "ground (m)"));
+}

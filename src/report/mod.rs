@@ -7,6 +7,7 @@ pub mod export;
 pub mod html;
 pub mod plot;
 mod png;
+pub mod profile;
 pub mod result;
 pub mod summary;
 

@@ -14,8 +14,23 @@
 //! where the two coincide; a threat's id goes where no outline or path runs through it
 //! (`label_point`), on a white ground; legend entries of dashed lines are dashed. PNG text
 //! is drawn by `report::png` (plotters' own drops each glyph's bearing).
+//!
+//! # In three dimensions
+//! Where altitude is planned ([`Scenario::plans_altitude`]) the plan view also draws the
+//! terrain under everything (filled height bands with a legend, `layers.rs`), each radar's
+//! site and range and where it sees the UAV at the altitude flown nearest, and a threat's
+//! floor and ceiling beside its id (its outline dashed); and a vertical profile panel goes
+//! under the plan view (`profile_panel.rs`): altitude and ground along the distance flown,
+//! the threats' floors and ceilings where the path passes their footprints, the clearance
+//! and the ceiling, and where the radars see it. Comparison plots of such scenes draw the
+//! terrain and radars too, and a profile strip with every method's altitude. Plots of
+//! scenes planned in the plane are drawn exactly as before.
+
+mod layers;
+mod profile_panel;
 
 use crate::geometry::Vec2;
+use crate::report::profile::Profile;
 use crate::report::result::PlanResult;
 use crate::scenario::{Scenario, ThreatSpec};
 use plotters::coord::Shift;
@@ -107,12 +122,17 @@ fn extent(scenario: &Scenario, results: &[&PlanResult]) -> ((f64, f64), (f64, f6
     }
     let core = view;
     for t in &scenario.threats {
-        if let ThreatSpec::Static { shape, .. } = t {
-            // threats that touch the area or the path are drawn whole
-            let b = shape.bounding_box();
-            if b.intersects(&core) {
-                view = view.union(b);
+        match t {
+            ThreatSpec::Static { shape, .. } => {
+                // threats that touch the area or the path are drawn whole
+                let b = shape.bounding_box();
+                if b.intersects(&core) {
+                    view = view.union(b);
+                }
             }
+            // a radar's site (its range may reach far beyond the scene)
+            ThreatSpec::Radar { radar, .. } => view = view.including(radar.center_m()),
+            ThreatSpec::Moving { .. } => {}
         }
     }
     let (lo, hi) = (km(view.min), km(view.max));
@@ -129,14 +149,17 @@ type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoor
 
 /// A km chart on `area` over `x` × `y` with its caption, grid and axis labels, and the scene
 /// drawn on it. The margins and label sizes are the ones `compare_panel` allows for when it
-/// makes the axes equal.
+/// makes the axes equal. Where altitude is planned, the terrain goes under the grid, and the
+/// radars' sites over the scene, with what each sees of `sight`'s path under it; the
+/// terrain's height bands are returned for the legend, drawn last.
 fn scene_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     scenario: &Scenario,
     caption: &str,
     x: (f64, f64),
     y: (f64, f64),
-) -> Result<Chart<'a, DB>, PlotError> {
+    sight: Option<&PlanResult>,
+) -> Result<(Chart<'a, DB>, Option<layers::Bands>), PlotError> {
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 18))
         .margin(12)
@@ -144,18 +167,30 @@ fn scene_chart<'a, DB: DrawingBackend>(
         .y_label_area_size(44)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(draw_err)?;
+    let bands = match (&scenario.terrain, scenario.plans_altitude()) {
+        (Some(t), true) => layers::draw_terrain(&mut chart, t, x, y)?,
+        _ => None,
+    };
+    // over the terrain the fine grid would hatch it: the main lines only
+    let light = if bands.is_some() { TRANSPARENT.into() } else { RGBColor(235, 235, 235).into() };
     chart
         .configure_mesh()
         .x_desc("east (km)")
         .y_desc("north (km)")
-        .light_line_style(RGBColor(235, 235, 235))
+        .light_line_style::<ShapeStyle>(light)
         .draw()
         .map_err(draw_err)?;
     if scenario.is_geographic() {
         draw_graticule(&mut chart, scenario.frame(), x, y)?;
     }
+    if let (Some(r), true) = (sight, scenario.plans_altitude()) {
+        layers::draw_radar_sight(&mut chart, scenario, r, x, y)?;
+    }
     draw_scene(&mut chart, scenario)?;
-    Ok(chart)
+    if scenario.plans_altitude() {
+        layers::draw_radar_sites(&mut chart, scenario)?;
+    }
+    Ok((chart, bands))
 }
 
 /// Spacing of graticule lines, degrees: the first of 1-2-5 steps (and quarters of a degree)
@@ -273,12 +308,24 @@ fn draw_scene<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, scenario: &Scenario
             .label("fence")
             .legend(|(x, y)| legend_line(x, y, 0, 0, RGBColor(31, 119, 180).stroke_width(2)));
     }
-    // static threats, true to shape
+    // static threats, true to shape; one with a floor or a ceiling edged dashed
     let mut first_static = true;
+    let mut first_banded = true;
     for t in &scenario.threats {
-        if let ThreatSpec::Static { shape, .. } = t {
+        if let ThreatSpec::Static { shape, floor_m, ceiling_m, .. } = t {
             let ring: Vec<(f64, f64)> = shape.outline().into_iter().map(km).collect();
             chart.draw_series(std::iter::once(Polygon::new(ring.clone(), threat_fill.filled()))).map_err(draw_err)?;
+            if band_label(*floor_m, *ceiling_m).is_some() {
+                let s = chart
+                    .draw_series(DashedLineSeries::new(ring.clone(), 6, 3, threat_edge.stroke_width(1)))
+                    .map_err(draw_err)?;
+                if first_banded {
+                    s.label("threat with a floor or a ceiling (m AMSL)")
+                        .legend(move |(x, y)| legend_line(x, y, 6, 3, threat_edge.stroke_width(1)));
+                    first_banded = false;
+                }
+                continue;
+            }
             let s = chart
                 .draw_series(std::iter::once(PathElement::new(ring.clone(), threat_edge.stroke_width(1))))
                 .map_err(draw_err)?;
@@ -357,6 +404,17 @@ fn label_point(scenario: &Scenario, shape: &crate::threat::Shape, avoid: &[Vec<(
     }
 }
 
+/// A threat's floor and ceiling as its plan view label shows them (`None` for the whole
+/// column): `≤ 900 m`, `≥ 1500 m`, `200–800 m`.
+fn band_label(floor_m: f64, ceiling_m: f64) -> Option<String> {
+    match (floor_m > f64::NEG_INFINITY, ceiling_m < f64::INFINITY) {
+        (false, false) => None,
+        (false, true) => Some(format!("≤ {ceiling_m:.0} m")),
+        (true, false) => Some(format!("≥ {floor_m:.0} m")),
+        (true, true) => Some(format!("{floor_m:.0}–{ceiling_m:.0} m")),
+    }
+}
+
 /// The static threats' ids, on a white ground at `label_point`, over everything drawn.
 fn draw_threat_labels<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
@@ -366,10 +424,13 @@ fn draw_threat_labels<DB: DrawingBackend>(
     use plotters::style::text_anchor::{HPos, Pos, VPos};
     let edge = RGBColor(150, 25, 25);
     for (id, t) in scenario.threats.iter().enumerate() {
-        if let ThreatSpec::Static { shape, .. } = t {
+        if let ThreatSpec::Static { shape, floor_m, ceiling_m, .. } = t {
             let at = label_point(scenario, shape, avoid);
-            let text = format!("{id}");
-            let half = 4 * text.len() as i32 + 3;
+            let text = match band_label(*floor_m, *ceiling_m) {
+                Some(band) => format!("{id}: {band}"),
+                None => format!("{id}"),
+            };
+            let half = 4 * text.chars().count() as i32 + 3;
             let font = ("sans-serif", 14).into_font().color(&edge).pos(Pos::new(HPos::Center, VPos::Center));
             chart
                 .draw_series(std::iter::once(
@@ -393,7 +454,7 @@ fn panel<DB: DrawingBackend>(
     legend: bool,
 ) -> Result<(), PlotError> {
     let ((x0, x1), (y0, y1)) = extent(scenario, &[result]);
-    let mut chart = scene_chart(area, scenario, caption, (x0, x1), (y0, y1))?;
+    let (mut chart, bands) = scene_chart(area, scenario, caption, (x0, x1), (y0, y1), Some(result))?;
 
     // moving threats: now (solid) and where they will be (dashed)
     let t_now = at_s.unwrap_or(0.0);
@@ -474,6 +535,9 @@ fn panel<DB: DrawingBackend>(
         .legend(|(x, y)| TriangleMarker::new((x + 9, y), 6, RGBColor(31, 119, 180).filled()));
     let route: Vec<(f64, f64)> = result.route_km.iter().map(|p| (p[0], p[1])).collect();
     draw_threat_labels(&mut chart, scenario, &[flown, route])?;
+    if let (Some(b), true) = (bands, legend) {
+        layers::draw_height_legend(&chart, b)?;
+    }
     if legend {
         chart
             .configure_series_labels()
@@ -499,6 +563,17 @@ fn draw<DB: DrawingBackend>(
         "{} — {}: {status}, L = {:.1} km, E = {:.2} km, C = {:.1}",
         result.scenario, result.method, m.length_km, m.exposure_km, m.cost
     );
+    // a 3-D result: the vertical profile under the plan view
+    let profile = Profile::new(scenario, result);
+    let (_, h) = root.dim_in_pixel();
+    let (root, below) = match &profile {
+        Some(_) => {
+            let (plan, rest) = root.split_vertically(h.saturating_sub(PROFILE_PX));
+            (plan, Some(rest))
+        }
+        None => (root, None),
+    };
+    let mut marks = Vec::new();
     if result.threat_tracks.is_empty() || result.horizons.is_empty() {
         panel(&root, scenario, result, &title, None, true)?;
     } else {
@@ -509,12 +584,20 @@ fn draw<DB: DrawingBackend>(
         for (k, area) in panels.iter().enumerate() {
             let idx = if n <= 6 { k.min(n - 1) } else { (k * (n - 1)) / 5 };
             let t = result.horizons[idx].t_s;
-            panel(area, scenario, result, &format!("({}) t = {:.0} s", (b'a' + k as u8) as char, t), Some(t), k == 0)?;
+            let letter = (b'a' + k as u8) as char;
+            panel(area, scenario, result, &format!("({letter}) t = {t:.0} s"), Some(t), k == 0)?;
+            marks.push((t, format!("({letter})")));
         }
+    }
+    if let (Some(p), Some(area)) = (&profile, below) {
+        profile_panel::profile_panel(&area, scenario, p, &marks)?;
     }
     root.present().map_err(draw_err)?;
     Ok(())
 }
+
+/// Height of the vertical profile panel under a 3-D plan view, px.
+const PROFILE_PX: u32 = 320;
 
 /// Draws `result` over `scenario` into `path` (`.svg` or `.png`).
 ///
@@ -526,8 +609,11 @@ pub fn plot(scenario: &Scenario, result: &PlanResult, path: &Path) -> Result<(),
     let ((x0, x1), (y0, y1)) = extent(scenario, &[result]);
     let aspect = ((y1 - y0) / (x1 - x0)).clamp(0.3, 3.0);
     let multi = !(result.threat_tracks.is_empty() || result.horizons.is_empty());
-    let size =
+    let mut size =
         if multi { (1500u32, (36.0 + 2.0 * 500.0 * aspect) as u32) } else { (900u32, (60.0 + 840.0 * aspect) as u32) };
+    if scenario.plans_altitude() && result.samples.len() >= 2 {
+        size.1 += PROFILE_PX;
+    }
     match ext.as_deref() {
         Some("svg") => draw(SVGBackend::new(path, size).into_drawing_area(), scenario, result),
         Some("png") => draw(crate::report::png::Backend::new(path, size).into_drawing_area(), scenario, result),
@@ -569,7 +655,7 @@ fn compare_panel<DB: DrawingBackend>(
         (x0, x1) = (x0 - grow, x1 + grow);
     }
     let caption = format!("{}: the methods compared", scenario.name);
-    let mut chart = scene_chart(area, scenario, &caption, (x0, x1), (y0, y1))?;
+    let (mut chart, bands) = scene_chart(area, scenario, &caption, (x0, x1), (y0, y1), None)?;
     // moving threats: their tracks (the same in every run), where they start
     if let Some(r) = results.first() {
         let mover = RGBColor(214, 39, 40);
@@ -629,6 +715,9 @@ fn compare_panel<DB: DrawingBackend>(
         .label("start")
         .legend(|(x, y)| TriangleMarker::new((x + 9, y), 6, RGBColor(31, 119, 180).filled()));
     draw_threat_labels(&mut chart, scenario, &paths)?;
+    if let Some(b) = bands {
+        layers::draw_height_legend(&chart, b)?;
+    }
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
@@ -649,7 +738,15 @@ fn draw_compare<DB: DrawingBackend>(
     let rows = scenes.len().div_ceil(cols);
     let panels = root.split_evenly((rows, cols));
     for (area, (scenario, results)) in panels.iter().zip(scenes) {
-        compare_panel(area, scenario, results)?;
+        if scenario.plans_altitude() && results.iter().any(|r| r.samples.len() >= 2) {
+            // the plan view over a profile strip with every method's altitude
+            let (_, h) = area.dim_in_pixel();
+            let (plan, strip) = area.split_vertically((f64::from(h) * 0.7) as u32);
+            compare_panel(&plan, scenario, results)?;
+            profile_panel::compare_profile(&strip, scenario, results)?;
+        } else {
+            compare_panel(area, scenario, results)?;
+        }
     }
     root.present().map_err(draw_err)?;
     Ok(())

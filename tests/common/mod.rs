@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod scenes;
+pub mod scenes3d;
 
 use uavplan::planner::{self, Method, PlanOptions};
 use uavplan::report::{PlanResult, ResultOptions};
