@@ -162,3 +162,35 @@ fn without_chromium_the_view_tests_skip_loudly_and_fail_where_it_is_required() {
     let out = run(true);
     assert!(!out.status.success(), "a required Chromium that is missing must fail the test");
 }
+
+#[test]
+fn a_3d_view_draws_the_terrain_and_the_profile_and_marks_the_uav_on_it() {
+    let Some(browser) = chromium("a_3d_view_draws_the_terrain_and_the_profile_and_marks_the_uav_on_it") else { return };
+    let s = common::scene(common::scenes3d::LOW_CEILING);
+    let r = common::plan(&s, Method::ThroughOut);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let page = dir.path().join("view.html");
+    let text = html(&s, &r);
+    std::fs::write(&page, &text).expect("write page");
+    // the distance flown in the plane, from the samples
+    let length_km: f64 = r.samples.windows(2).map(|w| (w[1].x_km - w[0].x_km).hypot(w[1].y_km - w[0].y_km)).sum();
+    for (query, at_km) in [("", 0.0), ("?end", length_km)] {
+        let dom = load(&browser, &page, query, (1200, 900));
+        assert_eq!(body_attr(&dom, "data-viewer").as_deref(), Some("ok"), "self-check failed: {dom:.400}");
+        let points: usize = body_attr(&dom, "data-profile").expect("a profile").parse().expect("a count");
+        assert!(points > 100, "{points} profile points");
+        assert_ne!(body_attr(&dom, "data-terrain").as_deref(), Some("none"));
+        let marker: f64 = body_attr(&dom, "data-profile-marker-km").expect("a marker").parse().expect("km");
+        assert!((marker - at_km).abs() < 0.01, "the UAV marked at {marker} km, not {at_km} km ({query:?})");
+    }
+    // the page carries the threats' floors and ceilings
+    assert!(text.contains("\"band\":\"0–900 m\"") && text.contains("\"band\":\"1500–6000 m\""));
+    // a view of a scene planned in the plane has no profile
+    let s = scenario::resolve("static-1").expect("preset");
+    let r = common::plan(&s, Method::ThroughOut);
+    std::fs::write(&page, html(&s, &r)).expect("write page");
+    let dom = load(&browser, &page, "", (1000, 800));
+    assert_eq!(body_attr(&dom, "data-viewer").as_deref(), Some("ok"));
+    assert_eq!(body_attr(&dom, "data-profile").as_deref(), Some("none"));
+    assert_eq!(body_attr(&dom, "data-terrain").as_deref(), Some("none"));
+}
