@@ -123,8 +123,9 @@ pub enum MissionEnd {
     #[default]
     Loiter,
     /// Land at the arrival point: MAV_CMD_DO_LAND_START (189), then MAV_CMD_NAV_LAND (21)
-    /// on the ground at home's elevation. The planner knows no terrain: the crew must check
-    /// the ground and the approach (the last leg).
+    /// on the ground: the DEM's where the scenario has terrain, else home's elevation (a
+    /// scenario planned in the plane) or sea level. The crew must check the ground and the
+    /// approach (the last leg).
     Land,
     /// Fly back along the flown path (the same waypoints in reverse, so the same checked
     /// legs), then loiter over the start. The flown path backwards clears what it cleared
@@ -180,10 +181,13 @@ pub struct ExportOptions {
     /// Longest distance flown between two waypoints (`.plan`), km; legs are shorter where
     /// they must be to keep to the flown path (see [`mission_plan`]).
     pub waypoint_spacing_km: f64,
-    /// Flight altitude above the home position (the start), m: relative to home in `.plan`,
-    /// and as an absolute altitude (`home_altitude_m` + this) in KML.
+    /// Flight altitude above the home position (the start) of a scenario planned in the
+    /// plane, m: relative to home in `.plan`, and added to `home_altitude_m` as an absolute
+    /// altitude in KML and the CSV. Where altitude is planned the exports carry the planned
+    /// altitudes instead.
     pub altitude_m: f64,
-    /// Altitude of the home position (the start) above mean sea level (`.plan`, KML), m.
+    /// Altitude of the home position (the start) above mean sea level (`.plan`, KML), m,
+    /// without terrain (with terrain, home is on the DEM's ground).
     pub home_altitude_m: f64,
     /// Autopilot of a `.plan` export.
     pub firmware: Firmware,
