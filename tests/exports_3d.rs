@@ -537,3 +537,18 @@ fn legs_over_steep_hills_keep_the_clearance_at_every_spacing() {
         }
     }
 }
+
+#[test]
+fn a_result_whose_segments_carry_no_altitude_is_exported_at_its_samples_altitudes() {
+    // a result file from a tool that writes the segments in the plane only
+    let s = preset("ridge-pass");
+    let mut r = common::plan(&s, Method::ThroughOut);
+    for seg in &mut r.segments {
+        seg.z_m = None;
+    }
+    let plan = json(&text(&s, &r, ExportFormat::QgcPlan, &ExportOptions::default()));
+    for (lat, lon, alt) in waypoints(&plan) {
+        let (flown, _) = sampled_altitude(&s, &r, lat, lon);
+        assert!((alt - flown).abs() < 0.5, "waypoint at {alt} m, the samples {flown} m");
+    }
+}

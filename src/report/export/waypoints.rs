@@ -909,9 +909,23 @@ impl<'a> Checker<'a> {
 /// The flown path of `m` as points in the plane, with its altitude at each (m above mean
 /// sea level): its segments flattened to within [`FLATTEN_TOLERANCE_M`] in pieces of at most
 /// [`PIECE_MAX_M`], each point's altitude the segment's at the curve parameter the point
-/// stands for; or its samples when it has no segments (a result from another tool).
+/// stands for (a segment without altitudes, from a tool that plans in the plane, takes the
+/// samples' altitude at that time); or its samples when it has no segments (a result from
+/// another tool).
 fn flown_points(m: &Mission<'_>) -> (Vec<Vec2>, Vec<f64>) {
     let segments = m.result.timed_segments();
+    let level: Vec<bool> = m.result.segments.iter().map(|s| s.z_m.is_none()).collect();
+    let sampled_z = |t: f64| {
+        let k = m.path.partition_point(|p| p.t_s < t);
+        match (k.checked_sub(1).and_then(|i| m.path.get(i)), m.path.get(k)) {
+            (Some(a), Some(b)) if b.t_s > a.t_s => {
+                a.altitude_m + (t - a.t_s) / (b.t_s - a.t_s) * (b.altitude_m - a.altitude_m)
+            }
+            (_, Some(b)) => b.altitude_m,
+            (Some(a), None) => a.altitude_m,
+            (None, None) => 0.0,
+        }
+    };
     let mut out: Vec<(Vec2, f64)> = Vec::new();
     if segments.is_empty() {
         out.extend(m.path.iter().map(|p| (Vec2::new(p.local_km[0] * 1000.0, p.local_km[1] * 1000.0), p.altitude_m)));
@@ -920,7 +934,8 @@ fn flown_points(m: &Mission<'_>) -> (Vec<Vec2>, Vec<f64>) {
         // more than MAX_POINTS
         let total_m: f64 = segments.iter().map(|s| s.curve.arc_length()).sum();
         let piece_m = PIECE_MAX_M.max(total_m / MAX_POINTS);
-        for s in &segments {
+        for (k_seg, s) in segments.iter().enumerate() {
+            let z_at = |u: f64| if level[k_seg] { sampled_z(s.t0_s + u * s.duration_s) } else { s.altitude_m(u) };
             let flat = s.curve.flatten(FLATTEN_TOLERANCE_M);
             let n = flat.len().saturating_sub(1).max(1) as f64;
             for (v, p) in flat.into_iter().enumerate() {
@@ -932,10 +947,10 @@ fn flown_points(m: &Mission<'_>) -> (Vec<Vec2>, Vec<f64>) {
                         let u0 = if v == 0 { u } else { (v - 1) as f64 / n };
                         out.extend((1..=k).map(|j| {
                             let f = j as f64 / k as f64;
-                            (last.lerp(p, f), s.altitude_m(u0 + f * (u - u0)))
+                            (last.lerp(p, f), z_at(u0 + f * (u - u0)))
                         }));
                     }
-                    None => out.push((p, s.altitude_m(u))),
+                    None => out.push((p, z_at(u))),
                 }
             }
         }
