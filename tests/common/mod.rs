@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod scenes;
+pub mod scenes3d;
 
 use uavplan::mission;
 use uavplan::planner::Method;
