@@ -270,7 +270,13 @@ pub fn check_plan_case(case: &PlanCase) {
     );
     let m = metrics::evaluate(&s, &plan.record);
     let why = explain::explain(&s, &m);
-    let r = PlanResult::new(&s, &plan, why, uavplan::threat::MotionKind::ConstantVelocity, &ResultOptions { sample_s: 1.0, seed: case.seed });
+    let r = PlanResult::new(
+        &s,
+        &plan,
+        why,
+        uavplan::threat::MotionKind::ConstantVelocity,
+        &ResultOptions { sample_s: 1.0, seed: case.seed },
+    );
     let _ = summary::summary(&r);
     assert!(!r.samples.is_empty(), "a result always holds the start");
     let mt = &r.metrics;

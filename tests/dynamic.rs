@@ -108,7 +108,13 @@ fn random_manoeuvres_repeat_bit_for_bit_with_the_seed() {
     };
     let go = |seed| {
         let plan = mission::plan(&s, Method::ThroughOut, &PlanOptions { seed, threat_motion: Some(random) });
-        let mut r = PlanResult::new(&s, &plan, None, uavplan::threat::MotionKind::RandomManoeuvre, &ResultOptions { sample_s: 1.0, seed });
+        let mut r = PlanResult::new(
+            &s,
+            &plan,
+            None,
+            uavplan::threat::MotionKind::RandomManoeuvre,
+            &ResultOptions { sample_s: 1.0, seed },
+        );
         r.planning_time_ms = 0.0;
         for h in &mut r.horizons {
             h.solve_time_ms = 0.0;

@@ -186,11 +186,7 @@ fn graphs(src: &Path) -> (Graph, BTreeMap<String, Graph>) {
             }
             if target[0] != here[0] {
                 top.entry(here[0].clone()).or_default().entry(target[0].clone()).or_insert_with(|| rel.clone());
-            } else if here.len() >= 2
-                && target.len() >= 2
-                && here[1] != target[1]
-                && known.contains(&target[..2])
-            {
+            } else if here.len() >= 2 && target.len() >= 2 && here[1] != target[1] && known.contains(&target[..2]) {
                 inner
                     .entry(here[0].clone())
                     .or_default()

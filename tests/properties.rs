@@ -243,8 +243,13 @@ fn planning_with_random_manoeuvres_is_deterministic() {
                 let options = PlanOptions { seed, threat_motion: Some(motion) };
                 let run = || {
                     let plan = mission::plan(&s, method, &options);
-                    let r =
-                        PlanResult::new(&s, &plan, None, uavplan::threat::MotionKind::RandomManoeuvre, &ResultOptions { sample_s: 1.0, seed });
+                    let r = PlanResult::new(
+                        &s,
+                        &plan,
+                        None,
+                        uavplan::threat::MotionKind::RandomManoeuvre,
+                        &ResultOptions { sample_s: 1.0, seed },
+                    );
                     serde_json::to_string(&without_times(r)).expect("encode")
                 };
                 assert!(run() == run(), "{name}, {method}, seed {seed}: two runs differ");

@@ -11,11 +11,15 @@
 //! that differ only there. No statistic is written as `NaN`: a statistic over no values
 //! (no encounter, no moving threat) is `null` in the file and "none" on the terminal.
 
+use super::args::MontecarloArgs;
+use super::load;
 use super::output::{Inputs, Staged};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
+use std::process::ExitCode;
+use uavplan::mission;
 use uavplan::mission::montecarlo::{McConfig, McRun, quantile};
 use uavplan::planner::Method;
 use uavplan::scenario::Scenario;
@@ -172,14 +176,14 @@ impl Sink<'_> {
 
 /// Runs the batch, prints its statistics and, when `json` is given, writes every variant
 /// there as the batch goes.
-pub fn run(
+fn run(
     s: &Scenario,
     cfg: &McConfig,
-    motion_name: &str,
     json: Option<&Path>,
     inputs: &Inputs,
     bar: &indicatif::ProgressBar,
 ) -> Result<String> {
+    let motion_name = cfg.threat_motion.kind().name();
     let batch = |w: Option<&mut dyn Write>| -> Result<(Summary, Timing)> {
         let sink = std::cell::RefCell::new(Sink { w, failed: None, variants: 0 });
         let mut tally = Tally::default();
@@ -265,4 +269,24 @@ pub fn run(
         out.push_str(&format!("  json:                 {}\n", p.display()));
     }
     Ok(out)
+}
+
+/// `uavplan montecarlo`.
+pub(crate) fn montecarlo(a: MontecarloArgs, inputs: &mut Inputs) -> Result<ExitCode> {
+    let MontecarloArgs { scenario: name, runs, seed, method, threat_motion, json, quiet } = a;
+    use uavplan::mission::montecarlo::MAX_RUNS;
+    anyhow::ensure!((1..=MAX_RUNS).contains(&runs), "--runs: must be in [1, {MAX_RUNS}], got {runs}");
+    let s = load(&name, inputs)?;
+    if let Some(p) = &json {
+        inputs.check(p)?;
+    }
+    let cfg = McConfig { runs, seed, method, threat_motion: mission::motion_model(threat_motion.into(), &s) };
+    let bar = if quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(runs as u64) };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} runs, {per_sec}, eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let text = run(&s, &cfg, json.as_deref(), inputs, &bar)?;
+    out!("{text}")?;
+    Ok(ExitCode::SUCCESS)
 }

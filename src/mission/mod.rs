@@ -2,14 +2,190 @@
 //! closed loop, build the result file and check it, compare the methods, run Monte Carlo
 //! campaigns. This is the layer the command-line tool and the Python package call; it sits
 //! above the planners (`planner`), the loop (`sim`), the result model (`result`) and the
-//! checker (`verify`), and below the reports.
+//! checker (`verify`).
+//!
+//! ```
+//! use uavplan::mission::{self, Request};
+//! use uavplan::scenario;
+//!
+//! let s = scenario::resolve("static-2")?;
+//! let checked = mission::plan_checked(&s, &Request::default())?;
+//! assert!(checked.result.reached_goal);
+//! assert!(checked.passed(), "{:?}", checked.failure());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod montecarlo;
 
+use crate::geo::GeoPoint;
 use crate::planner::global::Route;
 use crate::planner::{self, Method};
-use crate::scenario::Scenario;
-use crate::sim::{self, Plan, PlanOptions, SimConfig};
+use crate::report::explain;
+use crate::report::result::{self, PlanResult, ResultOptions, SampleIntervalError};
+use crate::scenario::{Scenario, ScenarioError};
+use crate::sim::{self, Plan, PlanOptions, SimConfig, metrics};
+use crate::threat::{MotionKind, MotionModel};
+use crate::verify::{self, Report, Unchecked, Violation};
+
+/// What a planning run is asked for besides the scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Request {
+    /// Planning method.
+    pub method: Method,
+    /// Seed of the random threat manoeuvres.
+    pub seed: u64,
+    /// How the moving threats move: at constant velocity, or by seeded random manoeuvres
+    /// (the scenario's own bounds when it gives random ones, else the paper's).
+    pub threat_motion: MotionKind,
+    /// Interval of the result's samples, s.
+    pub sample_s: f64,
+}
+
+impl Default for Request {
+    /// Through-out, seed 0, threats at constant velocity, a sample a second: what
+    /// `uavplan plan` does without options.
+    fn default() -> Self {
+        Self { method: Method::ThroughOut, seed: 0, threat_motion: MotionKind::ConstantVelocity, sample_s: 1.0 }
+    }
+}
+
+/// Why a mission could not be planned or checked (a plan that misses the arrival circle is
+/// an outcome, not an error).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MissionError {
+    /// The sampling interval does not fit the flight.
+    #[error("sample_s {sample_s}: cannot sample `{scenario}` so: {source}")]
+    SampleInterval {
+        /// The interval asked for, s.
+        sample_s: f64,
+        /// The scenario's name.
+        scenario: String,
+        /// What is wrong with it.
+        #[source]
+        source: SampleIntervalError,
+    },
+    /// The result names a geographic origin the scenario cannot be placed at.
+    #[error("cannot place the scenario at the result's origin: {0}")]
+    Origin(#[source] ScenarioError),
+    /// The result could not be checked against the scenario.
+    #[error(transparent)]
+    Unchecked(#[from] Unchecked),
+}
+
+/// The motion model a run of `scenario` gives its moving threats for `kind`.
+#[must_use]
+pub fn motion_model(kind: MotionKind, scenario: &Scenario) -> MotionModel {
+    match kind {
+        MotionKind::ConstantVelocity => MotionModel::ConstantVelocity,
+        MotionKind::RandomManoeuvre => montecarlo::random_motion(scenario),
+    }
+}
+
+/// Checks, before planning, that samples every `sample_s` fit the longest flight the closed
+/// loop allows for `scenario`.
+///
+/// # Errors
+/// [`MissionError::SampleInterval`].
+pub fn check_sample_interval(scenario: &Scenario, sample_s: f64) -> Result<(), MissionError> {
+    let longest_s = SimConfig::from_scenario(scenario, &PlanOptions::default()).max_mission_s;
+    result::check_sample_interval(sample_s, longest_s).map_err(|source| MissionError::SampleInterval {
+        sample_s,
+        scenario: scenario.name.clone(),
+        source,
+    })
+}
+
+/// A planned result and the tool's own check of it.
+#[derive(Debug, Clone)]
+pub struct Checked {
+    /// The result file, with a note heading its notes when it fails its check.
+    pub result: PlanResult,
+    /// The violations of the scenario the check finds (none when it passes).
+    pub violations: Vec<Violation>,
+    /// Why the result could not be checked, when it could not.
+    pub unchecked: Option<String>,
+}
+
+impl Checked {
+    /// Whether the result passes every check `uavplan verify` runs.
+    #[must_use]
+    pub fn passed(&self) -> bool {
+        self.violations.is_empty() && self.unchecked.is_none()
+    }
+
+    /// A one-line account of the failure, when the result violates the scenario.
+    #[must_use]
+    pub fn failure(&self) -> Option<String> {
+        let first = self.violations.first()?;
+        Some(format!("{} violation(s) of the scenario, the first: {first}", self.violations.len()))
+    }
+}
+
+/// Plans `scenario` as `request` asks, builds the result file (with the explanation of the
+/// threats it enters, whose search for a way around shares the run's budget) and checks it
+/// with the library's checker ([`verify::check_plan`]) before anything reports success.
+///
+/// # Errors
+/// [`MissionError::SampleInterval`] when the samples do not fit the flight.
+pub fn plan_checked(scenario: &Scenario, request: &Request) -> Result<Checked, MissionError> {
+    let motion = motion_model(request.threat_motion, scenario);
+    let options = PlanOptions { seed: request.seed, threat_motion: Some(motion) };
+    let started = std::time::Instant::now();
+    let plan = plan(scenario, request.method, &options);
+    // exactly, now that the flight is known (a baseline's path may be longer than the loop's
+    // limit a check before planning assumes)
+    let flight_s = plan.record.trajectory.end_time_s() - plan.record.trajectory.start_time_s();
+    result::check_sample_interval(request.sample_s, flight_s).map_err(|source| MissionError::SampleInterval {
+        sample_s: request.sample_s,
+        scenario: scenario.name.clone(),
+        source,
+    })?;
+    let m = metrics::evaluate(scenario, &plan.record);
+    let why = explain::explain_until(scenario, &m, planner::deadline(started, scenario));
+    let options = ResultOptions { sample_s: request.sample_s, seed: request.seed };
+    let mut result = PlanResult::new(scenario, &plan, why, motion.kind(), &options);
+    let (violations, unchecked) = match verify::check_plan(scenario, &result) {
+        Ok(rep) => (rep.violations, None),
+        Err(e) => (Vec::new(), Some(e.to_string())),
+    };
+    if let Some(first) = violations.first() {
+        let n = violations.len();
+        result.notes.push(format!(
+            "the tool's own check of this result finds {n} violation(s) of the scenario, the first: {first}"
+        ));
+    }
+    Ok(Checked { result, violations, unchecked })
+}
+
+/// Plans `scenario` with every method of [`Method::ALL`], in that order, each checked as
+/// [`plan_checked`] checks it (`request.method` is not used).
+///
+/// # Errors
+/// As [`plan_checked`].
+pub fn compare(scenario: &Scenario, request: &Request) -> Result<Vec<Checked>, MissionError> {
+    Method::ALL.iter().map(|&method| plan_checked(scenario, &Request { method, ..*request })).collect()
+}
+
+/// Checks `result` against `scenario`, every rule `uavplan verify` checks: the geometry, the
+/// vehicle limits, the threats, the geographic frame and, in three dimensions, the ground,
+/// the vertical limits and the radars. A geographic scenario planned at another origin
+/// (`--origin`) is checked in the plane the result was planned in.
+///
+/// # Errors
+/// [`MissionError::Origin`] when the scenario cannot be placed at the result's origin,
+/// [`MissionError::Unchecked`] when the result cannot be checked.
+pub fn verify(scenario: &Scenario, result: &PlanResult) -> Result<Report, MissionError> {
+    let placed;
+    let scenario = match &result.origin {
+        Some(o) if o.source == "option" => {
+            placed = scenario.clone().with_origin(GeoPoint::new(o.lat_deg, o.lon_deg)).map_err(MissionError::Origin)?;
+            &placed
+        }
+        _ => scenario,
+    };
+    Ok(verify::check_plan(scenario, result)?)
+}
 
 /// Plans `scenario` with `method`.
 #[must_use]

@@ -224,8 +224,9 @@ impl Profile {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::{Method, PlanOptions};
+    use crate::planner::Method;
     use crate::report::result::ResultOptions;
+    use crate::sim::PlanOptions;
 
     fn low_ceiling() -> Scenario {
         let text = r#"
@@ -259,8 +260,9 @@ ceiling_m = 800.0
     #[test]
     fn the_profile_passes_over_the_footprint_where_the_path_crosses_it() {
         let s = low_ceiling();
-        let plan = crate::planner::plan(&s, Method::ThroughOut, &PlanOptions::default());
-        let r = PlanResult::new(&s, &plan, None, "constant_velocity", &ResultOptions::default());
+        let plan = crate::mission::plan(&s, Method::ThroughOut, &PlanOptions::default());
+        let r =
+            PlanResult::new(&s, &plan, None, crate::threat::MotionKind::ConstantVelocity, &ResultOptions::default());
         let p = Profile::new(&s, &r).expect("altitude is planned");
         assert!(!p.has_ground(), "no terrain");
         // the along-track distance is the sampled path's length in the plane

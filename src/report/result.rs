@@ -6,11 +6,11 @@
 //! its scenario from `samples` alone.
 
 use crate::geometry::{TimedBezier, Vec2};
-use crate::scenario::Scenario;
 use crate::planner::Method;
+use crate::scenario::Scenario;
+use crate::sim::metrics::{self, Metrics};
 use crate::sim::{Plan, Trigger};
 use crate::threat::MotionKind;
-use crate::sim::metrics::{self, Metrics};
 use crate::units::{m_to_km, mps_to_kmh, rad_to_deg};
 use serde::{Deserialize, Serialize};
 

@@ -392,8 +392,8 @@ mod tests {
         let f = flight();
         let target = Vec2::new(6000.0, 1500.0);
         for (side, short) in [(1.0, 60.0), (-1.0, 60.0), (1.0, 5.0)] {
-            let turn = start_turn(Vec2::ZERO, Vec2::new(1.0, 0.3).normalize(), f.radius_m, side, target)
-                .expect("outside");
+            let turn =
+                start_turn(Vec2::ZERO, Vec2::new(1.0, 0.3).normalize(), f.radius_m, side, target).expect("outside");
             let d1 = (target - turn.exit).normalize();
             let second = target + short * Vec2::new(d1.x - d1.y, d1.y + d1.x).normalize();
             let legs = vec![turn.exit, target, second, Vec2::new(9000.0, 9000.0), Vec2::new(15_000.0, 9000.0)];

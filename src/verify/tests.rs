@@ -157,7 +157,13 @@ fn a_result_sampled_at_the_largest_step_passes() {
         let r = PlanResult::new(&s, &plan, None, crate::threat::MotionKind::ConstantVelocity, &options);
         let rep = verify(s.file(), &r);
         assert!(rep.ok(), "{name}: {:?}", rep.violations);
-        let coarse = PlanResult::new(&s, &plan, None, crate::threat::MotionKind::ConstantVelocity, &ResultOptions { sample_s: 6.0, seed: 0 });
+        let coarse = PlanResult::new(
+            &s,
+            &plan,
+            None,
+            crate::threat::MotionKind::ConstantVelocity,
+            &ResultOptions { sample_s: 6.0, seed: 0 },
+        );
         assert!(rules(&verify(s.file(), &coarse)).contains(&"sample_gap"), "{name}");
     }
 }

@@ -274,7 +274,7 @@ pub(super) fn compare_profile<DB: DrawingBackend>(
         }
     }
     for (k, (r, p)) in profiles.iter().enumerate() {
-        let (color, dash, gap) = method_style(&r.method);
+        let (color, dash, gap) = method_style(r.method.name());
         if k > 0 && p.has_ground() {
             let ground: Vec<(f64, f64)> =
                 p.along_km.iter().zip(&p.ground_m).filter(|(_, g)| g.is_finite()).map(|(x, g)| (*x, *g)).collect();
