@@ -4,7 +4,8 @@
 //! between the sub-modules of one folder module, printing the cycle and a file behind each
 //! step of it.
 //!
-//! Test modules (from a file's `#[cfg(test)]` on) are left out: a test may use anything.
+//! Test modules (from a file's `#[cfg(test)]` on, and a folder's `tests.rs`) are left out: a
+//! test may use anything.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -169,8 +170,10 @@ fn graphs(src: &Path) -> (Graph, BTreeMap<String, Graph>) {
             let m = module_path(src, &f);
             (f, m)
         })
-        // the binary and its command-line layer are not the library
+        // the binary and its command-line layer are not the library; a folder's `tests.rs`
+        // is its test module (declared under `#[cfg(test)]`)
         .filter(|(_, m)| !m.is_empty() && m[0] != "lib" && m[0] != "main" && m[0] != "cli")
+        .filter(|(_, m)| m.last().is_none_or(|l| l != "tests"))
         .collect();
     let known: BTreeSet<Vec<String>> =
         modules.iter().flat_map(|(_, m)| (1..=m.len().min(2)).map(|k| m[..k].to_vec())).collect();

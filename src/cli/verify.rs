@@ -47,6 +47,16 @@ fn check(name: &str, result: &Path, inputs: &mut Inputs) -> Result<ExitCode> {
         m.accel_range_mps2.1,
         100.0 * m.turn_ratio_max
     )?;
+    if let Some(v) = &m.vertical {
+        let clearance = v.min_clearance_m.map_or_else(
+            || "the ground is unknown (no terrain)".to_string(),
+            |c| format!("least height above the ground {c:.1} m"),
+        );
+        outln!("  altitude: {clearance}; climb {:.2}..{:.2} m/s", v.climb_range_mps.0, v.climb_range_mps.1)?;
+        for (id, km) in &v.radar_exposure_km {
+            outln!("  radar {id}: seen for {km:.3} km (line of sight marched from the samples)")?;
+        }
+    }
     if let Some(sep) = m.min_separation_km {
         outln!("  closest approach to a moving threat's edge: {sep:.3} km")?;
     }

@@ -198,7 +198,8 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
                 planner::through_out::ThroughOut::with_deadline(scenario, planner::deadline(started, scenario));
             let mut record = sim::run(scenario, &mut pilot, &config, started);
             record.planning_time = started.elapsed();
-            Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes() }
+            let plan = Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes(), full_column: None };
+            no_worse_than_full_column(scenario, plan, options)
         }
         Method::GreedyVo => {
             let mut pilot = planner::greedy::GreedyVo::with_deadline(scenario, planner::deadline(started, scenario));
@@ -207,7 +208,7 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
                 SimConfig { max_horizons: (config.max_mission_s / planner::greedy::STEP_S) as usize + 1, ..config };
             let mut record = sim::run(scenario, &mut pilot, &config, started);
             record.planning_time = started.elapsed();
-            Plan { method, record, route: None, notes: Vec::new() }
+            Plan { method, record, route: None, notes: Vec::new(), full_column: None }
         }
         Method::Detour | Method::CrossGaps => {
             let until = planner::deadline(started, scenario);
@@ -218,6 +219,80 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             };
             fly_baseline(scenario, method, path, config, started)
         }
+    }
+}
+
+/// How much cheaper than the full-column scenario's global route a 3-D plan must be for the
+/// full-column plan not to be flown at all: the route is within a fraction of a per cent of
+/// the least a full-column plan can cost (it ignores the turn radius), so a 3-D plan 2 % under
+/// it cannot be beaten by one.
+const COLUMN_ROUTE_SHARE: f64 = 0.98;
+
+/// A Through-out plan of a scenario with altitude planned, set against the plan of the same
+/// scenario with every threat a whole column (floors and ceilings dropped, radars as the
+/// disc of their range): whichever costs less in the true scenario is flown, and both are
+/// reported. The layered route and the 3-D horizons are local searches; this makes "never
+/// worse than ignoring the third dimension" a guarantee rather than a hope. Only where a
+/// threat has a vertical extent at all, and the full-column plan is flown only when its
+/// global route leaves it a chance.
+fn no_worse_than_full_column(scenario: &Scenario, plan: Plan, options: &PlanOptions) -> Plan {
+    let limited = scenario.threats.iter().any(|t| match t {
+        crate::scenario::ThreatSpec::Static { floor_m, ceiling_m, .. } => floor_m.is_finite() || ceiling_m.is_finite(),
+        crate::scenario::ThreatSpec::Radar { .. } => true,
+        _ => false,
+    });
+    if !scenario.plans_altitude() || !limited {
+        return plan;
+    }
+    let Ok(column) = scenario.as_full_column() else {
+        return plan;
+    };
+    let started = std::time::Instant::now();
+    let mut pilot = planner::through_out::ThroughOut::with_deadline(&column, planner::deadline(started, &column));
+    let own = sim::metrics::evaluate(scenario, &plan.record);
+    let route_cost_km = pilot.route().map(|r| r.cost_m / 1000.0);
+    let mut full = sim::FullColumn {
+        route_cost_km,
+        cost_km: None,
+        column_cost_km: None,
+        length_km: None,
+        reached_goal: None,
+        flown: false,
+    };
+    if plan.record.reached_goal && route_cost_km.is_some_and(|c| own.cost_m / 1000.0 <= COLUMN_ROUTE_SHARE * c) {
+        let mut plan = plan;
+        plan.record.planning_time += started.elapsed();
+        plan.full_column = Some(full);
+        return plan;
+    }
+    let config = SimConfig::from_scenario(&column, options);
+    let mut record = sim::run(&column, &mut pilot, &config, started);
+    record.planning_time = started.elapsed();
+    let theirs = sim::metrics::evaluate(scenario, &record);
+    let in_column = sim::metrics::evaluate(&column, &record);
+    // a plan that arrives beats one that does not; then the cost decides
+    let better = (record.reached_goal && !plan.record.reached_goal)
+        || (record.reached_goal == plan.record.reached_goal && theirs.cost_m < own.cost_m - 1e-6);
+    full.cost_km = Some(theirs.cost_m / 1000.0);
+    full.column_cost_km = Some(in_column.cost_m / 1000.0);
+    full.length_km = Some(theirs.length_m / 1000.0);
+    full.reached_goal = Some(record.reached_goal);
+    full.flown = better;
+    let planning_time = plan.record.planning_time + record.planning_time;
+    if better {
+        let mut notes = pilot.notes();
+        notes.push(format!(
+            "the plan with every threat as a whole column costs less here (C = {:.2} against {:.2} for the 3-D plan) and is flown",
+            theirs.cost_m / 1000.0,
+            own.cost_m / 1000.0
+        ));
+        record.planning_time = planning_time;
+        Plan { method: plan.method, record, route: pilot.route().cloned(), notes, full_column: Some(full) }
+    } else {
+        let mut plan = plan;
+        plan.record.planning_time = planning_time;
+        plan.full_column = Some(full);
+        plan
     }
 }
 
@@ -249,5 +324,5 @@ fn fly_baseline(
     record.planning_time = started.elapsed();
     let length_m = path.polyline_m.windows(2).map(|w| w[0].distance(w[1])).sum();
     let route = Some(Route { points: path.polyline_m, cost_m: length_m, length_m });
-    Plan { method, record, route, notes: path.notes }
+    Plan { method, record, route, notes: path.notes, full_column: None }
 }

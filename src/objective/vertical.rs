@@ -199,7 +199,9 @@ impl HorizonProblem {
         );
         // the ceiling: the end, or the top of the parabola z(u) = z0 + a_z·u + c_z·u²/2
         let ls = self.spec.frame.length_scale_m;
-        let ceiling = v.airspace.ceiling_m();
+        // kept a little under the ceiling: the solver's tolerance would otherwise leave the top
+        // of a climb a hair above it, and a checker reads that as a violation
+        let ceiling = v.airspace.ceiling_m() - crate::trajectory::altitude::CEILING_MARGIN_M;
         let top = if cz < 0.0 { -az / cz } else { 1.0 };
         let u = if top > 0.0 && top < 1.0 { top } else { 1.0 };
         let zt = z[0] * basis(u)[0] + z[1] * basis(u)[1] + z[2] * basis(u)[2];

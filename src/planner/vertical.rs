@@ -18,6 +18,7 @@ use crate::objective::volume_cost::VolumeCost;
 use crate::objective::{Terminal3, VerticalSpec};
 use crate::scenario::Scenario;
 use crate::threat::{Intervals, Volume};
+use crate::trajectory::altitude::CEILING_MARGIN_M;
 use crate::vehicle::{VehicleState, VerticalLimits};
 use std::sync::Arc;
 
@@ -27,6 +28,9 @@ pub const VERTICAL_ACCEL_MPS2: f64 = 1.0;
 /// Height the horizons keep above the lowest safe altitude (the terrain envelope plus the
 /// vehicle's clearance), m: room for the aircraft's own altitude tracking.
 pub const TERRAIN_MARGIN_M: f64 = 20.0;
+/// How far under the clearance over the DEM a path planned in the plane may dip before it is
+/// cut there, m (the checker's slack on the same chord).
+const CLEARANCE_SLACK_M: f64 = 1.0;
 /// Share of the climb and descent rates a start's altitudes use.
 const START_GRADIENT_SHARE: f64 = 0.8;
 
@@ -73,8 +77,10 @@ impl Altitude {
             Some(p) => altitudes_along(&p, dense),
             None => dense
                 .iter()
-                .map(|q| (self.airspace.lowest_safe_m(*q).0 + TERRAIN_MARGIN_M).min(self.limits.ceiling_m))
-                .map(|z| if z.is_finite() { z } else { self.limits.ceiling_m })
+                .map(|q| {
+                    (self.airspace.lowest_safe_m(*q).0 + TERRAIN_MARGIN_M).min(self.limits.ceiling_m - CEILING_MARGIN_M)
+                })
+                .map(|z| if z.is_finite() { z } else { self.limits.ceiling_m - CEILING_MARGIN_M })
                 .collect(),
         };
         let mut remaining = vec![0.0; dense.len()];
@@ -172,7 +178,7 @@ impl Altitude {
             let down = prev + START_GRADIENT_SHARE * self.limits.descent_max_mps * t;
             let safe = self.airspace.lowest_safe_m(*e).0 + TERRAIN_MARGIN_M;
             let target = wanted(*e).max(if safe.is_finite() { safe } else { up });
-            let zi = target.clamp(down, up).min(self.limits.ceiling_m);
+            let zi = target.clamp(down, up).min(self.limits.ceiling_m - CEILING_MARGIN_M);
             z.push(zi);
             prev = zi;
         }
@@ -206,24 +212,29 @@ pub(super) fn give_altitude(
     if out.shortfall_m <= 0.0 {
         return (out.segments, None);
     }
-    // cut before the first piece that runs below the lowest safe altitude
+    // the profile misses the planner's envelope somewhere; cut before the first piece that
+    // truly runs below the clearance over the ground itself (or off the DEM), read every 20 m
+    let clearance = scenario.vertical.min_clearance_m;
+    let ground = |p: Vec2| air.terrain().map_or(Some(0.0), |t| t.height_m(p));
     let bad = out.segments.iter().position(|s| {
-        (0..=8).any(|k| {
-            let u = f64::from(k) / 8.0;
-            s.altitude_m(u) < air.lowest_safe_m(s.curve.point(u)).0
+        let n = ((s.curve.arc_length() / 20.0).ceil() as usize).max(2);
+        (0..=n).any(|k| {
+            let u = k as f64 / n as f64;
+            ground(s.curve.point(u)).is_none_or(|g| s.altitude_m(u) < g + clearance - CLEARANCE_SLACK_M)
         })
     });
+    let Some(i) = bad else {
+        return (out.segments, None);
+    };
     let mut segments = out.segments;
     let reason =
-        "the ground ahead rises faster than the vehicle can climb over it at this heading; the path stops before it"
+        "the ground ahead rises faster than the vehicle can climb over it at this heading, above its ceiling or off the DEM; the path stops before it"
             .to_string();
-    if let Some(i) = bad {
-        let cut = (segments[i].t0_s - 1.0).max(segments.first().map_or(0.0, |s| s.t0_s));
-        segments.retain(|s| s.t0_s < cut);
-        if let Some(last) = segments.last_mut() {
-            if last.t1_s() > cut {
-                *last = last.split_at_time(cut).0;
-            }
+    let cut = (segments[i].t0_s - 1.0).max(segments.first().map_or(0.0, |s| s.t0_s));
+    segments.retain(|s| s.t0_s < cut);
+    if let Some(last) = segments.last_mut() {
+        if last.t1_s() > cut {
+            *last = last.split_at_time(cut).0;
         }
     }
     (segments, Some(reason))

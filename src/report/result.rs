@@ -448,6 +448,10 @@ pub struct PlanResult {
     /// Remarks (e.g. a start inside a threat).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// Through-out with altitude planned: the plan of the same scenario with every threat as
+    /// a whole column, measured in this scenario; the flown plan is never the costlier.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub full_column: Option<crate::sim::FullColumn>,
     /// Geographic origin of the plane; `samples` carry `lat_deg` and `lon_deg` from it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<OriginOut>,
@@ -604,6 +608,7 @@ impl PlanResult {
                 })
                 .collect(),
             notes: plan.notes.clone(),
+            full_column: plan.full_column,
             origin: Some(OriginOut {
                 lat_deg: frame.origin().lat_deg,
                 lon_deg: frame.origin().lon_deg,

@@ -17,6 +17,20 @@ pub fn summary(r: &PlanResult) -> String {
     let _ = writeln!(s, "  exposure E:    {:.2} km inside threats", m.exposure_km);
     let _ = writeln!(s, "  max depth:     {:.2} km", m.max_depth);
     let _ = writeln!(s, "  cost C:        {:.2} (L + {} E)", m.cost, m.exposure_weight);
+    if let Some(f) = &r.full_column {
+        let line = match (f.cost_km, f.column_cost_km) {
+            (Some(here), Some(column)) => {
+                let arrives = if f.reached_goal == Some(false) { ", does not arrive" } else { "" };
+                let which = if f.flown { "cheaper, so flown instead" } else { "the 3-D plan is no costlier" };
+                format!("C = {here:.2} here ({column:.2} with every threat a whole column{arrives}): {which}")
+            }
+            _ => format!(
+                "its route costs {:.2}: the 3-D plan is cheaper than any plan that takes every threat for a whole column",
+                f.route_cost_km.unwrap_or(f64::NAN)
+            ),
+        };
+        let _ = writeln!(s, "  full column:   {line}");
+    }
     let _ = writeln!(s, "  flight time:   {:.0} s ({:.1} min)", m.flight_time_s, m.flight_time_s / 60.0);
     let _ = writeln!(s, "  planning time: {:.1} ms over {} horizons", r.planning_time_ms, r.horizons.len());
     let _ = writeln!(

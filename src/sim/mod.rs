@@ -172,6 +172,38 @@ pub struct Plan {
     pub route: Option<Route>,
     /// Remarks for the summary (e.g. the start lies inside a threat).
     pub notes: Vec<String>,
+    /// Where altitude is planned and some threat does not fill its whole column: the same
+    /// method's plan with every threat as a whole column, which the flown plan is never worse
+    /// than.
+    pub full_column: Option<FullColumn>,
+}
+
+/// The full-column comparison of a 3-D scenario: the same scenario with every threat as a
+/// whole column, its global route's cost and, unless that route shows it cannot win, its
+/// flown plan measured in the scenario itself.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FullColumn {
+    /// Cost `L + λE` of the full-column scenario's global route, km: within a fraction of a
+    /// per cent of the least any full-column plan can cost there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub route_cost_km: Option<f64>,
+    /// The full-column plan's cost in the scenario (its exposure counted in the threats' true
+    /// volumes), km; absent when it was not flown because the 3-D plan costs clearly less
+    /// than its route.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cost_km: Option<f64>,
+    /// Its cost in the full-column scenario (every threat a whole column), km.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub column_cost_km: Option<f64>,
+    /// Its length, km.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_km: Option<f64>,
+    /// Whether it reached the arrival circle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reached_goal: Option<bool>,
+    /// Whether it is the plan flown: it was cheaper than the 3-D plan (or reached the
+    /// arrival circle where the 3-D plan did not).
+    pub flown: bool,
 }
 
 impl Plan {

@@ -20,6 +20,10 @@ use crate::geometry::{TimedBezier, Vec2};
 /// Longest piece of constant vertical acceleration, s.
 pub const PIECE_S: f64 = 8.0;
 
+/// How far below the ceiling the profile stays, m: the pieces' control altitudes are kept at
+/// most this high, so rounding in a checker's sampling never reads the path above it.
+pub const CEILING_MARGIN_M: f64 = 5.0;
+
 /// What the profile must respect.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProfileLimits {
@@ -85,8 +89,10 @@ pub fn fly_profile(
             (0..=n).map(|k| (k as f64 / n as f64, lowest_m(p.curve.point(k as f64 / n as f64)))).collect()
         })
         .collect();
+    // the highest the profile may fly: a need above it cannot be met, and stays a shortfall
+    let top_m = limits.ceiling_m - CEILING_MARGIN_M;
     let need: Vec<f64> =
-        samples.iter().map(|s| s.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max).min(limits.ceiling_m)).collect();
+        samples.iter().map(|s| s.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max).min(top_m)).collect();
     let n = ps.len();
     // boundary k is the start of piece k (k = n: the end); a boundary needs what both
     // pieces around it need
@@ -106,7 +112,7 @@ pub fn fly_profile(
         let dt = ps[k - 1].duration_s;
         let lo = target[k - 1] + limits.descent_mps * dt;
         let hi = target[k - 1] + limits.climb_mps * dt;
-        target[k] = target[k].max(lo).min(hi).min(limits.ceiling_m);
+        target[k] = target[k].max(lo).min(hi).min(top_m);
     }
     let mut buffer = 10.0;
     loop {
@@ -115,18 +121,24 @@ pub fn fly_profile(
         let mut shortfall = f64::NEG_INFINITY;
         for (k, p) in ps.iter().enumerate() {
             let t = p.duration_s;
-            let goal = (target[k + 1] + buffer).min(limits.ceiling_m);
+            let goal = (target[k + 1] + buffer).min(top_m);
             // reach the goal's altitude with the profile's slope, critically damped
             let v_goal = (target[k + 1] - target[k]) / t;
             let a_wanted = 2.0 * (goal - z - vz * t) / (t * t) * 0.5 + (v_goal - vz) / t * 0.5;
             let a_lo = ((limits.descent_mps - vz) / t).max(-limits.vertical_accel_mps2);
             let a_hi = ((limits.climb_mps - vz) / t).min(limits.vertical_accel_mps2);
+            // below the top: this piece's end, and the next piece's middle control altitude
+            // (the end plus half the end's climb over a piece as long as this one), so every
+            // control altitude, and with them the whole curve, stays under it
+            let a_top = (2.0 * (top_m - z - vz * t) / (t * t)).min((top_m - z) / (t * t) - 1.5 * vz / t);
             let a = if a_lo <= a_hi { a_wanted.clamp(a_lo, a_hi) } else { 0.5 * (a_lo + a_hi) };
+            let a = a.min(a_top).max(a_lo);
             let z1 = z + 0.5 * vz * t;
             let z2 = z + vz * t + 0.5 * a * t * t;
             let seg = p.with_altitude([z, z1, z2]);
             for &(u, lowest) in &samples[k] {
-                shortfall = shortfall.max(lowest.min(limits.ceiling_m) - seg.altitude_m(u));
+                // against the true need: ground the ceiling leaves no room over is a shortfall
+                shortfall = shortfall.max(lowest - seg.altitude_m(u));
             }
             out.push(seg);
             z = z2;
@@ -186,5 +198,33 @@ mod tests {
         let floor = |p: Vec2| if p.x > 2_000.0 { 3_000.0 } else { 400.0 };
         let out = fly_profile(&straight(10_000.0, 35.0), 500.0, 0.0, &limits(), floor);
         assert!(out.shortfall_m > 1_000.0, "{}", out.shortfall_m);
+    }
+
+    #[test]
+    fn ground_higher_than_the_ceiling_is_a_shortfall_and_the_profile_stays_under_the_ceiling() {
+        // a ridge whose lowest safe altitude (4200 m) is above the 4000 m ceiling
+        let floor = |p: Vec2| if (p.x - 20_000.0).abs() < 1_000.0 { 4_200.0 } else { 400.0 };
+        let out = fly_profile(&straight(40_000.0, 35.0), 500.0, 0.0, &limits(), floor);
+        assert!(out.shortfall_m >= 200.0 - CEILING_MARGIN_M, "shortfall {}", out.shortfall_m);
+        for s in &out.segments {
+            for k in 0..=40 {
+                let z = s.altitude_m(f64::from(k) / 40.0);
+                assert!(z <= 4_000.0, "{z} m above the ceiling");
+            }
+        }
+    }
+
+    #[test]
+    fn a_climb_to_just_under_the_ceiling_does_not_overshoot_it() {
+        // the need sits 1 m under the ceiling for a long stretch: a fast climb into it
+        let floor = |p: Vec2| if p.x > 5_000.0 { 3_999.0 } else { 400.0 };
+        let out = fly_profile(&straight(60_000.0, 35.0), 3_000.0, 5.0, &limits(), floor);
+        let highest = out
+            .segments
+            .iter()
+            .flat_map(|s| (0..=40).map(move |k| s.altitude_m(f64::from(k) / 40.0)))
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(highest <= 4_000.0, "{highest}");
+        assert!(highest >= 4_000.0 - CEILING_MARGIN_M - 1.0, "climbs as high as it may: {highest}");
     }
 }

@@ -1,0 +1,309 @@
+//! Known answers in three dimensions: a ridge above the ceiling forces the pass, a threat with
+//! a low ceiling is flown over, one with a high floor is flown under, a radar's valley hides
+//! the route; and properties of every 3-D plan: clearance over the DEM sampled densely along
+//! the flown segments (not the planner's samples), the vertical limits, and a cost no worse
+//! than the plan that treats every threat as a whole column.
+//!
+//! The presets' terrains are synthetic (`src/terrain/synth.rs`, shipped under
+//! `scenarios/terrain/`); the random scenes here build their own DEMs and write them as
+//! GeoTIFFs, read back through the scenario's `terrain.file`.
+
+use uavplan::geometry::{TimedBezier, Vec2};
+use uavplan::mission;
+use uavplan::planner::Method;
+use uavplan::scenario::{self, Scenario};
+use uavplan::sim::{Plan, PlanOptions, metrics};
+
+fn preset(name: &str) -> Scenario {
+    scenario::preset(name).unwrap_or_else(|| panic!("{name} is a preset")).load().expect("preset loads")
+}
+
+fn plan(s: &Scenario, method: Method) -> Plan {
+    mission::plan(s, method, &PlanOptions::default())
+}
+
+fn ground_m(s: &Scenario, p: Vec2) -> Option<f64> {
+    s.airspace()?.terrain()?.height_m(p)
+}
+
+/// Points of the flown segments every ~20 m: `(plane point, altitude)`.
+fn dense(segments: &[TimedBezier]) -> Vec<(Vec2, f64)> {
+    let mut out = Vec::new();
+    for seg in segments {
+        let n = ((seg.curve.arc_length() / 20.0).ceil() as usize).max(2);
+        for k in 0..=n {
+            let u = k as f64 / n as f64;
+            out.push((seg.curve.point(u), seg.altitude_m(u)));
+        }
+    }
+    out
+}
+
+/// The least height above the DEM along the flown segments, m.
+fn least_clearance_m(s: &Scenario, segments: &[TimedBezier]) -> f64 {
+    dense(segments).iter().map(|(p, z)| z - ground_m(s, *p).unwrap_or(f64::INFINITY)).fold(f64::INFINITY, f64::min)
+}
+
+/// The flown plan keeps the scenario's clearance (within the checker's metre), its climb and
+/// descent rates and its ceiling, everywhere along its segments.
+fn assert_flyable(name: &str, s: &Scenario, p: &Plan) {
+    let segs = p.record.trajectory.segments();
+    assert!(!segs.is_empty(), "{name}: flies");
+    let least = least_clearance_m(s, segs);
+    assert!(
+        least >= s.vertical.min_clearance_m - 1.0,
+        "{name} ({}): {least:.1} m above the ground, less than {} m",
+        p.method,
+        s.vertical.min_clearance_m
+    );
+    for seg in segs {
+        for k in 0..=8 {
+            let u = f64::from(k) / 8.0;
+            let vz = seg.climb_rate_mps(u);
+            assert!(
+                vz <= s.vertical.climb_max_mps + 1e-6 && vz >= s.vertical.descent_max_mps - 1e-6,
+                "{name} ({}): climb {vz:.3} m/s at t = {:.1} s",
+                p.method,
+                seg.t0_s + u * seg.duration_s
+            );
+            let z = seg.altitude_m(u);
+            assert!(z <= s.vertical.ceiling_m, "{name} ({}): {z} m above the ceiling", p.method);
+        }
+    }
+}
+
+/// Where the flown path first crosses `x = x_m`: its `y`, m.
+fn crossing_y_m(p: &Plan, x_m: f64) -> Option<f64> {
+    let pts = dense(p.record.trajectory.segments());
+    pts.windows(2).find(|w| (w[0].0.x - x_m) * (w[1].0.x - x_m) <= 0.0).map(|w| w[0].0.y)
+}
+
+#[test]
+fn a_ridge_above_the_ceiling_forces_the_pass() {
+    // ridge-pass: a north-south ridge at x = 30 km, 2600 m high (ceiling 2200 m), with a
+    // pass of about 1100 m at y = 12 km
+    let s = preset("ridge-pass");
+    let p = plan(&s, Method::ThroughOut);
+    assert!(p.reached_goal(), "{:?}", p.record.reason);
+    assert_flyable("ridge-pass", &s, &p);
+    let y = crossing_y_m(&p, 30_000.0).expect("crosses the ridge line");
+    assert!((y - 12_000.0).abs() < 2_500.0, "crosses the ridge at y = {:.1} km, not in the pass", y / 1e3);
+    // the ridge itself, away from the pass, is out of reach under the ceiling
+    let ridge = ground_m(&s, Vec2::new(30_000.0, 0.0)).expect("on the DEM");
+    assert!(ridge + s.vertical.min_clearance_m > s.vertical.ceiling_m, "the ridge is {ridge} m");
+}
+
+#[test]
+fn methods_that_plan_in_the_plane_stop_before_a_ridge_they_cannot_climb() {
+    // Cross Gaps and Detour see threats, not terrain: their straight way crosses the ridge,
+    // which the ceiling leaves no room over. They must stop short of it and say so, never
+    // fly into it.
+    let s = preset("ridge-pass");
+    for method in [Method::CrossGaps, Method::Detour] {
+        let p = plan(&s, method);
+        assert!(!p.reached_goal(), "{method}: cannot arrive over the ridge");
+        let reason = p.record.reason.clone().unwrap_or_default();
+        assert!(reason.contains("ground"), "{method}: {reason}");
+        assert_flyable("ridge-pass", &s, &p);
+    }
+}
+
+#[test]
+fn a_threat_with_a_low_ceiling_is_flown_over_when_the_climb_costs_less_than_going_round() {
+    // low-ceiling: a 12 km circle at (30, 0) km from the ground to 1200 m across the way
+    let s = preset("low-ceiling");
+    let p = plan(&s, Method::ThroughOut);
+    assert!(p.reached_goal());
+    assert_flyable("low-ceiling", &s, &p);
+    let m = metrics::evaluate(&s, &p.record);
+    assert!(m.exposure_m < 1.0, "exposure {} m", m.exposure_m);
+    let over: Vec<f64> = dense(p.record.trajectory.segments())
+        .iter()
+        .filter(|(q, _)| q.distance(Vec2::new(30_000.0, 0.0)) < 12_000.0)
+        .map(|x| x.1)
+        .collect();
+    assert!(!over.is_empty(), "the path crosses the footprint");
+    assert!(
+        over.iter().all(|z| *z > 1_200.0),
+        "lowest over the footprint {:.1} m",
+        over.iter().fold(f64::INFINITY, |a, b| a.min(*b))
+    );
+    // shorter than going round: the way round is at least the tangent detour of the circle
+    let round = plan(&s, Method::Detour);
+    assert!(m.length_m < metrics::evaluate(&s, &round.record).length_m, "over is shorter than round");
+}
+
+#[test]
+fn a_threat_with_a_high_floor_is_flown_under() {
+    // high-floor: a polygon over x in [15, 45] km, all of y, from 1500 m up; the ground under
+    // it rises to a plateau of about 1000 m
+    let s = preset("high-floor");
+    let p = plan(&s, Method::ThroughOut);
+    assert!(p.reached_goal());
+    assert_flyable("high-floor", &s, &p);
+    let m = metrics::evaluate(&s, &p.record);
+    assert!(m.exposure_m < 1.0, "exposure {} m", m.exposure_m);
+    let under: Vec<f64> = dense(p.record.trajectory.segments())
+        .iter()
+        .filter(|(q, _)| (15_000.0..=45_000.0).contains(&q.x))
+        .map(|x| x.1)
+        .collect();
+    assert!(!under.is_empty());
+    assert!(
+        under.iter().all(|z| *z < 1_500.0),
+        "highest under the floor {:.1} m",
+        under.iter().fold(0.0_f64, |a, b| a.max(*b))
+    );
+    // the start and the goal are 60 km apart: a straight way under, not round the 48 km wall
+    assert!(m.length_m < 62_000.0, "{} km", m.length_m / 1e3);
+}
+
+#[test]
+fn every_3d_preset_is_flyable_and_no_costlier_than_its_full_column_plan() {
+    for name in ["ridge-pass", "low-ceiling", "high-floor", "radar-valley", "radar-horizon", "radar-exposed"] {
+        let s = preset(name);
+        let p = plan(&s, Method::ThroughOut);
+        if ground_m(&s, s.start.position_m).is_some() {
+            assert_flyable(name, &s, &p);
+        }
+        // every preset but ridge-pass (terrain and whole columns) has a floor, a ceiling or a radar
+        assert_eq!(p.full_column.is_some(), name != "ridge-pass", "{name}: the full-column plan is reported");
+        let column = s.as_full_column().expect("full column");
+        let cp = plan(&column, Method::ThroughOut);
+        let own = metrics::evaluate(&s, &p.record).cost_m / 1e3;
+        let theirs = metrics::evaluate(&column, &cp.record).cost_m / 1e3;
+        if cp.reached_goal() {
+            assert!(p.reached_goal(), "{name}: the full-column plan arrives, so must the 3-D plan");
+        }
+        if p.reached_goal() == cp.reached_goal() {
+            assert!(own <= theirs + 1e-6, "{name}: C = {own:.3} against {theirs:.3} for full columns");
+        }
+        if let Some(reported) = p.full_column.and_then(|f| f.column_cost_km) {
+            assert!((reported - theirs).abs() < 1e-6, "{name}: reported {reported} vs {theirs}");
+        }
+        // the route the comparison leans on is no costlier than the plan flown along it
+        if let Some(route) = p.full_column.and_then(|f| f.route_cost_km) {
+            assert!(route <= theirs * 1.005 + 1e-6, "{name}: route {route:.3} against the flown {theirs:.3}");
+        }
+    }
+}
+
+/// A point's exposure to a radar by marching the line of sight over the DEM, independent of
+/// the planner's masking surfaces: slant range, the 4/3-Earth bulge and the ground (the
+/// presets' radars have no elevation limit, floor or ceiling).
+fn seen(s: &Scenario, radar_m: Vec2, antenna_m: f64, range_m: f64, p: Vec2, z: f64) -> bool {
+    const R_EFF_M: f64 = 4.0 / 3.0 * 6_371_000.0;
+    let d = radar_m.distance(p);
+    let dz = z - antenna_m;
+    if (d * d + dz * dz).sqrt() > range_m {
+        return false;
+    }
+    // the straight line dropped by the bulge d(D-d)/2R below the chord between the ends
+    let steps = ((d / 50.0).ceil() as usize).max(2);
+    (1..steps).all(|k| {
+        let f = k as f64 / steps as f64;
+        let q = radar_m + (p - radar_m) * f;
+        let line = antenna_m + dz * f - f * d * (1.0 - f) * d / (2.0 * R_EFF_M);
+        line > ground_m(s, q).unwrap_or(0.0)
+    })
+}
+
+/// Length flown in the radar's sight, m, by the march above at 25 m steps.
+fn exposure_to_radar_m(s: &Scenario, p: &Plan, radar_m: Vec2, antenna_agl_m: f64, range_m: f64) -> f64 {
+    let antenna = ground_m(s, radar_m).expect("the radar is on the DEM") + antenna_agl_m;
+    let pts = dense(p.record.trajectory.segments());
+    pts.windows(2)
+        .filter(|w| seen(s, radar_m, antenna, range_m, (w[0].0 + w[1].0) * 0.5, 0.5 * (w[0].1 + w[1].1)))
+        .map(|w| {
+            let (a, b) = (w[0], w[1]);
+            (a.0.distance_squared(b.0) + (a.1 - b.1).powi(2)).sqrt()
+        })
+        .sum()
+}
+
+#[test]
+fn a_valley_hides_the_route_from_the_radar_on_the_hill() {
+    // radar-valley: a radar on a hill at (30, 15) km, 50 km range, over an east-west valley
+    // walled to the north; flown through the valley the UAV is masked where a plan that
+    // treats the radar as a plain circle of its range is seen
+    let s = preset("radar-valley");
+    let (radar, agl, range) = (Vec2::new(30_000.0, 15_000.0), 15.0, 50_000.0);
+    let masked = plan(&s, Method::ThroughOut);
+    assert!(masked.reached_goal());
+    let column = s.as_full_column().expect("full column");
+    let plain = plan(&column, Method::ThroughOut);
+    let e_masked = exposure_to_radar_m(&s, &masked, radar, agl, range);
+    let e_plain = exposure_to_radar_m(&s, &plain, radar, agl, range);
+    assert!(e_plain > 5_000.0, "the plain-circle plan is seen for {e_plain:.0} m");
+    assert!(e_masked <= 0.1 * e_plain, "masked plan seen for {e_masked:.0} m against {e_plain:.0} m");
+    // and the planner's own count agrees with the march
+    let m = metrics::evaluate(&s, &masked.record);
+    assert!(
+        (m.exposure_m - e_masked).abs() <= (0.02 * e_masked).max(100.0),
+        "planner's E {:.0} m against the march's {e_masked:.0} m",
+        m.exposure_m
+    );
+}
+
+#[test]
+fn plans_over_random_terrain_keep_their_clearance_and_vertical_limits() {
+    use uavplan::geo::GeoPoint;
+    use uavplan::geometry::Aabb;
+    use uavplan::terrain::synth::dem_from_fn;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let origin = GeoPoint::new(46.5, 9.0);
+    let frame = uavplan::geo::LocalFrame::new(origin, uavplan::geo::OriginSource::Scenario);
+    for seed in 0..5_u32 {
+        // hills of random height and place over rolling ground: some steep, some higher
+        // than a straight climb from the start can clear
+        let k = f64::from(seed);
+        let hills: Vec<(f64, f64, f64, f64)> = (0..6)
+            .map(|i| {
+                let j = f64::from(i);
+                let h = 300.0 + 900.0 * (0.5 + 0.5 * (1.7 * k + 2.3 * j).sin());
+                let x = 8_000.0 + 45_000.0 * (0.5 + 0.5 * (0.9 * k + 1.3 * j).cos());
+                let y = -12_000.0 + 24_000.0 * (0.5 + 0.5 * (2.1 * k + 0.7 * j).sin());
+                let w = 1_500.0 + 3_000.0 * (0.5 + 0.5 * (k + j).cos());
+                (x, y, h, w)
+            })
+            .collect();
+        let height = move |p: Vec2| {
+            200.0
+                + hills
+                    .iter()
+                    .map(|(x, y, h, w)| h * (-((p.x - x).powi(2) + (p.y - y).powi(2)) / (w * w)).exp())
+                    .sum::<f64>()
+        };
+        let region = Aabb::from_corners(Vec2::new(-10_000.0, -25_000.0), Vec2::new(72_000.0, 25_000.0));
+        let dem = dem_from_fn(&frame, &region, 200.0, height);
+        let file = format!("dem-{seed}.tif");
+        let out = std::fs::File::create(dir.path().join(&file)).expect("create the DEM");
+        dem.write_geotiff(std::io::BufWriter::new(out), false).expect("write the DEM");
+        let text = format!(
+            r#"{{"name": "hills-{seed}", "origin": {{"lat_deg": 46.5, "lon_deg": 9.0}},
+            "terrain": {{"file": "{file}"}},
+            "area": {{"min_km": [-5, -20], "max_km": [65, 20]}},
+            "start": {{"position_km": [0, 0], "heading_deg": 0, "speed_kmh": 125}},
+            "goal": {{"center_km": [60, 0], "radius_km": 3}},
+            "vehicle": {{"speed_kmh": [100, 150], "accel_mps2": [-5, 5], "max_bank_deg": 30,
+                        "climb_mps": [-4, 4], "min_clearance_m": 120, "ceiling_m": 4000}},
+            "threats": [{{"kind": "circle", "center_km": [30, {y}], "radius_km": 8, "floor_m": 0, "ceiling_m": {c}}}]}}"#,
+            y = -6.0 + 3.0 * k,
+            c = 1_000.0 + 300.0 * k
+        );
+        let s = scenario::from_str_in_dir(&text, scenario::Format::Json, dir.path()).expect("scene loads");
+        let p = plan(&s, Method::ThroughOut);
+        assert!(p.reached_goal(), "hills-{seed}: {:?}", p.record.reason);
+        assert_flyable(&format!("hills-{seed}"), &s, &p);
+        // Cross Gaps plans in the plane: over ground it cannot climb in time it stops short,
+        // and says so, but what it flies keeps the clearance
+        let p = plan(&s, Method::CrossGaps);
+        if p.record.trajectory.segments().is_empty() || !p.reached_goal() {
+            let reason = p.record.reason.clone().unwrap_or_default();
+            assert!(reason.contains("ground") || reason.contains("threat"), "hills-{seed}: {reason}");
+        }
+        if !p.record.trajectory.segments().is_empty() {
+            assert_flyable(&format!("hills-{seed}"), &s, &p);
+        }
+    }
+}
