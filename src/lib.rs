@@ -1,5 +1,4 @@
 //! Threat-aware path planning for fixed-wing UAVs.
-#![allow(missing_docs)]
 pub mod airspace;
 pub mod bench;
 pub mod geo;

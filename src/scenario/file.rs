@@ -140,7 +140,7 @@ fn default_bank_deg() -> f64 {
 
 /// One threat area.
 ///
-/// Read through [`raw::ThreatRaw`], a flat table of every key any kind has, rather than
+/// Read through `raw::ThreatRaw`, a flat table of every key any kind has, rather than
 /// serde's internally tagged enums: those buffer the table before looking at `kind`, which
 /// loses the path of a field with the wrong type (`threats[2]` instead of
 /// `threats[2].radius_km`).
@@ -238,7 +238,7 @@ pub enum ThreatFile {
 
 /// Motion model of moving threats.
 ///
-/// Read through [`raw::MotionRaw`], for the same reason as [`ThreatFile`].
+/// Read through `raw::MotionRaw`, for the same reason as [`ThreatFile`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case", try_from = "raw::MotionRaw")]
 pub enum MotionFile {

@@ -81,7 +81,7 @@ pub enum TerrainError {
 const SLOPE_BLOCK: usize = 8;
 
 /// The steepest slope of the bilinear ground (m per m) in each block of
-/// [`SLOPE_BLOCK`]² cells of a DEM: a coarse Lipschitz bound, so that the ground near a
+/// `SLOPE_BLOCK`² cells of a DEM: a coarse Lipschitz bound, so that the ground near a
 /// sample is bounded by the sample's height and the distance.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SlopeBlocks {
@@ -143,7 +143,7 @@ const WARP_STEP_MAX_M: f64 = 4_000.0;
 const WARP_STEP_MIN_M: f64 = 50.0;
 
 /// The plane-to-pixel map on a lattice, exact at its nodes and bilinear between them (as
-/// GDAL's approximate transformer): within [`WARP_TOLERANCE_PX`] of the exact map, checked
+/// GDAL's approximate transformer): within `WARP_TOLERANCE_PX` of the exact map, checked
 /// at every cell's centre. [`Terrain::plane_map`] gives one for a region.
 #[derive(Debug, Clone)]
 pub struct Warp {
@@ -245,7 +245,7 @@ impl Terrain {
     }
 
     /// The plane-to-pixel map over `region` (exact at a lattice, bilinear between, within
-    /// [`WARP_TOLERANCE_PX`]): for many queries in one region, a bilinear lookup each
+    /// `WARP_TOLERANCE_PX`): for many queries in one region, a bilinear lookup each
     /// instead of a geodesic and a projection.
     #[must_use]
     pub fn plane_map(&self, region: &Aabb) -> Warp {
@@ -367,7 +367,7 @@ impl Terrain {
     }
 
     /// The ground on a grid of the plane over `region` (each node the bilinear terrain at
-    /// it, within [`WARP_TOLERANCE_PX`] of the exact position; `NaN` where unknown).
+    /// it, within `WARP_TOLERANCE_PX` of the exact position; `NaN` where unknown).
     #[must_use]
     pub fn ground_grid(&self, region: &Aabb, step_m: f64) -> HeightGrid {
         let warp = self.warp(region);

@@ -112,7 +112,7 @@ pub fn keep_clear(problem: &RouteProblem<'_>, pts: Vec<Vec2>, clearance_m: f64) 
 
 /// Smallest signed distance from segment `a`–`b` to `shape`, capped at `cap_m`: exact for
 /// circles and for segments clear of the shape ([`Shape::segment_distance_m`]); the depth
-/// of a segment that enters a sector or polygon is sampled every [`SAMPLE_M`] (so at most
+/// of a segment that enters a sector or polygon is sampled every `SAMPLE_M` (so at most
 /// a few decimetres off against a boundary of kilometre-scale curvature).
 #[must_use]
 pub fn segment_clearance_m(shape: &Shape, a: Vec2, b: Vec2, cap_m: f64) -> f64 {

@@ -229,7 +229,7 @@ pub fn search(problem: &RouteProblem<'_>) -> Option<Vec<Vec2>> {
 }
 
 /// As [`search`], giving up once `deadline` has passed. It is checked at every settled node
-/// and every [`EDGES_PER_CHECK`] edge costs within one: a node among the thousands a large
+/// and every `EDGES_PER_CHECK` edge costs within one: a node among the thousands a large
 /// polygon puts on its boundary has thousands of neighbours, and a check every 256 settled
 /// nodes let a star of 5 000 vertices search for minutes past a budget of 0.05 s.
 ///
