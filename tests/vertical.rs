@@ -160,14 +160,18 @@ fn a_threat_with_a_high_floor_is_flown_under() {
 
 #[test]
 fn every_3d_preset_is_flyable_and_no_costlier_than_its_full_column_plan() {
-    for name in ["ridge-pass", "low-ceiling", "high-floor", "radar-valley", "radar-horizon", "radar-exposed"] {
+    for name in
+        ["ridge-pass", "low-ceiling", "high-floor", "radar-valley", "radar-horizon", "radar-exposed", "terrain-movers"]
+    {
         let s = preset(name);
         let p = plan(&s, Method::ThroughOut);
         if ground_m(&s, s.start.position_m).is_some() {
             assert_flyable(name, &s, &p);
         }
-        // every preset but ridge-pass (terrain and whole columns) has a floor, a ceiling or a radar
-        assert_eq!(p.full_column.is_some(), name != "ridge-pass", "{name}: the full-column plan is reported");
+        // every preset but ridge-pass and terrain-movers (terrain and whole columns) has a floor,
+        // a ceiling or a radar
+        let whole_columns = matches!(name, "ridge-pass" | "terrain-movers");
+        assert_eq!(p.full_column.is_some(), !whole_columns, "{name}: the full-column plan is reported");
         let column = s.as_full_column().expect("full column");
         let cp = plan(&column, Method::ThroughOut);
         let own = metrics::evaluate(&s, &p.record).cost_m / 1e3;

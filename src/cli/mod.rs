@@ -48,7 +48,7 @@ use uavplan::scenario::{self, Scenario};
 /// Exit status of every command, for `--help`.
 pub(crate) const EXIT_HELP: &str = "Exit status: 0 on success; 1 on an error (bad input, a file that cannot be read or \
 written, standard output that cannot be written; a closed pipe is not an error); 2 on a usage error. \
-plan and compare: 3 when a planned result fails the tool's own check (the checks verify runs). \
+plan and compare: 3 when a planned result fails the tool's own check (the checks verify runs) or could not be checked. \
 verify: 0 when every check holds, 1 when the result violates the scenario, 2 when it could not \
 check (the result or scenario unreadable, not in the format, of an unknown format_version).";
 

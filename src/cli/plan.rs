@@ -61,12 +61,13 @@ fn checked_summary(c: &Checked) -> String {
     };
     let mut lines = text.lines();
     lines.next();
-    let mut out = format!(
-        "{} ({}): FAILED the tool's own check of its result ({} violation(s) of the scenario)\n",
-        c.result.scenario,
-        c.result.method,
-        c.violations.len()
-    );
+    let what = if c.violations.is_empty() {
+        "it could not be checked".to_string()
+    } else {
+        format!("{} violation(s) of the scenario", c.violations.len())
+    };
+    let mut out =
+        format!("{} ({}): FAILED the tool's own check of its result ({what})\n", c.result.scenario, c.result.method);
     for l in lines {
         out.push_str(l);
         out.push('\n');
@@ -246,9 +247,6 @@ pub(crate) fn plan(a: PlanArgs, inputs: &mut Inputs) -> Result<ExitCode> {
     } else {
         print_summary(&checked, &outputs, &rep)?;
     }
-    if let Some(why) = &checked.unchecked {
-        errln!("warning: the result could not be checked: {why}");
-    }
     if let Some(f) = checked.failure() {
         errln!("error: the planned result fails the tool's own check: {f}");
         return Ok(ExitCode::from(EXIT_CHECK_FAILED));
@@ -274,9 +272,6 @@ pub(crate) fn compare(a: CompareArgs, inputs: &mut Inputs) -> Result<ExitCode> {
         let checked = compare_result(s, &common, sample_s)?;
         let failed: Vec<Option<String>> = checked.iter().map(Checked::failure).collect();
         failures += failed.iter().flatten().count();
-        for c in checked.iter().filter_map(|c| c.unchecked.as_ref().map(|w| (c.result.method.name(), w))) {
-            errln!("warning: the {} result could not be checked: {}", c.0, c.1);
-        }
         let c = Comparison { scenario: s.name.clone(), results: checked.into_iter().map(|c| c.result).collect() };
         out!("{}", compare::table_checked(&c, &failed))?;
         comparisons.push(c);

@@ -114,11 +114,14 @@ impl Checked {
         self.violations.is_empty() && self.unchecked.is_none()
     }
 
-    /// A one-line account of the failure, when the result violates the scenario.
+    /// A one-line account of the failure, when the result violates the scenario or could not
+    /// be checked at all (a result the tool cannot vouch for is not a success either).
     #[must_use]
     pub fn failure(&self) -> Option<String> {
-        let first = self.violations.first()?;
-        Some(format!("{} violation(s) of the scenario, the first: {first}", self.violations.len()))
+        if let Some(first) = self.violations.first() {
+            return Some(format!("{} violation(s) of the scenario, the first: {first}", self.violations.len()));
+        }
+        self.unchecked.as_ref().map(|why| format!("the result could not be checked: {why}"))
     }
 }
 
@@ -154,6 +157,9 @@ pub fn plan_checked(scenario: &Scenario, request: &Request) -> Result<Checked, M
         result.notes.push(format!(
             "the tool's own check of this result finds {n} violation(s) of the scenario, the first: {first}"
         ));
+    }
+    if let Some(why) = &unchecked {
+        result.notes.push(format!("the tool's own check could not check this result: {why}"));
     }
     Ok(Checked { result, violations, unchecked })
 }

@@ -31,6 +31,10 @@ pub const TERRAIN_MARGIN_M: f64 = 20.0;
 /// How far under the clearance over the DEM a path planned in the plane may dip before it is
 /// cut there, m (the checker's slack on the same chord).
 const CLEARANCE_SLACK_M: f64 = 1.0;
+/// Share of the climb and descent rates the horizons' rows allow: the solver meets a row
+/// within its tolerance (some thousandths of a m/s), so the rows keep this far inside the
+/// vehicle's limits and the flown rates never pass them.
+const CLIMB_ROW_SHARE: f64 = 0.99;
 /// Share of the climb and descent rates a start's altitudes use.
 const START_GRADIENT_SHARE: f64 = 0.8;
 
@@ -146,7 +150,7 @@ impl Altitude {
             terminal,
             keep_out,
             airspace: Arc::clone(&self.airspace),
-            climb_mps: (self.limits.descent_max_mps, self.limits.climb_max_mps),
+            climb_mps: (CLIMB_ROW_SHARE * self.limits.descent_max_mps, CLIMB_ROW_SHARE * self.limits.climb_max_mps),
             vertical_accel_max_mps2: VERTICAL_ACCEL_MPS2,
             terrain_samples: (longest_segment_m / ENVELOPE_RADIUS_M).ceil() as usize,
             terrain_margin_m: TERRAIN_MARGIN_M,

@@ -32,6 +32,7 @@ pub const PRESETS: &[Preset] = &[
     Preset { name: "radar-valley", source: include_str!("../../scenarios/radar-valley.toml"), paper_time_s: None },
     Preset { name: "radar-horizon", source: include_str!("../../scenarios/radar-horizon.toml"), paper_time_s: None },
     Preset { name: "radar-exposed", source: include_str!("../../scenarios/radar-exposed.toml"), paper_time_s: None },
+    Preset { name: "terrain-movers", source: include_str!("../../scenarios/terrain-movers.toml"), paper_time_s: None },
 ];
 
 /// The presets' DEMs, by the file name their scenarios give (synthetic terrain, see

@@ -252,6 +252,16 @@ pub fn from_file(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     Ok(s)
 }
 
+/// Validates a parsed file in its plane alone, without its terrain: what a check of the
+/// moving threats' tracks needs (their motion does not depend on the ground, and the plane's
+/// file carries no geographic origin to place a DEM by).
+///
+/// # Errors
+/// [`ScenarioError::Invalid`] listing every problem found.
+pub(crate) fn from_file_in_plane(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
+    validate(file)
+}
+
 impl Preset {
     /// Parses and validates the preset.
     ///

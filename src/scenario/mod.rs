@@ -24,6 +24,7 @@ pub use limits::{
     MAX_ANGLE_DEG, MAX_AREA_SIDE_KM, MAX_COORDINATE_KM, MAX_FILE_BYTES, MAX_POLYGON_VERTICES, MAX_RADIUS_KM,
     MAX_THREAT_SPEED_KMH, MAX_THREATS, MAX_TOTAL_VERTICES, MIN_SPEED_KMH,
 };
+pub(crate) use load::from_file_in_plane;
 pub use load::{Format, from_file, from_path, from_str, from_str_in_dir, read_text, resolve};
 
 use crate::airspace::Airspace;

@@ -338,7 +338,8 @@ impl Walker {
     /// The tracks of `scenario`'s moving threats with the result's seed and threat motion, with
     /// the world step of the scenario.
     pub fn new(scenario: &ScenarioFile, result: &PlanResult) -> Result<Self, TrackError> {
-        let s = crate::scenario::from_file(scenario.clone()).map_err(|e| TrackError::InvalidScenario(e.to_string()))?;
+        let s = crate::scenario::from_file_in_plane(scenario.clone())
+            .map_err(|e| TrackError::InvalidScenario(e.to_string()))?;
         let model = match result.threat_motion {
             MotionKind::ConstantVelocity => MotionModel::ConstantVelocity,
             MotionKind::RandomManoeuvre => match s.threat_motion {
