@@ -250,6 +250,25 @@ impl Vertical {
         Some((read, bound.min(read)))
     }
 
+    /// An upper bound of the leg's altitude above mean sea level over the whole leg as a
+    /// tool draws it (within `render_m` of the plane's straight line), m. Above mean sea level
+    /// the altitude is linear along the leg, so the highest reading is the top; above the
+    /// terrain the altitude follows the ground, which may rise between two readings `δ` apart
+    /// by at most `δ/2` times its slope near them, and under the drawing by the slope times
+    /// `render_m`.
+    pub(super) fn leg_top_m(&self, leg: &LegProfile, render_m: f64) -> f64 {
+        let read = leg.z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if self.frame != PlanFrame::AboveTerrain {
+            return read;
+        }
+        let mut bound = read;
+        for k in 0..leg.z.len().saturating_sub(1) {
+            let slope = leg.slope[k].max(leg.slope[k + 1]);
+            bound = bound.max(leg.z[k].max(leg.z[k + 1]) + slope * (0.5 * leg.step_m + render_m));
+        }
+        bound
+    }
+
     /// Whether a leg's clearance (least reading, lower bound) keeps what a leg over points
     /// `i..=j` must keep (see the module docs).
     pub(super) fn clearance_kept(&self, i: usize, j: usize, (read_m, bound_m): (f64, f64)) -> bool {

@@ -522,7 +522,7 @@ impl<'a> Checker<'a> {
                 }
             }
             // below the ceiling (or the flown path's highest altitude there, if higher)
-            let top = leg.z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let top = v.leg_top_m(leg, render + FLATTEN_TOLERANCE_M);
             let allowed = v.ceiling_m.max(v.path_top_m(i, j)) + CEILING_SLACK_M;
             worse("the ceiling", allowed - top, v.ceiling_m - v.path_top_m(i, j), 0.0);
         }
