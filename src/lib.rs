@@ -1,6 +1,7 @@
 //! Threat-aware path planning for fixed-wing UAVs.
 pub mod airspace;
 pub mod bench;
+mod error;
 pub mod geo;
 pub mod geometry;
 pub mod mission;
@@ -16,3 +17,5 @@ pub mod trajectory;
 pub mod units;
 pub mod vehicle;
 pub mod verify;
+
+pub use error::{Error, Result};

@@ -8,10 +8,12 @@
 
 mod aabb;
 mod bezier;
+mod ring;
 mod segment;
 
 pub use aabb::Aabb;
 pub use bezier::{QuadBezier, TimedBezier};
+pub use ring::{convex_hull, orient, signed_area_m2};
 pub use segment::{closest_point_on_segment, point_segment_distance, segment_segment_distance, segments_intersect};
 
 /// A point or vector in the local plane, metres (or m/s, m/s² where the name says so).

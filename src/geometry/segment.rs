@@ -1,6 +1,6 @@
 //! Straight segments: closest points and distances.
 
-use super::Vec2;
+use super::{Vec2, orient};
 
 /// The point of segment `a`–`b` closest to `p`, with its parameter `t ∈ [0, 1]`.
 #[must_use]
@@ -20,18 +20,23 @@ pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
     p.distance(closest_point_on_segment(p, a, b).0)
 }
 
-/// Whether segments `a`–`b` and `c`–`d` share a point (touching counts).
+/// Whether segments `a`–`b` and `c`–`d` share a point (touching counts), decided by exact
+/// orientation signs ([`orient`]), so that the answer never depends on rounding.
 #[must_use]
 pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
-    let orient = |p: Vec2, q: Vec2, r: Vec2| (q - p).perp_dot(r - p);
     let (o1, o2) = (orient(a, b, c), orient(a, b, d));
     let (o3, o4) = (orient(c, d, a), orient(c, d, b));
-    if ((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0)) && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0)) {
+    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
         return true;
     }
-    // collinear or touching cases: an end point on the other segment
-    let on = |p: Vec2, q: Vec2, r: Vec2| point_segment_distance(r, p, q) <= 1e-12 * (1.0 + (q - p).length());
-    on(a, b, c) || on(a, b, d) || on(c, d, a) || on(c, d, b)
+    // collinear or touching cases: an end point exactly on the other segment
+    let within = |p: Vec2, q: Vec2, r: Vec2| {
+        r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
+    };
+    (o1 == 0.0 && within(a, b, c))
+        || (o2 == 0.0 && within(a, b, d))
+        || (o3 == 0.0 && within(c, d, a))
+        || (o4 == 0.0 && within(c, d, b))
 }
 
 /// Euclidean distance between segments `a`–`b` and `c`–`d`, m: zero when they meet, else

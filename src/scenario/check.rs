@@ -8,7 +8,7 @@ use super::limits::*;
 use super::vertical::{self, TerrainSource};
 use super::{Fence, Goal, PlannerSettings, Scenario, ThreatSpec};
 use crate::geo::LocalFrame;
-use crate::geometry::{Aabb, Vec2};
+use crate::geometry::{Aabb, Vec2, signed_area_m2};
 use crate::threat::{Circle, MotionModel, MovingCircle, Polygon, Sector, Shape};
 use crate::units::{deg_to_rad, km_to_m, kmh_to_mps};
 use crate::vehicle::{VehicleLimits, VehicleState};
@@ -281,8 +281,7 @@ fn is_convex(pts: &[Vec2]) -> bool {
             return false;
         }
     }
-    let area: f64 = (0..n).map(|i| pts[i].perp_dot(pts[(i + 1) % n])).sum();
-    sign != 0.0 && area.abs() > 1e-6
+    sign != 0.0 && 2.0 * signed_area_m2(pts).abs() > 1e-6
 }
 
 fn check_motion(ck: &mut Check, path: &str, m: &MotionFile) -> MotionModel {
@@ -362,7 +361,7 @@ fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: Moti
                 }
                 if ok {
                     let ring: Vec<Vec2> = pts.iter().map(|p| v2(*p)).collect();
-                    if let Some(msg) = simple_polygon_problem(&ring) {
+                    if let Some(msg) = crate::threat::simple_polygon_problem(&ring) {
                         ck.fail(&vpath, msg);
                     }
                 }
@@ -419,73 +418,6 @@ fn check_threat(ck: &mut Check, path: &str, t: &ThreatFile, default_motion: Moti
         }
     };
     (ck.problems.len() == before).then_some(spec)
-}
-
-/// Why a ring is not a simple polygon, if it is not.
-fn simple_polygon_problem(ring: &[Vec2]) -> Option<String> {
-    let n = ring.len();
-    for i in 0..n {
-        if ring[i].distance(ring[(i + 1) % n]) < 1e-6 {
-            return Some(format!("vertices {i} and {} coincide", (i + 1) % n));
-        }
-    }
-    let seg = |i: usize| (ring[i], ring[(i + 1) % n]);
-    // Each edge is tested against the edges whose boxes meet its own, found in an R-tree:
-    // the same first pair (i, j) as testing every pair, in O(n log n) for the usual ring
-    // instead of n², which took seconds on a scenario of 20 polygons of 5 000 vertices.
-    let tree: rstar::RTree<rstar::primitives::GeomWithData<rstar::primitives::Rectangle<[f64; 2]>, usize>> =
-        rstar::RTree::bulk_load(
-            (0..n)
-                .map(|i| {
-                    let (a, b) = seg(i);
-                    let r = rstar::primitives::Rectangle::from_corners(
-                        [a.x.min(b.x), a.y.min(b.y)],
-                        [a.x.max(b.x), a.y.max(b.y)],
-                    );
-                    rstar::primitives::GeomWithData::new(r, i)
-                })
-                .collect(),
-        );
-    for i in 0..n {
-        let (a, b) = seg(i);
-        let env = rstar::AABB::from_corners([a.x.min(b.x), a.y.min(b.y)], [a.x.max(b.x), a.y.max(b.y)]);
-        let first = tree
-            .locate_in_envelope_intersecting(&env)
-            .map(|e| e.data)
-            // adjacent edges share a vertex and are allowed to touch there
-            .filter(|&j| j > i && !(j == i + 1 || (i == 0 && j == n - 1)))
-            .filter(|&j| {
-                let (c, d) = seg(j);
-                segments_intersect(a, b, c, d)
-            })
-            .min();
-        if let Some(j) = first {
-            return Some(format!("polygon is not simple: edges {i} and {j} cross"));
-        }
-    }
-    // after the crossing test, so that a figure-eight, whose two halves cancel, is called
-    // what it is rather than "no area"
-    let area: f64 = 0.5 * (0..n).map(|i| ring[i].perp_dot(ring[(i + 1) % n])).sum::<f64>();
-    if area.abs() < 1.0 {
-        return Some("polygon has no area (all vertices on a line?)".into());
-    }
-    None
-}
-
-fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
-    let o = |p: Vec2, q: Vec2, r: Vec2| (q - p).perp_dot(r - p);
-    let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
-        return true;
-    }
-    let on = |p: Vec2, q: Vec2, r: Vec2| {
-        o(p, q, r).abs() < 1e-9
-            && r.x >= p.x.min(q.x)
-            && r.x <= p.x.max(q.x)
-            && r.y >= p.y.min(q.y)
-            && r.y <= p.y.max(q.y)
-    };
-    on(c, d, a) || on(c, d, b) || on(a, b, c) || on(a, b, d)
 }
 
 fn check_planner(

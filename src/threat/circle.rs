@@ -1,6 +1,6 @@
 //! Circular threat areas.
 
-use super::{Feature, Intervals};
+use super::{Feature, Intervals, ShapeError};
 use crate::geometry::{Aabb, Vec2};
 
 /// A disc-shaped threat area. Points on the rim count as inside.
@@ -11,10 +11,30 @@ pub struct Circle {
 }
 
 impl Circle {
-    /// Disc at `center_m` with `radius_m > 0` (checked by scenario validation).
+    /// Disc at `center_m` with `radius_m > 0`, unchecked (scenario validation checks it;
+    /// [`Circle::try_new`] checks it in code).
     #[must_use]
     pub fn new(center_m: Vec2, radius_m: f64) -> Self {
         Self { center_m, radius_m }
+    }
+
+    /// Disc at `center_m` with `radius_m`, refused unless both are finite and the radius is
+    /// positive.
+    ///
+    /// ```
+    /// use uavplan::geometry::Vec2;
+    /// use uavplan::threat::Circle;
+    /// assert!(Circle::try_new(Vec2::new(40e3, 55e3), 8e3).is_ok());
+    /// assert!(Circle::try_new(Vec2::ZERO, 0.0).is_err());
+    /// ```
+    pub fn try_new(center_m: Vec2, radius_m: f64) -> Result<Self, ShapeError> {
+        if !crate::geometry::is_finite(center_m) {
+            return Err(ShapeError::NotFinite { what: "centre" });
+        }
+        if !radius_m.is_finite() || radius_m <= 0.0 {
+            return Err(ShapeError::Radius { radius_m });
+        }
+        Ok(Self::new(center_m, radius_m))
     }
 
     /// Centre, m.

@@ -17,6 +17,7 @@ mod moving;
 mod polygon;
 mod radar;
 mod sector;
+mod shape_error;
 pub mod velocity_obstacle;
 mod volume;
 
@@ -24,11 +25,12 @@ pub use circle::Circle;
 pub use crossing::{Crossing, DEPTH_SPACING_M, crossings};
 pub use field::ThreatField;
 pub use moving::{MotionKind, MotionModel, MovingCircle, MovingState, ThreatTracks};
-pub use polygon::{INDEXED_VERTICES, Polygon};
+pub use polygon::{INDEXED_VERTICES, Polygon, simple_polygon_problem};
 pub use radar::{
     EARTH_RADIUS_M, EFFECTIVE_EARTH_RADIUS_M, REFRACTION_FACTOR, Radar, RadarMask, Visibility, bulge_m, horizon_range_m,
 };
 pub use sector::Sector;
+pub use shape_error::ShapeError;
 pub use volume::{Inside, Volume};
 
 use crate::geometry::{Aabb, QuadBezier, Vec2};

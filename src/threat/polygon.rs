@@ -12,8 +12,8 @@
 //! vertex: a disc free of the boundary cannot touch a wedge's apex from within a wedge of
 //! less than half a turn.
 
-use super::{Feature, Intervals};
-use crate::geometry::{Aabb, Vec2, closest_point_on_segment};
+use super::{Feature, Intervals, ShapeError};
+use crate::geometry::{Aabb, Vec2, closest_point_on_segment, segments_intersect, signed_area_m2};
 use rstar::{AABB, RTree, primitives::GeomWithData, primitives::Line};
 use std::sync::Arc;
 
@@ -42,8 +42,9 @@ impl PartialEq for Polygon {
 }
 
 impl Polygon {
-    /// Polygon through `vertices_m` (at least three, not repeating the first at the end; checked
-    /// by scenario validation together with simplicity).
+    /// Polygon through `vertices_m` (at least three, not repeating the first at the end),
+    /// unchecked: scenario validation checks the ring and its simplicity, and
+    /// [`Polygon::try_new`] checks them in code.
     #[must_use]
     pub fn new(mut vertices_m: Vec<Vec2>) -> Self {
         if vertices_m.len() > 1 && vertices_m.first() == vertices_m.last() {
@@ -51,7 +52,7 @@ impl Polygon {
         }
         let bbox = Aabb::from_points(vertices_m.iter().copied());
         let n = vertices_m.len();
-        let twice_area: f64 = (0..n).map(|i| vertices_m[i].perp_dot(vertices_m[(i + 1) % n])).sum();
+        let twice_area = 2.0 * signed_area_m2(&vertices_m);
         let index = (n > INDEXED_VERTICES).then(|| {
             let p = |v: Vec2| [v.x, v.y];
             let tree = RTree::bulk_load(
@@ -66,6 +67,33 @@ impl Polygon {
             Arc::new((tree, turns))
         });
         Self { vertices_m, bbox, counter_clockwise: twice_area >= 0.0, index }
+    }
+
+    /// Polygon through `vertices_m`, refused unless it has at least three finite vertices
+    /// (a last one repeating the first is dropped) and is simple with an area.
+    ///
+    /// ```
+    /// use uavplan::geometry::Vec2;
+    /// use uavplan::threat::Polygon;
+    /// let square = vec![Vec2::new(0.0, 0.0), Vec2::new(1e3, 0.0), Vec2::new(1e3, 1e3), Vec2::new(0.0, 1e3)];
+    /// assert!(Polygon::try_new(square).is_ok());
+    /// let bow_tie = vec![Vec2::new(0.0, 0.0), Vec2::new(1e3, 1e3), Vec2::new(1e3, 0.0), Vec2::new(0.0, 1e3)];
+    /// assert!(Polygon::try_new(bow_tie).is_err());
+    /// ```
+    pub fn try_new(mut vertices_m: Vec<Vec2>) -> Result<Self, ShapeError> {
+        if vertices_m.len() > 1 && vertices_m.first() == vertices_m.last() {
+            vertices_m.pop();
+        }
+        if vertices_m.len() < 3 {
+            return Err(ShapeError::TooFewVertices { count: vertices_m.len() });
+        }
+        if !vertices_m.iter().all(|v| crate::geometry::is_finite(*v)) {
+            return Err(ShapeError::NotFinite { what: "vertex" });
+        }
+        if let Some(why) = simple_polygon_problem(&vertices_m) {
+            return Err(ShapeError::NotSimple(why));
+        }
+        Ok(Self::new(vertices_m))
     }
 
     /// Edge `i` as `(start, end)`.
@@ -102,7 +130,7 @@ impl Polygon {
     /// Signed area, m² (positive when counter-clockwise).
     #[must_use]
     pub fn signed_area_m2(&self) -> f64 {
-        0.5 * self.edges().map(|(a, b)| a.perp_dot(b)).sum::<f64>()
+        signed_area_m2(&self.vertices_m)
     }
 
     fn contains_strict(&self, p: Vec2) -> bool {
@@ -277,4 +305,57 @@ impl Polygon {
         }
         pts
     }
+}
+
+/// Why a ring (at least three vertices, the last joining the first) is not a simple polygon
+/// with an area, if it is not: coinciding vertices, crossing edges, no area.
+#[must_use]
+pub fn simple_polygon_problem(ring: &[Vec2]) -> Option<String> {
+    let n = ring.len();
+    for i in 0..n {
+        if ring[i].distance(ring[(i + 1) % n]) < 1e-6 {
+            return Some(format!("vertices {i} and {} coincide", (i + 1) % n));
+        }
+    }
+    let seg = |i: usize| (ring[i], ring[(i + 1) % n]);
+    // Each edge is tested against the edges whose boxes meet its own, found in an R-tree:
+    // the same first pair (i, j) as testing every pair, in O(n log n) for the usual ring
+    // instead of n², which took seconds on a scenario of 20 polygons of 5 000 vertices.
+    let tree: rstar::RTree<rstar::primitives::GeomWithData<rstar::primitives::Rectangle<[f64; 2]>, usize>> =
+        rstar::RTree::bulk_load(
+            (0..n)
+                .map(|i| {
+                    let (a, b) = seg(i);
+                    let r = rstar::primitives::Rectangle::from_corners(
+                        [a.x.min(b.x), a.y.min(b.y)],
+                        [a.x.max(b.x), a.y.max(b.y)],
+                    );
+                    rstar::primitives::GeomWithData::new(r, i)
+                })
+                .collect(),
+        );
+    for i in 0..n {
+        let (a, b) = seg(i);
+        let env = rstar::AABB::from_corners([a.x.min(b.x), a.y.min(b.y)], [a.x.max(b.x), a.y.max(b.y)]);
+        let first = tree
+            .locate_in_envelope_intersecting(&env)
+            .map(|e| e.data)
+            // adjacent edges share a vertex and are allowed to touch there
+            .filter(|&j| j > i && !(j == i + 1 || (i == 0 && j == n - 1)))
+            .filter(|&j| {
+                let (c, d) = seg(j);
+                segments_intersect(a, b, c, d)
+            })
+            .min();
+        if let Some(j) = first {
+            return Some(format!("polygon is not simple: edges {i} and {j} cross"));
+        }
+    }
+    // after the crossing test, so that a figure-eight, whose two halves cancel, is called
+    // what it is rather than "no area"
+    let area = signed_area_m2(ring);
+    if area.abs() < 1.0 {
+        return Some("polygon has no area (all vertices on a line?)".into());
+    }
+    None
 }

@@ -6,7 +6,7 @@
 //! (0 = east, counter-clockwise). Points on the arc and on both straight edges count as
 //! inside (closed set), as does the apex.
 
-use super::{Feature, Intervals};
+use super::{Feature, Intervals, ShapeError};
 use crate::geometry::{Aabb, Vec2, closest_point_on_segment, rotate};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -25,8 +25,34 @@ pub struct Sector {
 }
 
 impl Sector {
+    /// Sector with apex `center_m`, `radius_m`, facing `axis_rad`, full opening `span_rad`,
+    /// refused unless the numbers are finite, the radius positive and the span in `(0, 2π]`.
+    ///
+    /// ```
+    /// use uavplan::geometry::Vec2;
+    /// use uavplan::threat::Sector;
+    /// assert!(Sector::try_new(Vec2::ZERO, 10e3, 0.0, 1.0).is_ok());
+    /// assert!(Sector::try_new(Vec2::ZERO, 10e3, 0.0, 7.0).is_err());
+    /// ```
+    pub fn try_new(center_m: Vec2, radius_m: f64, axis_rad: f64, span_rad: f64) -> Result<Self, ShapeError> {
+        if !crate::geometry::is_finite(center_m) {
+            return Err(ShapeError::NotFinite { what: "apex" });
+        }
+        if !axis_rad.is_finite() {
+            return Err(ShapeError::NotFinite { what: "axis" });
+        }
+        if !radius_m.is_finite() || radius_m <= 0.0 {
+            return Err(ShapeError::Radius { radius_m });
+        }
+        if !(span_rad > 0.0 && span_rad <= std::f64::consts::TAU) {
+            return Err(ShapeError::Span { span_rad });
+        }
+        Ok(Self::new(center_m, radius_m, axis_rad, span_rad))
+    }
+
     /// Sector with apex `center_m`, `radius_m > 0`, facing `axis_rad`, full opening
-    /// `span_rad ∈ (0, 2π]` (checked by scenario validation).
+    /// `span_rad ∈ (0, 2π]`, unchecked (scenario validation checks them; [`Sector::try_new`]
+    /// checks them in code).
     #[must_use]
     pub fn new(center_m: Vec2, radius_m: f64, axis_rad: f64, span_rad: f64) -> Self {
         let half = 0.5 * span_rad;

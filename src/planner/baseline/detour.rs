@@ -10,9 +10,10 @@
 //! threats, so the UAV leaves it through its gaps as Cross Gaps would, and then goes around
 //! every other cluster.
 
-use super::obstacle::{Obstacle, convex_hull};
+use super::obstacle::Obstacle;
 use super::visibility::Scene;
 use super::{BaselinePath, Setup, clearance_m, id_list, inflated_pieces, obstacles_covering_goal};
+use crate::geometry::convex_hull;
 use crate::scenario::Scenario;
 use crate::threat::ThreatField;
 

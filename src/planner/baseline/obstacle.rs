@@ -16,7 +16,7 @@
 //! by at most [`MAX_TURN_RAD`], which is therefore the largest exterior angle of `Q`. A path
 //! that wraps `Q` turns by at most that angle at each vertex.
 
-use crate::geometry::{Aabb, Vec2, rotate};
+use crate::geometry::{Aabb, Vec2, convex_hull, orient, rotate};
 use crate::threat::Shape;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -146,7 +146,8 @@ fn is_convex(ccw: &[Vec2]) -> bool {
 }
 
 /// Ear-clipping triangulation of a simple counter-clockwise ring; `None` when rounding
-/// leaves no ear.
+/// leaves no ear. Kept by hand rather than `earcutr`: the crate triangulates differently,
+/// which would change the Detour baseline's published results, and it has no deadline.
 fn triangulate(ccw: &[Vec2], clock: &super::visibility::Clock) -> Option<Vec<[Vec2; 3]>> {
     let mut idx: Vec<usize> = (0..ccw.len()).collect();
     let mut out = Vec::with_capacity(ccw.len());
@@ -198,7 +199,7 @@ fn triangulate(ccw: &[Vec2], clock: &super::visibility::Clock) -> Option<Vec<[Ve
 
 /// Whether `p` lies in the closed counter-clockwise triangle `abc`.
 fn in_triangle(p: Vec2, a: Vec2, b: Vec2, c: Vec2) -> bool {
-    (b - a).perp_dot(p - a) >= 0.0 && (c - b).perp_dot(p - b) >= 0.0 && (a - c).perp_dot(p - c) >= 0.0
+    orient(a, b, p) >= 0.0 && orient(b, c, p) >= 0.0 && orient(c, a, p) >= 0.0
 }
 
 /// Vertices (counter-clockwise) of the polygon circumscribing `piece ⊕ clearance_m`.
@@ -249,35 +250,6 @@ pub(crate) fn inflate(piece: &Piece, clearance_m: f64) -> Vec<Vec2> {
         out.pop();
     }
     out
-}
-
-/// Convex hull, counter-clockwise, without collinear points (Andrew's monotone chain).
-pub(crate) fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
-    let mut pts = points.to_vec();
-    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    pts.dedup_by(|a, b| a.distance(*b) <= 1e-9);
-    if pts.len() < 3 {
-        return pts;
-    }
-    let mut hull: Vec<Vec2> = Vec::with_capacity(2 * pts.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &Vec2>> =
-            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
-        for &p in iter {
-            while hull.len() >= start + 2 {
-                let (a, b) = (hull[hull.len() - 2], hull[hull.len() - 1]);
-                if (b - a).perp_dot(p - a) <= 0.0 {
-                    hull.pop();
-                } else {
-                    break;
-                }
-            }
-            hull.push(p);
-        }
-        hull.pop();
-    }
-    hull
 }
 
 /// A convex polygonal obstacle: the region the planned polyline must stay out of.

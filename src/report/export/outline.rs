@@ -25,7 +25,7 @@
 //! check both in latitude and longitude.
 
 use crate::geo::{GeoPoint, LocalFrame};
-use crate::geometry::{Vec2, point_segment_distance, segments_intersect};
+use crate::geometry::{Vec2, point_segment_distance, segments_intersect, signed_area_m2};
 use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
 
 /// Largest angle between two vertices of an exported arc, degrees.
@@ -124,15 +124,10 @@ pub(crate) fn sector_ring(apex: Vec2, radius_m: f64, axis_rad: f64, span_rad: f6
 
 /// The ring in counter-clockwise order.
 pub(crate) fn ccw(mut ring: Vec<Vec2>) -> Vec<Vec2> {
-    if signed_area2(&ring) < 0.0 {
+    if signed_area_m2(&ring) < 0.0 {
         ring.reverse();
     }
     ring
-}
-
-fn signed_area2(ring: &[Vec2]) -> f64 {
-    let n = ring.len();
-    (0..n).map(|i| ring[i].perp_dot(ring[(i + 1) % n])).sum()
 }
 
 /// The ring moved `d_m` to the right of its direction of travel (outward for a
@@ -269,7 +264,7 @@ pub(crate) fn outline(frame: &LocalFrame, ring: Vec<Vec2>, side: Side) -> Outlin
             r
         }
     };
-    let offset = is_simple(&offset_ring) && signed_area2(&offset_ring) > 0.0;
+    let offset = is_simple(&offset_ring) && signed_area_m2(&offset_ring) > 0.0;
     let base = if offset { offset_ring } else { ring };
     let (plane, render_m) = densify(frame, &base);
     let geo = plane.iter().map(|p| frame.to_geo(*p)).collect();
