@@ -311,3 +311,40 @@ fn plans_over_random_terrain_keep_their_clearance_and_vertical_limits() {
         }
     }
 }
+
+#[test]
+fn a_default_start_over_rising_ground_keeps_its_clearance() {
+    use uavplan::geo::GeoPoint;
+    use uavplan::geometry::Aabb;
+    use uavplan::terrain::synth::dem_from_fn;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let frame = uavplan::geo::LocalFrame::new(GeoPoint::new(46.5, 9.0), uavplan::geo::OriginSource::Scenario);
+    for (k, grade) in [0.01, 0.02, 0.04, 0.06].into_iter().enumerate() {
+        // ground rising eastwards from the start, levelling off at 20 km; the start's
+        // altitude is left to its default: the clearance above the highest ground within
+        // 2 km of the start
+        let height = move |p: Vec2| 400.0 + grade * p.x.clamp(0.0, 20_000.0);
+        let region = Aabb::from_corners(Vec2::new(-10_000.0, -15_000.0), Vec2::new(50_000.0, 15_000.0));
+        let dem = dem_from_fn(&frame, &region, 200.0, height);
+        let file = format!("slope-{k}.tif");
+        let out = std::fs::File::create(dir.path().join(&file)).expect("create the DEM");
+        dem.write_geotiff(std::io::BufWriter::new(out), false).expect("write the DEM");
+        let text = format!(
+            r#"{{"name": "slope-{k}", "origin": {{"lat_deg": 46.5, "lon_deg": 9.0}},
+            "terrain": {{"file": "{file}"}},
+            "area": {{"min_km": [-5, -10], "max_km": [45, 10]}},
+            "start": {{"position_km": [0, 0], "heading_deg": 0, "speed_kmh": 125}},
+            "goal": {{"center_km": [40, 0], "radius_km": 3}},
+            "vehicle": {{"speed_kmh": [100, 150], "accel_mps2": [-5, 5], "max_bank_deg": 30,
+                        "climb_mps": [-5, 5], "min_clearance_m": 100, "ceiling_m": 4000}},
+            "threats": []}}"#
+        );
+        let s = scenario::from_str_in_dir(&text, scenario::Format::Json, dir.path()).expect("scene loads");
+        let ground0 = ground_m(&s, s.start.position_m).expect("ground at the start");
+        let want = ground0 + grade * 2_000.0 + 100.0;
+        assert!((s.start.altitude_m - want).abs() < 1.0, "the default start altitude {} vs {want}", s.start.altitude_m);
+        let p = plan(&s, Method::ThroughOut);
+        assert!(p.reached_goal(), "slope-{k}: {:?}", p.record.reason);
+        assert_flyable(&format!("slope-{k} ({grade})"), &s, &p);
+    }
+}

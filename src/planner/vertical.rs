@@ -177,12 +177,20 @@ impl Altitude {
         }
         let mut z = Vec::with_capacity(n);
         let mut prev = state.altitude_m;
+        // a segment's altitude is quadratic and joins the previous one C1: from a vertical
+        // speed `vz` at its start, a change `Δz` over `t` ends at `2Δz/t − vz`, so the reach
+        // within the rates is `(vz + rate)·t/2`, not `rate·t`
+        let mut vz = state.climb_mps;
         for (e, t) in ends.iter().zip(&durs) {
-            let up = prev + START_GRADIENT_SHARE * self.limits.climb_max_mps * t;
-            let down = prev + START_GRADIENT_SHARE * self.limits.descent_max_mps * t;
+            let up = prev + 0.5 * (vz + START_GRADIENT_SHARE * self.limits.climb_max_mps) * t;
+            let down = prev + 0.5 * (vz + START_GRADIENT_SHARE * self.limits.descent_max_mps) * t;
+            let (down, up) = (down.min(up), up.max(down));
             let safe = self.airspace.lowest_safe_m(*e).0 + TERRAIN_MARGIN_M;
             let target = wanted(*e).max(if safe.is_finite() { safe } else { up });
             let zi = target.clamp(down, up).min(self.limits.ceiling_m - CEILING_MARGIN_M);
+            if *t > 0.0 {
+                vz = 2.0 * (zi - prev) / t - vz;
+            }
             z.push(zi);
             prev = zi;
         }

@@ -34,6 +34,13 @@ pub const NO_ELEVATION_LIMIT_DEG: f64 = -89.0;
 pub const MAX_ALTITUDE_M: f64 = 30_000.0;
 /// Lowest altitude accepted, m (the shores of the Dead Sea lie 430 m below sea level).
 pub const MIN_ALTITUDE_M: f64 = -1_000.0;
+/// Reach of the ground a default start altitude clears, m: a start at the clearance over
+/// ground rising ahead, with no vertical speed, would sink under it in its first seconds
+/// (a quadratic segment cannot climb at once), so the default clears the highest ground
+/// within this distance of the start by the clearance.
+pub const START_GROUND_REACH_M: f64 = 2_000.0;
+/// Spacing of the ground read within [`START_GROUND_REACH_M`] of the start, m.
+const START_GROUND_STEP_M: f64 = 100.0;
 
 /// Checks the vehicle's vertical limits.
 pub(super) fn check_limits(ck: &mut Check, file: &super::ScenarioFile, speed_min_mps: f64) -> VerticalLimits {
@@ -197,7 +204,7 @@ pub(crate) fn attach(s: &mut Scenario) -> Result<(), ScenarioError> {
         },
         None => 0.0,
     };
-    let altitude = s.file().start.altitude_m.unwrap_or(ground + clearance);
+    let altitude = s.file().start.altitude_m.unwrap_or_else(|| highest_ground_near_start_m(s, ground) + clearance);
     if altitude < ground + clearance - 1e-6 {
         let what = if s.terrain.is_some() { "the ground" } else { "sea level (no terrain)" };
         ck.fail(
@@ -278,4 +285,24 @@ pub(crate) fn build_airspace(s: &mut Scenario) -> Result<(), ScenarioError> {
             Err(ScenarioError::Invalid(ck.problems))
         }
     }
+}
+
+/// The highest ground within [`START_GROUND_REACH_M`] of the start (read every
+/// [`START_GROUND_STEP_M`], where the DEM has ground), and at least `ground_m`, the ground under
+/// the start.
+fn highest_ground_near_start_m(s: &Scenario, ground_m: f64) -> f64 {
+    let Some(t) = &s.terrain else { return ground_m };
+    let n = (START_GROUND_REACH_M / START_GROUND_STEP_M).round() as i32;
+    let mut top = ground_m;
+    for i in -n..=n {
+        for j in -n..=n {
+            let d = Vec2::new(f64::from(i), f64::from(j)) * START_GROUND_STEP_M;
+            if d.length() <= START_GROUND_REACH_M {
+                if let Some(g) = t.height_m(s.start.position_m + d) {
+                    top = top.max(g);
+                }
+            }
+        }
+    }
+    top
 }
