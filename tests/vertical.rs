@@ -348,3 +348,35 @@ fn a_default_start_over_rising_ground_keeps_its_clearance() {
         assert_flyable(&format!("slope-{k} ({grade})"), &s, &p);
     }
 }
+
+#[test]
+fn through_out_stops_before_a_wall_it_cannot_climb_over_and_never_flies_into_it() {
+    use uavplan::geo::GeoPoint;
+    use uavplan::geometry::Aabb;
+    use uavplan::terrain::synth::dem_from_fn;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let frame = uavplan::geo::LocalFrame::new(GeoPoint::new(46.5, 9.0), uavplan::geo::OriginSource::Scenario);
+    // a wall across the whole map at x = 25 km, 2800 m high, with the ceiling at 2500 m: no
+    // altitude clears it and there is no way round
+    let height = |p: Vec2| 300.0 + 2_500.0 * (-((p.x - 25_000.0) / 2_000.0).powi(2)).exp();
+    let region = Aabb::from_corners(Vec2::new(-10_000.0, -30_000.0), Vec2::new(60_000.0, 30_000.0));
+    let dem = dem_from_fn(&frame, &region, 200.0, height);
+    let out = std::fs::File::create(dir.path().join("wall.tif")).expect("create the DEM");
+    dem.write_geotiff(std::io::BufWriter::new(out), false).expect("write the DEM");
+    let text = r#"{"name": "wall", "origin": {"lat_deg": 46.5, "lon_deg": 9.0},
+        "terrain": {"file": "wall.tif"},
+        "area": {"min_km": [-5, -25], "max_km": [55, 25]},
+        "start": {"position_km": [0, 0], "heading_deg": 0, "speed_kmh": 125, "altitude_m": 600},
+        "goal": {"center_km": [50, 0], "radius_km": 3},
+        "vehicle": {"speed_kmh": [100, 150], "accel_mps2": [-5, 5], "max_bank_deg": 30,
+                    "climb_mps": [-5, 5], "min_clearance_m": 100, "ceiling_m": 2500},
+        "threats": []}"#;
+    let s = scenario::from_str_in_dir(text, scenario::Format::Json, dir.path()).expect("scene loads");
+    let p = plan(&s, Method::ThroughOut);
+    assert!(!p.reached_goal(), "nothing clears the wall");
+    if !p.record.trajectory.segments().is_empty() {
+        assert_flyable("wall", &s, &p);
+    }
+    let reason = p.record.reason.clone().unwrap_or_default();
+    assert!(reason.contains("ground"), "{reason}");
+}

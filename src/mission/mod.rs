@@ -203,6 +203,7 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             let mut pilot =
                 planner::through_out::ThroughOut::with_deadline(scenario, planner::deadline(started, scenario));
             let mut record = sim::run(scenario, &mut pilot, &config, started);
+            stop_before_ground(scenario, &mut record);
             record.planning_time = started.elapsed();
             let plan = Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes(), full_column: None };
             no_worse_than_full_column(scenario, plan, options)
@@ -226,6 +227,25 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             fly_baseline(scenario, method, path, config, started)
         }
     }
+}
+
+/// Ends a flight before it runs under the vehicle's clearance over the ground: a horizon that
+/// finds no plan over the ground ahead (none of its solves meets the terrain rows) leaves the
+/// least short one, which the loop would fly into the hill. The flight stops a second before
+/// the first point more than the planner's slack under the clearance, and says where.
+/// (Baselines planned in the plane are cut the same way when given their altitude.)
+fn stop_before_ground(scenario: &Scenario, record: &mut sim::SimRecord) {
+    let Some((_, p, t_s)) = planner::vertical::first_below_ground(scenario, record.trajectory.segments()) else {
+        return;
+    };
+    let cut = (t_s - 1.0).max(record.trajectory.start_time_s());
+    record.trajectory.truncate_at(cut);
+    record.reached_goal = false;
+    record.reason = Some(format!(
+        "no plan found over the ground ahead at ({:.1}, {:.1}) km that keeps the clearance within the climb limits and the ceiling; the flight stops before it, at t = {cut:.0} s",
+        p.x / 1e3,
+        p.y / 1e3
+    ));
 }
 
 /// How much cheaper than the full-column scenario's global route a 3-D plan must be for the

@@ -225,17 +225,8 @@ pub(super) fn give_altitude(
         return (out.segments, None);
     }
     // the profile misses the planner's envelope somewhere; cut before the first piece that
-    // truly runs below the clearance over the ground itself (or off the DEM), read every 20 m
-    let clearance = scenario.vertical.min_clearance_m;
-    let ground = |p: Vec2| air.terrain().map_or(Some(0.0), |t| t.height_m(p));
-    let bad = out.segments.iter().position(|s| {
-        let n = ((s.curve.arc_length() / 20.0).ceil() as usize).max(2);
-        (0..=n).any(|k| {
-            let u = k as f64 / n as f64;
-            ground(s.curve.point(u)).is_none_or(|g| s.altitude_m(u) < g + clearance - CLEARANCE_SLACK_M)
-        })
-    });
-    let Some(i) = bad else {
+    // truly runs below the clearance over the ground itself (or off the DEM)
+    let Some((i, _, _)) = first_below_ground(scenario, &out.segments) else {
         return (out.segments, None);
     };
     let mut segments = out.segments;
@@ -250,6 +241,28 @@ pub(super) fn give_altitude(
         }
     }
     (segments, Some(reason))
+}
+
+/// The first of `segments` that runs more than [`CLEARANCE_SLACK_M`] under the vehicle's
+/// clearance over the DEM itself (or off it; over sea level without terrain), read every 20 m,
+/// with the first such point and the time it is flown at; `None` where every segment keeps it
+/// or altitude is not planned.
+#[must_use]
+pub fn first_below_ground(
+    scenario: &Scenario,
+    segments: &[crate::geometry::TimedBezier],
+) -> Option<(usize, Vec2, f64)> {
+    let air = scenario.airspace()?;
+    let ground = |p: Vec2| air.terrain().map_or(Some(0.0), |t| t.height_m(p));
+    let clearance = scenario.vertical.min_clearance_m;
+    segments.iter().enumerate().find_map(|(i, s)| {
+        let n = ((s.curve.arc_length() / 20.0).ceil() as usize).max(2);
+        (0..=n).find_map(|k| {
+            let u = k as f64 / n as f64;
+            let p = s.curve.point(u);
+            ground(p).is_none_or(|g| s.altitude_m(u) < g + clearance - CLEARANCE_SLACK_M).then_some((i, p, s.t0_s + u * s.duration_s))
+        })
+    })
 }
 
 /// A point of the plane at an altitude.
