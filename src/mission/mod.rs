@@ -141,10 +141,13 @@ pub fn plan_checked(scenario: &Scenario, request: &Request) -> Result<Checked, M
         scenario: scenario.name.clone(),
         source,
     })?;
-    let m = metrics::evaluate(scenario, &plan.record);
+    let mut m = metrics::evaluate(scenario, &plan.record);
     let why = explain::explain_until(scenario, &m, planner::deadline(started, scenario));
+    m.avoidance = Some(avoidance_cost(scenario, request.method, &m));
+    let why = join_sentences(why, explain::loops(&plan.record, &m.loops));
     let options = ResultOptions { sample_s: request.sample_s, seed: request.seed };
     let mut result = PlanResult::new(scenario, &plan, why, motion.kind(), &options);
+    result.metrics.avoidance = m.avoidance.as_ref().map(result::AvoidanceOut::from);
     let (violations, unchecked) = match verify::check_plan(scenario, &result) {
         Ok(rep) => (rep.violations, None),
         Err(e) => (Vec::new(), Some(e.to_string())),
@@ -156,6 +159,29 @@ pub fn plan_checked(scenario: &Scenario, request: &Request) -> Result<Checked, M
         ));
     }
     Ok(Checked { result, violations, unchecked })
+}
+
+/// Two optional sentences as one text.
+fn join_sentences(a: Option<String>, b: Option<String>) -> Option<String> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(format!("{a} {b}")),
+        (a, b) => a.or(b),
+    }
+}
+
+/// What avoiding the moving threats cost the flight whose metrics are `flown`: its length
+/// and time against `method`'s flight of `scenario` without its moving threats (planned
+/// here, with the scenario's own budget). Without moving threats the reference flight is
+/// the flight itself and the cost is zero, planned no second time.
+#[must_use]
+pub fn avoidance_cost(scenario: &Scenario, method: Method, flown: &metrics::Metrics) -> metrics::AvoidanceCost {
+    if !scenario.has_moving_threats() {
+        return metrics::AvoidanceCost::between(flown, flown);
+    }
+    let calm = montecarlo::without_moving_threats(scenario);
+    let reference = plan(&calm, method, &PlanOptions::default());
+    let r = metrics::evaluate(&calm, &reference.record);
+    metrics::AvoidanceCost::between(flown, &r)
 }
 
 /// Plans `scenario` with every method of [`Method::ALL`], in that order, each checked as

@@ -7,6 +7,7 @@
 
 use crate::planner::global::{RouteProblem, SearchFailure, plan_route_until};
 use crate::scenario::Scenario;
+use crate::sim::SimRecord;
 use crate::sim::metrics::Metrics;
 use crate::threat::ThreatField;
 use crate::units::m_to_km;
@@ -40,6 +41,48 @@ pub fn goal_cover(scenario: &Scenario, field: &ThreatField) -> Option<Vec<usize>
 
 fn id_list(ids: &[usize]) -> String {
     ids.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")
+}
+
+/// A sentence naming the loops flown (`loops`, as [`crate::sim::metrics::loop_times`]
+/// finds them) and the moving threat nearest the UAV during each; `None` without loops.
+///
+/// The planner avoids moving threats by the least manoeuvre it can find; a loop is what is
+/// left when no way past meets the clearance in time, and the result says so.
+#[must_use]
+pub fn loops(record: &SimRecord, loops: &[(f64, f64)]) -> Option<String> {
+    if loops.is_empty() {
+        return None;
+    }
+    let parts: Vec<String> = loops
+        .iter()
+        .map(|&(t0, t1)| {
+            // the moving threat nearest the UAV during the loop, by the recorded tracks
+            let mut nearest: Option<(usize, f64)> = None;
+            for tr in &record.tracks {
+                for &(t, c) in tr.samples.iter().filter(|(t, _)| *t >= t0 - 1e-9 && *t <= t1 + 1e-9) {
+                    if let Some(p) = record.trajectory.at(t) {
+                        let d = p.position_m.distance(c) - tr.radius_m;
+                        if nearest.is_none_or(|(_, best)| d < best) {
+                            nearest = Some((tr.id, d));
+                        }
+                    }
+                }
+            }
+            match nearest {
+                Some((id, d)) => {
+                    format!("{t0:.0}–{t1:.0} s, {:.1} km from moving threat {id} at the nearest", m_to_km(d))
+                }
+                None => format!("{t0:.0}–{t1:.0} s"),
+            }
+        })
+        .collect();
+    let n = loops.len();
+    Some(format!(
+        "The UAV flew {n} loop{} (a full turn within {:.0} minutes) where no way past the moving threats kept the clearance: {}.",
+        if n > 1 { "s" } else { "" },
+        crate::sim::metrics::LOOP_WINDOW_S / 60.0,
+        parts.join("; ")
+    ))
 }
 
 /// A sentence on why the path enters threats; `None` when it enters none. The search for a

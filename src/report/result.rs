@@ -241,6 +241,40 @@ pub struct MetricsOut {
     /// Highest altitude flown, m above mean sea level (where altitude is planned).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub altitude_max_m: Option<f64>,
+    /// Loops flown: full turns of the heading within five minutes
+    /// ([`metrics::loop_times`]); 0 in files written before the count.
+    #[serde(default)]
+    pub loops: usize,
+    /// What avoiding the moving threats cost against the same method's flight of the scene
+    /// without them (zero without moving threats); absent where it was not computed (a
+    /// result built by [`PlanResult::new`] alone, or written before the field).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub avoidance: Option<AvoidanceOut>,
+}
+
+/// What avoiding the moving threats cost ([`metrics::AvoidanceCost`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AvoidanceOut {
+    /// Flown length less the reference flight's, km.
+    pub extra_length_km: f64,
+    /// Flight time less the reference flight's, s.
+    pub extra_time_s: f64,
+    /// Length of the reference flight (the same scene without its moving threats), km.
+    pub reference_length_km: f64,
+    /// Flight time of the reference flight, s.
+    pub reference_flight_time_s: f64,
+}
+
+impl From<&metrics::AvoidanceCost> for AvoidanceOut {
+    fn from(a: &metrics::AvoidanceCost) -> Self {
+        Self {
+            extra_length_km: m_to_km(a.extra_length_m),
+            extra_time_s: a.extra_time_s,
+            reference_length_km: m_to_km(a.reference_length_m),
+            reference_flight_time_s: a.reference_flight_time_s,
+        }
+    }
 }
 
 /// One flown segment: a quadratic Bézier flown from `t0_s` to `t1_s`.
@@ -493,6 +527,8 @@ impl MetricsOut {
             descent_max_mps: m.vertical.map(|v| v.descent_max_mps),
             altitude_min_m: m.vertical.map(|v| v.altitude_min_m),
             altitude_max_m: m.vertical.map(|v| v.altitude_max_m),
+            loops: m.loops.len(),
+            avoidance: m.avoidance.as_ref().map(AvoidanceOut::from),
         }
     }
 }

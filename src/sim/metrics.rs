@@ -12,6 +12,16 @@ use crate::trajectory::Trajectory;
 /// Largest distance between the flattened polyline and the curve, m.
 pub const FLATTEN_TOLERANCE_M: f64 = 0.25;
 
+/// Heading change that makes a loop, rad: a full turn, less half a degree for rounding.
+pub const LOOP_TURN_RAD: f64 = std::f64::consts::TAU - 0.5 * std::f64::consts::PI / 180.0;
+/// Longest time a loop's full turn may take, s ("a full 360° within a few minutes"). At the
+/// paper's vehicle's tightest turn a circle takes under a minute; going round a 5 km threat
+/// at a kilometre's distance takes eighteen, and is not a loop.
+pub const LOOP_WINDOW_S: f64 = 300.0;
+/// Spacing of the heading samples the loop count reads, s (a segment's own ends are always
+/// sampled).
+pub const LOOP_SAMPLE_S: f64 = 1.0;
+
 /// Extremes of the vehicle's kinematics over the path.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Kinematics {
@@ -60,6 +70,109 @@ pub struct Metrics {
     pub vertical: Option<vertical::VerticalMetrics>,
     /// What each radar saw of the path.
     pub radars: Vec<vertical::RadarSight>,
+    /// Loops flown: the `(start, end)` times of each full turn of the heading within
+    /// [`LOOP_WINDOW_S`] ([`loop_times`]).
+    pub loops: Vec<(f64, f64)>,
+    /// What avoiding the moving threats cost, where the scene has some and the reference
+    /// flight was planned (`mission::plan_checked` does; [`evaluate`] alone leaves it `None`).
+    pub avoidance: Option<AvoidanceCost>,
+}
+
+/// What avoiding the moving threats cost a flight: its length and time against the same
+/// method's flight of the same scene without its moving threats (the *reference flight*).
+///
+/// Positive is a cost. The extra time can be negative where the avoidance sped up, and the
+/// extra length where the reference flight, a chain of local solves, was itself longer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AvoidanceCost {
+    /// Flown length less the reference flight's, m.
+    pub extra_length_m: f64,
+    /// Flight time less the reference flight's, s.
+    pub extra_time_s: f64,
+    /// Length of the reference flight, m.
+    pub reference_length_m: f64,
+    /// Flight time of the reference flight, s.
+    pub reference_flight_time_s: f64,
+}
+
+impl AvoidanceCost {
+    /// The cost of `flown` against `reference`, the metrics of the reference flight.
+    #[must_use]
+    pub fn between(flown: &Metrics, reference: &Metrics) -> Self {
+        Self {
+            extra_length_m: flown.length_m - reference.length_m,
+            extra_time_s: flown.flight_time_s - reference.flight_time_s,
+            reference_length_m: reference.length_m,
+            reference_flight_time_s: reference.flight_time_s,
+        }
+    }
+}
+
+/// The heading along `trajectory`, unwrapped (continuous, in rad, counter-clockwise
+/// positive): `(t_s, heading)` at every segment's ends and at most [`LOOP_SAMPLE_S`] apart
+/// within segments.
+///
+/// The tangent of a quadratic Bézier, `B'(u)`, is linear in `u`, so its direction sweeps
+/// less than half a turn over a segment and monotonically: the angle from the segment's
+/// first tangent to any later one is the plain signed angle between the two, with no
+/// ambiguity of whole turns. Between segments the heading changes by the signed angle
+/// between the two tangents (0 for a C1 chain).
+#[must_use]
+pub fn heading_track(trajectory: &Trajectory) -> Vec<(f64, f64)> {
+    let angle = |a: crate::geometry::Vec2, b: crate::geometry::Vec2| a.perp_dot(b).atan2(a.dot(b));
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut last_tangent: Option<crate::geometry::Vec2> = None;
+    let mut heading = 0.0;
+    for seg in trajectory.segments() {
+        let d0 = seg.curve.deriv(0.0);
+        heading = match last_tangent {
+            Some(prev) => heading + angle(prev, d0),
+            None => d0.y.atan2(d0.x),
+        };
+        let base = heading;
+        let n = ((seg.duration_s / LOOP_SAMPLE_S).ceil() as usize).clamp(1, 100_000);
+        let first = usize::from(!out.is_empty() && last_tangent.is_some());
+        for k in first..=n {
+            let u = k as f64 / n as f64;
+            let h = base + angle(d0, seg.curve.deriv(u));
+            out.push((seg.t0_s + u * seg.duration_s, h));
+        }
+        heading = base + angle(d0, seg.curve.deriv(1.0));
+        last_tangent = Some(seg.curve.deriv(1.0));
+    }
+    out
+}
+
+/// The loops flown along `trajectory`: each stretch in which the heading turns by a full
+/// turn ([`LOOP_TURN_RAD`]) one way within [`LOOP_WINDOW_S`], as `(start, end)` times.
+///
+/// The stretches are found in time order and do not overlap: after a loop ends, the next
+/// one is looked for from there on, so two full turns in a row count two. An S-turn, or
+/// weaving either way, nets out and counts none; going round a threat in a wide arc takes
+/// longer than the window and counts none.
+#[must_use]
+pub fn loop_times(trajectory: &Trajectory) -> Vec<(f64, f64)> {
+    let track = heading_track(trajectory);
+    let mut out = Vec::new();
+    let mut anchor = 0;
+    for k in 0..track.len() {
+        let (tk, hk) = track[k];
+        let mut j = k;
+        while j > anchor {
+            j -= 1;
+            let (tj, hj) = track[j];
+            if tk - tj > LOOP_WINDOW_S + 1e-9 {
+                break;
+            }
+            if (hk - hj).abs() >= LOOP_TURN_RAD {
+                // the latest start that still makes the full turn
+                out.push((tj, tk));
+                anchor = k;
+                break;
+            }
+        }
+    }
+    out
 }
 
 /// Kinematic extremes of a trajectory, exact per segment (speed extremes analytically,
@@ -122,6 +235,8 @@ pub fn evaluate(scenario: &Scenario, record: &SimRecord) -> Metrics {
         min_separation_m: record.min_separation_m,
         vertical: None,
         radars: Vec::new(),
+        loops: loop_times(traj),
+        avoidance: None,
     }
 }
 
@@ -425,6 +540,104 @@ pub mod vertical {
             min_separation_m: record.min_separation_m,
             vertical: Some(vertical_metrics(scenario, traj, &poly)),
             radars,
+            loops: super::loop_times(traj),
+            avoidance: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{QuadBezier, TimedBezier, Vec2, rotate};
+
+    /// A C1 chain from the origin heading east at `speed_mps`: each `(turn_rad, length_m)`
+    /// is a circular arc of that turn (straight for 0) approximated by quadratic Béziers of
+    /// at most 30° each, whose control point lies on both end tangents.
+    fn path(speed_mps: f64, pieces: &[(f64, f64)]) -> Trajectory {
+        let mut segs = Vec::new();
+        let (mut p, mut h, mut t) = (Vec2::ZERO, Vec2::X, 0.0);
+        for &(turn, length) in pieces {
+            if turn == 0.0 {
+                let q = p + length * h;
+                segs.push(TimedBezier::new(QuadBezier::line(p, q), t, length / speed_mps));
+                (p, t) = (q, t + length / speed_mps);
+                continue;
+            }
+            let n = (turn.abs() / 30f64.to_radians()).ceil() as usize;
+            let step = turn / n as f64;
+            let radius = length / turn.abs();
+            for _ in 0..n {
+                let leg = radius * (0.5 * step.abs()).tan();
+                let corner = p + leg * h;
+                h = rotate(h, step);
+                let q = corner + leg * h;
+                let d = radius * step.abs() / speed_mps;
+                segs.push(TimedBezier::new(QuadBezier::new(p, corner, q), t, d));
+                (p, t) = (q, t + d);
+            }
+        }
+        Trajectory::from_segments(segs)
+    }
+
+    const TURN: f64 = std::f64::consts::TAU;
+
+    #[test]
+    fn one_full_circle_counts_one_loop() {
+        // 10 km east, a full circle of 1 km radius to the left (180 s at 35 m/s), 10 km on
+        let t = path(35.0, &[(0.0, 10_000.0), (TURN, TURN * 1_000.0), (0.0, 10_000.0)]);
+        let loops = loop_times(&t);
+        assert_eq!(loops.len(), 1, "{loops:?}");
+        // found inside the circle's time span (it starts after 10 km, 286 s in)
+        let (a, b) = loops[0];
+        let circle = (10_000.0 / 35.0, (10_000.0 + TURN * 1_000.0) / 35.0);
+        assert!(a >= circle.0 - 1.0 && b <= circle.1 + 1.0, "{loops:?} vs {circle:?}");
+        // to the right as well
+        assert_eq!(loop_times(&path(35.0, &[(0.0, 5_000.0), (-TURN, TURN * 800.0)])).len(), 1);
+    }
+
+    #[test]
+    fn two_circles_in_a_row_count_two() {
+        let t = path(35.0, &[(0.0, 5_000.0), (2.0 * TURN, 2.0 * TURN * 600.0), (0.0, 5_000.0)]);
+        assert_eq!(loop_times(&t).len(), 2);
+    }
+
+    #[test]
+    fn s_turns_and_weaving_count_none() {
+        // left 90°, right 180°, left 90°: back on the first heading, no loop
+        let s = path(35.0, &[(TURN / 4.0, 1_500.0), (-TURN / 2.0, 3_000.0), (TURN / 4.0, 1_500.0), (0.0, 5_000.0)]);
+        assert!(loop_times(&s).is_empty());
+        // weaving ±120° for half an hour turns 8 full turns' worth of heading, none of it net
+        let mut weave = Vec::new();
+        for _ in 0..10 {
+            weave.extend([(TURN / 3.0, 2_000.0), (-TURN / 3.0, 2_000.0)]);
+        }
+        assert!(loop_times(&path(35.0, &weave)).is_empty());
+        // three quarters of a turn is not a loop either
+        assert!(loop_times(&path(35.0, &[(0.75 * TURN, 4_000.0)])).is_empty());
+    }
+
+    #[test]
+    fn a_full_turn_slower_than_the_window_is_no_loop() {
+        // round a 5 km threat at 6 km: 38 km of arc, 18 minutes at 35 m/s
+        let wide = path(35.0, &[(TURN, TURN * 6_000.0)]);
+        assert!(wide.end_time_s() > 3.0 * LOOP_WINDOW_S);
+        assert!(loop_times(&wide).is_empty());
+        // the same circle flown fast enough, 1.2 km round in under the window, is one
+        let tight = path(35.0, &[(TURN, TURN * 1_200.0)]);
+        assert!(tight.end_time_s() < LOOP_WINDOW_S);
+        assert_eq!(loop_times(&tight).len(), 1);
+    }
+
+    #[test]
+    fn the_heading_track_is_continuous_and_exact_at_the_ends() {
+        // two and a half turns left: the unwrapped heading ends 5π above where it began
+        let t = path(35.0, &[(2.5 * TURN, 2.5 * TURN * 700.0)]);
+        let track = heading_track(&t);
+        let (first, last) = (track[0].1, track[track.len() - 1].1);
+        assert!(first.abs() < 1e-12);
+        assert!((last - first - 2.5 * TURN).abs() < 1e-9, "{}", last - first);
+        assert!(track.windows(2).all(|w| w[1].1 >= w[0].1 - 1e-12 && w[1].0 > w[0].0));
+        assert!(track.windows(2).all(|w| w[1].0 - w[0].0 <= LOOP_SAMPLE_S + 1e-9));
     }
 }

@@ -1,0 +1,82 @@
+//! What avoiding moving threats costs, as the result's `metrics.avoidance` reports it, checked
+//! against known answers: nothing without moving threats, and at least the geometric way
+//! around a threat that blocks the way.
+
+mod common;
+
+use uavplan::mission::{self, Request};
+use uavplan::scenario;
+
+#[test]
+fn a_scene_without_moving_threats_costs_nothing_to_avoid() {
+    let s = scenario::resolve("static-2").expect("preset");
+    let checked = mission::plan_checked(&s, &Request::default()).expect("planned");
+    let m = &checked.result.metrics;
+    let a = m.avoidance.expect("the avoidance cost is reported");
+    assert_eq!(a.extra_length_km, 0.0);
+    assert_eq!(a.extra_time_s, 0.0);
+    assert_eq!(a.reference_length_km, m.length_km);
+    assert_eq!(a.reference_flight_time_s, m.flight_time_s);
+    assert_eq!(m.loops, 0);
+}
+
+/// Shortest way from the origin to any point of the circle of `goal_r` around `(goal_x, 0)`
+/// that keeps outside the disc of `r` around `(c_x, 0)`, m: straight where the chord misses
+/// the disc, else along both tangents and the arc between them (every length in metres).
+fn way_around_m(c_x: f64, r: f64, goal_x: f64, goal_r: f64) -> f64 {
+    let around = |q: (f64, f64)| -> f64 {
+        let (qx, qy) = q;
+        // does the chord from the origin to q pass within r of (c_x, 0)?
+        let len = qx.hypot(qy);
+        let u = ((c_x * qx) / (len * len)).clamp(0.0, 1.0);
+        let miss = (u * qx - c_x).hypot(u * qy);
+        if miss >= r {
+            return len;
+        }
+        // tangents from both ends and the arc between the tangent points: the angle at the
+        // centre between the ends, less the angle each tangent point makes with its end
+        let (d_a, d_b) = (c_x, (qx - c_x).hypot(qy));
+        let (t_a, t_b) = ((d_a * d_a - r * r).sqrt(), (d_b * d_b - r * r).sqrt());
+        let a_dir = (-1.0f64, 0.0f64);
+        let b_dir = ((qx - c_x) / d_b, qy / d_b);
+        let theta = (a_dir.0 * b_dir.0 + a_dir.1 * b_dir.1).clamp(-1.0, 1.0).acos();
+        let arc = theta - (r / d_a).acos() - (r / d_b).acos();
+        t_a + t_b + r * arc.max(0.0)
+    };
+    (0..=36_000)
+        .map(|k| {
+            let a = std::f64::consts::PI * (0.5 + k as f64 / 36_000.0);
+            (goal_x + goal_r * a.cos(), goal_r * a.sin())
+        })
+        .map(around)
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn a_threat_at_rest_across_the_way_costs_at_least_the_way_around_it() {
+    // the paper's vehicle flies east from (0, 0) to a 10 km circle around (100, 0); a 5 km
+    // "moving" threat stands still at (50, 0), across the straight way
+    let s = common::paper_scene(
+        [100.0, 0.0],
+        10.0,
+        0.0,
+        10.0,
+        "safety_margin_km = 0.5\n[[threats]]\nkind = \"moving_circle\"\ncenter_km = [50.0, 0.0]\nradius_km = 5.0\nvelocity_mps = [0.0, 0.0]\n",
+    );
+    let checked = mission::plan_checked(&s, &Request::default()).expect("planned");
+    assert!(checked.passed(), "{:?}", checked.failure());
+    let m = &checked.result.metrics;
+    assert_eq!(m.collisions, 0);
+    let a = m.avoidance.expect("the avoidance cost is reported");
+    // the reference flight, with nothing in the way, flies 90 km into the circle
+    assert!((a.reference_length_km - 90.0).abs() < 0.05, "reference {} km", a.reference_length_km);
+    assert!((a.extra_length_km - (m.length_km - a.reference_length_km)).abs() < 1e-9);
+    assert!((a.extra_time_s - (m.flight_time_s - a.reference_flight_time_s)).abs() < 1e-9);
+    // at least the way around the disc itself; at most the way around it with the safety
+    // margin and a kilometre to spare
+    let least_km = way_around_m(50_000.0, 5_000.0, 100_000.0, 10_000.0) / 1000.0 - 90.0;
+    let most_km = way_around_m(50_000.0, 6_500.0, 100_000.0, 10_000.0) / 1000.0 - 90.0;
+    assert!(least_km > 0.3, "setup: the threat blocks the way ({least_km} km)");
+    assert!(a.extra_length_km >= least_km - 0.02, "extra {} km < {least_km} km", a.extra_length_km);
+    assert!(a.extra_length_km <= most_km, "extra {} km > {most_km} km", a.extra_length_km);
+}
