@@ -78,6 +78,16 @@ fn batches_with_one_seed_differ_only_in_their_timing_and_say_none_for_no_values(
     let (doc, _) = batch(dir.path(), "c.json", &["static-1", "--runs", "2"]);
     assert!(doc["summary"]["extra_time_on_encounters_s_median"].is_null());
     assert!(doc["summary"]["min_separation_km"].is_null());
+    assert!(doc["summary"]["extra_length_on_encounters_km"].is_null());
+    assert_eq!(doc["summary"]["loops"], 0);
+    assert_eq!(doc["summary"]["runs_with_loops"], 0);
+    // the reference flight of a scene without moving threats is the scene's own flight:
+    // nothing was avoided, so nothing was paid
+    for v in doc["variants"].as_array().expect("variants") {
+        assert_eq!(v["extra_length_m"], 0.0, "{v}");
+        assert_eq!(v["extra_time_s"], 0.0, "{v}");
+        assert_eq!(v["loops"], 0, "{v}");
+    }
 }
 
 /// The same for `bench`: its counts preallocated too (exit 101 on 2⁶⁴ − 1).

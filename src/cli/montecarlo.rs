@@ -37,6 +37,9 @@ struct Tally {
     flight_s: Vec<f64>,
     planning_ms: Vec<f64>,
     extra_s: Vec<f64>,
+    extra_km: Vec<f64>,
+    loops: usize,
+    runs_with_loops: usize,
 }
 
 impl Tally {
@@ -51,7 +54,10 @@ impl Tally {
         self.planning_ms.push(r.planning_time_s * 1000.0);
         if r.encounter {
             self.extra_s.push(r.extra_time_s);
+            self.extra_km.push(r.extra_length_m / 1000.0);
         }
+        self.loops += r.loops;
+        self.runs_with_loops += usize::from(r.loops > 0);
     }
 }
 
@@ -78,6 +84,13 @@ struct Summary {
     /// `null` without encounters.
     extra_time_on_encounters_s_median: Option<f64>,
     reference_flight_time_s: f64,
+    /// Extra length flown on the encounters, `[median, p90, max]`, km; `null` without
+    /// encounters.
+    extra_length_on_encounters_km: Option<[f64; 3]>,
+    /// Loops flown over every variant (full turns within five minutes).
+    loops: usize,
+    /// Variants with at least one loop.
+    runs_with_loops: usize,
 }
 
 /// Everything that depends on the machine's speed.
@@ -102,6 +115,8 @@ struct Variant {
     flight_time_s: f64,
     encounter: bool,
     extra_time_s: f64,
+    extra_length_m: f64,
+    loops: usize,
 }
 
 impl From<&McRun> for Variant {
@@ -114,6 +129,8 @@ impl From<&McRun> for Variant {
             flight_time_s: r.flight_time_s,
             encounter: r.encounter,
             extra_time_s: r.extra_time_s,
+            extra_length_m: r.extra_length_m,
+            loops: r.loops,
         }
     }
 }
@@ -139,8 +156,12 @@ fn text(name: &str, method: Method, motion: &str, cfg: &McConfig, s: &Summary, t
     let extra = s
         .extra_time_on_encounters_s_median
         .map_or_else(|| "none (no encounters)".to_string(), |x| format!("{x:.1} s median"));
+    let extra_km = s.extra_length_on_encounters_km.map_or_else(
+        || "none (no encounters)".to_string(),
+        |a| format!("{:.3} / {:.3} / {:.3} (p50 / p90 / max)", a[0], a[1], a[2]),
+    );
     format!(
-        "{name} ({method}), {} runs, seeds {}..{}, threats: {motion}\n  collision rate:       {:.4}\n  arrival rate:         {:.4}\n  min separation km:    {}\n  flight time s:        {}\n  planning time ms:     {}\n  encounters:           {} (runs whose threat-free reference flight would collide)\n  extra time on them:   {extra}, against the reference flight of {:.0} s\n  throughput:           {:.1} runs/s ({:.1} s wall)\n",
+        "{name} ({method}), {} runs, seeds {}..{}, threats: {motion}\n  collision rate:       {:.4}\n  arrival rate:         {:.4}\n  min separation km:    {}\n  flight time s:        {}\n  planning time ms:     {}\n  encounters:           {} (runs whose threat-free reference flight would collide)\n  extra time on them:   {extra}, against the reference flight of {:.0} s\n  extra km on them:     {extra_km}\n  loops:                {} in {} runs (full turns within five minutes)\n  throughput:           {:.1} runs/s ({:.1} s wall)\n",
         cfg.runs,
         cfg.seed,
         cfg.seed.wrapping_add(cfg.runs as u64 - 1),
@@ -151,6 +172,8 @@ fn text(name: &str, method: Method, motion: &str, cfg: &McConfig, s: &Summary, t
         f(t.planning_time_ms),
         s.encounters,
         s.reference_flight_time_s,
+        s.loops,
+        s.runs_with_loops,
         t.runs_per_second,
         t.wall_time_s
     )
@@ -229,6 +252,11 @@ fn run(
             encounters: tally.extra_s.len(),
             extra_time_on_encounters_s_median: (!tally.extra_s.is_empty()).then(|| quantile(&tally.extra_s, 0.5)),
             reference_flight_time_s: sum.reference_flight_time_s,
+            extra_length_on_encounters_km: (!tally.extra_km.is_empty()).then(|| {
+                [quantile(&tally.extra_km, 0.5), quantile(&tally.extra_km, 0.9), quantile(&tally.extra_km, 1.0)]
+            }),
+            loops: tally.loops,
+            runs_with_loops: tally.runs_with_loops,
         };
         let timing = Timing {
             wall_time_s: sum.wall_time_s,

@@ -3,8 +3,8 @@
 //! Variant `i` of a run with seed `S` flies the scenario with threat-manoeuvre seed `S + i`.
 //! Every variant is also compared with the same planner's flight in the same scene without
 //! its moving threats (the *reference flight*): a variant is an *encounter* when the reference
-//! flight would enter one of that variant's moving threats, and its *extra time* is its
-//! flight time minus the reference's.
+//! flight would enter one of that variant's moving threats, and its *extra time* and *extra
+//! length* are its flight time and flown length minus the reference's: what avoiding cost.
 //!
 //! A batch holds at most [`MAX_RUNS`] variants. They are planned in chunks of [`CHUNK`]
 //! on every core and handed on in seed order as each chunk completes ([`run_each`]), so a
@@ -84,6 +84,13 @@ pub struct McRun {
     pub encounter: bool,
     /// Flight time minus the reference flight's, s.
     pub extra_time_s: f64,
+    /// Flown length minus the reference flight's, m (the avoidance cost in length).
+    #[serde(default)]
+    pub extra_length_m: f64,
+    /// Loops flown (full turns of the heading within
+    /// [`LOOP_WINDOW_S`](crate::sim::metrics::LOOP_WINDOW_S)).
+    #[serde(default)]
+    pub loops: usize,
 }
 
 /// Outcome of a batch.
@@ -171,13 +178,14 @@ pub fn run_each(
     let calm = without_moving_threats(scenario);
     let reference = mission::plan(&calm, cfg.method, &PlanOptions::default());
     let reference_time = reference.record.trajectory.end_time_s();
+    let reference_length = flown_length_m(scenario, &reference.record.trajectory);
     on_started(reference_time);
     let mut first = 0;
     while first < cfg.runs {
         let last = (first + CHUNK).min(cfg.runs);
         let chunk: Vec<McRun> = (first..last)
             .into_par_iter()
-            .map(|i| variant(scenario, cfg, &reference, reference_time, i, on_done))
+            .map(|i| variant(scenario, cfg, &reference, (reference_time, reference_length), i, on_done))
             .collect();
         chunk.into_iter().for_each(&mut *on_run);
         first = last;
@@ -206,7 +214,7 @@ fn variant(
     scenario: &Scenario,
     cfg: &McConfig,
     reference: &crate::sim::Plan,
-    reference_time: f64,
+    (reference_time, reference_length): (f64, f64),
     i: usize,
     on_done: &(dyn Fn() + Sync),
 ) -> McRun {
@@ -224,9 +232,17 @@ fn variant(
         planning_time_s: r.planning_time.as_secs_f64(),
         encounter: would_collide(scenario, &reference.record.trajectory, cfg.threat_motion, seed),
         extra_time_s: flight - reference_time,
+        extra_length_m: flown_length_m(scenario, &r.trajectory) - reference_length,
+        loops: crate::sim::metrics::loop_times(&r.trajectory).len(),
     };
     on_done();
     out
+}
+
+/// Length of `trajectory` as the result's metrics measure it: in three dimensions where
+/// `scenario` plans altitude, else in the plane, m.
+fn flown_length_m(scenario: &Scenario, trajectory: &Trajectory) -> f64 {
+    if scenario.plans_altitude() { trajectory.length3_m() } else { trajectory.length_m() }
 }
 
 /// The `q`-quantile (0..=1) of `values` by nearest rank; `NaN` for none.
