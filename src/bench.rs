@@ -39,6 +39,81 @@ pub struct SceneTiming {
     pub reached_goal: bool,
     /// Moving threats entered.
     pub collisions: usize,
+    /// `median_ms` over the reference workload's median time in the same run
+    /// ([`reference_workload`]): the scene's time in units that travel between machines.
+    pub reference_ratio: Option<f64>,
+}
+
+/// The reference workload's size: a 48 × 48 dense system (the size of a large SLSQP
+/// subproblem) factored and solved this many times.
+pub const REFERENCE_SOLVES: usize = 400;
+
+/// A fixed computation timed beside the presets, so that their times can be stated in its
+/// units and compared across machines: [`REFERENCE_SOLVES`] Cholesky factorisations and
+/// solves of one fixed symmetric positive definite 48 × 48 system, with a square root and a
+/// few trigonometric calls per entry to set it up, dense floating-point work like the
+/// solver's. It uses none of the planner's code, so a faster planner shows as a lower ratio
+/// and a faster machine does not. Returns a checksum (to keep the work from being optimised
+/// away; the same on every run).
+#[must_use]
+pub fn reference_workload() -> f64 {
+    const N: usize = 48;
+    let mut checksum = 0.0;
+    let mut a = vec![0.0f64; N * N];
+    let mut x = vec![0.0f64; N];
+    for rep in 0..REFERENCE_SOLVES {
+        let shift = (rep % 7) as f64;
+        for i in 0..N {
+            for j in 0..=i {
+                let v = ((i * 31 + j * 17) as f64 * 0.01 + shift).sin() * ((i + j + 1) as f64).sqrt().recip();
+                a[i * N + j] = v;
+                a[j * N + i] = v;
+            }
+            a[i * N + i] += N as f64;
+            x[i] = ((i as f64) * 0.3 + shift).cos();
+        }
+        // Cholesky, lower triangle in place
+        for j in 0..N {
+            let mut d = a[j * N + j];
+            for k in 0..j {
+                d -= a[j * N + k] * a[j * N + k];
+            }
+            let d = d.sqrt();
+            a[j * N + j] = d;
+            for i in j + 1..N {
+                let mut v = a[i * N + j];
+                for k in 0..j {
+                    v -= a[i * N + k] * a[j * N + k];
+                }
+                a[i * N + j] = v / d;
+            }
+        }
+        // forward and back substitution
+        for i in 0..N {
+            let mut v = x[i];
+            for k in 0..i {
+                v -= a[i * N + k] * x[k];
+            }
+            x[i] = v / a[i * N + i];
+        }
+        for i in (0..N).rev() {
+            let mut v = x[i];
+            for k in i + 1..N {
+                v -= a[k * N + i] * x[k];
+            }
+            x[i] = v / a[i * N + i];
+        }
+        checksum += x.iter().sum::<f64>();
+    }
+    checksum
+}
+
+/// Wall time of one [`reference_workload`], ms.
+#[must_use]
+pub fn time_reference() -> f64 {
+    let t = Instant::now();
+    std::hint::black_box(reference_workload());
+    t.elapsed().as_secs_f64() * 1e3
 }
 
 /// Median of `v` (`NaN` when empty).
@@ -89,7 +164,30 @@ pub fn time_scene(scenario: &Scenario, paper_s: Option<f64>, runs: usize) -> Sce
         peak_mb: peak_memory_mb(),
         reached_goal: plan.reached_goal(),
         collisions: plan.record.collisions.len(),
+        reference_ratio: None,
     }
+}
+
+/// The presets' timings and the reference workload's median time, ms: the workload is
+/// timed `runs` times before each preset, so that it shares the presets' conditions (a
+/// machine busier in one part of the run shows in both), and every preset's
+/// [`SceneTiming::reference_ratio`] is set against that median.
+///
+/// # Errors
+/// Only if a shipped preset fails to load.
+pub fn presets_with_reference(runs: usize) -> Result<(Vec<SceneTiming>, f64), scenario::ScenarioError> {
+    let mut reference = Vec::new();
+    let mut rows = Vec::new();
+    for p in scenario::PRESETS {
+        let s = p.load()?;
+        reference.extend((0..runs.max(1)).map(|_| time_reference()));
+        rows.push(time_scene(&s, p.paper_time_s, runs));
+    }
+    let reference_ms = median(&reference);
+    for r in &mut rows {
+        r.reference_ratio = Some(r.median_ms / reference_ms);
+    }
+    Ok((rows, reference_ms))
 }
 
 /// Times every preset.
@@ -375,6 +473,7 @@ mod tests {
             peak_mb: Some(peak_mb),
             reached_goal: true,
             collisions: 0,
+            reference_ratio: Some(median_ms / 5.0),
         }
     }
 

@@ -21,9 +21,13 @@ pub(crate) fn bench(a: &BenchArgs, inputs: &Inputs) -> Result<ExitCode> {
     if let Some(p) = &json {
         inputs.check(p)?;
     }
-    let rows = uavplan::bench::presets(runs).context("a preset failed to load")?;
+    let (rows, reference_ms) = uavplan::bench::presets_with_reference(runs).context("a preset failed to load")?;
     outln!(
-        "{:<13} {:>8} {:>10} {:>9} {:>8} {:>11} {:>11} {:>10} {:>8}",
+        "reference workload: {reference_ms:.2} ms (median of {} timings beside the presets); `x ref` is a preset's time over it",
+        runs * uavplan::scenario::PRESETS.len()
+    )?;
+    outln!(
+        "{:<13} {:>8} {:>10} {:>9} {:>8} {:>11} {:>11} {:>10} {:>8} {:>8}",
         "scenario",
         "paper s",
         "here ms",
@@ -32,11 +36,12 @@ pub(crate) fn bench(a: &BenchArgs, inputs: &Inputs) -> Result<ExitCode> {
         "horizon ms",
         "horizon max",
         "evals/h",
-        "peak MB"
+        "peak MB",
+        "x ref"
     )?;
     for r in &rows {
         outln!(
-            "{:<13} {:>8} {:>10.1} {:>9} {:>8} {:>11.3} {:>11.3} {:>10.1} {:>8}",
+            "{:<13} {:>8} {:>10.1} {:>9} {:>8} {:>11.3} {:>11.3} {:>10.1} {:>8} {:>8}",
             r.scenario,
             r.paper_s.map_or("-".into(), |p| format!("{p:.3}")),
             r.median_ms,
@@ -45,7 +50,8 @@ pub(crate) fn bench(a: &BenchArgs, inputs: &Inputs) -> Result<ExitCode> {
             r.horizon_median_ms,
             r.horizon_max_ms,
             r.evaluations_per_horizon,
-            r.peak_mb.map_or("-".into(), |m| format!("{m:.1}"))
+            r.peak_mb.map_or("-".into(), |m| format!("{m:.1}")),
+            r.reference_ratio.map_or("-".into(), |x| format!("{x:.2}"))
         )?;
     }
     let mut sweeps = Vec::new();
@@ -142,7 +148,7 @@ pub(crate) fn bench(a: &BenchArgs, inputs: &Inputs) -> Result<ExitCode> {
         )?;
     }
     if let Some(p) = &json {
-        let doc = serde_json::json!({"presets": rows, "scaling": sweeps, "spread": spreads, "runs": runs, "montecarlo": mc, "targets": targets});
+        let doc = serde_json::json!({"presets": rows, "scaling": sweeps, "spread": spreads, "runs": runs, "montecarlo": mc, "targets": targets, "reference_ms": reference_ms});
         write_atomic(inputs, p, serde_json::to_string_pretty(&doc).context("cannot encode JSON")?.as_bytes())?;
     }
     Ok(ExitCode::SUCCESS)
