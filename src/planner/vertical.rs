@@ -260,7 +260,11 @@ pub fn first_below_ground(
         (0..=n).find_map(|k| {
             let u = k as f64 / n as f64;
             let p = s.curve.point(u);
-            ground(p).is_none_or(|g| s.altitude_m(u) < g + clearance - CLEARANCE_SLACK_M).then_some((i, p, s.t0_s + u * s.duration_s))
+            ground(p).is_none_or(|g| s.altitude_m(u) < g + clearance - CLEARANCE_SLACK_M).then_some((
+                i,
+                p,
+                s.t0_s + u * s.duration_s,
+            ))
         })
     })
 }
