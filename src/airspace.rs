@@ -15,6 +15,7 @@
 use crate::geometry::{Aabb, Vec2};
 use crate::terrain::{HeightGrid, Terrain, TerrainError};
 use crate::threat::Volume;
+use std::sync::Arc;
 
 /// Radius of the terrain envelope the planner reads, m: path samples at most this far
 /// apart keep the clearance between them.
@@ -31,7 +32,7 @@ pub const VERTICAL_MARGIN_M: f64 = 60.0;
 pub struct Airspace {
     volumes: Vec<(usize, Volume)>,
     terrain: Option<Terrain>,
-    envelope: Option<HeightGrid>,
+    envelope: Option<Arc<HeightGrid>>,
     coverage: HeightGrid,
     clearance_m: f64,
     ceiling_m: f64,
@@ -57,7 +58,7 @@ impl Airspace {
         let envelope = match &terrain {
             Some(t) => {
                 t.check_covers(core)?;
-                Some(t.envelope(region, ENVELOPE_STEP_M, ENVELOPE_RADIUS_M))
+                Some(Arc::new(t.envelope(region, ENVELOPE_STEP_M, ENVELOPE_RADIUS_M)))
             }
             None => None,
         };
@@ -71,6 +72,23 @@ impl Airspace {
         };
         me.coverage = me.best_coverage_grid(region);
         Ok(me)
+    }
+
+    /// The same terrain, envelope, clearance and ceiling with other `volumes` over `region`:
+    /// the envelope, the costly part, is shared rather than built again (the scenario with
+    /// every threat a whole column is planned over the same ground).
+    #[must_use]
+    pub fn with_volumes(&self, volumes: Vec<(usize, Volume)>, region: &Aabb) -> Self {
+        let mut me = Self {
+            volumes,
+            terrain: self.terrain.clone(),
+            envelope: self.envelope.clone(),
+            coverage: HeightGrid::new(region.min, 1.0, 2, 2, vec![0.0; 4], 0.0),
+            clearance_m: self.clearance_m,
+            ceiling_m: self.ceiling_m,
+        };
+        me.coverage = me.best_coverage_grid(region);
+        me
     }
 
     /// The threat volumes with their ids.
@@ -88,7 +106,7 @@ impl Airspace {
     /// The terrain envelope (see [`Terrain::envelope`]), if there is terrain.
     #[must_use]
     pub fn envelope(&self) -> Option<&HeightGrid> {
-        self.envelope.as_ref()
+        self.envelope.as_deref()
     }
 
     /// Clearance above the ground, m.

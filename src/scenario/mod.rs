@@ -483,8 +483,14 @@ impl Scenario {
                 other => other.clone(),
             })
             .collect();
-        s.airspace = None;
-        vertical::build_airspace(&mut s)?;
+        match self.airspace.clone().filter(|_| s.terrain.is_some()) {
+            // the same ground: the terrain envelope is shared
+            Some(base) => vertical::rebuild_airspace(&mut s, &base),
+            None => {
+                s.airspace = None;
+                vertical::build_airspace(&mut s)?;
+            }
+        }
         Ok(s)
     }
 

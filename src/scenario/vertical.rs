@@ -254,8 +254,32 @@ pub(crate) fn build_airspace(s: &mut Scenario) -> Result<(), ScenarioError> {
         s.airspace = None;
         return Ok(());
     }
-    let volumes: Vec<(usize, Volume)> = s
-        .threats
+    let volumes = volumes_of(s);
+    let core = s.area.including(s.start.position_m).union(Aabb::around(s.goal.center_m, s.goal.radius_m));
+    let region = s.search_region(s.start.position_m);
+    match Airspace::new(volumes, s.terrain.clone(), &core, &region, s.vertical.min_clearance_m, s.vertical.ceiling_m) {
+        Ok(a) => {
+            s.airspace = Some(Arc::new(a));
+            Ok(())
+        }
+        Err(e) => {
+            let mut ck = Check::default();
+            ck.fail("terrain.file", e.to_string());
+            Err(ScenarioError::Invalid(ck.problems))
+        }
+    }
+}
+
+/// The airspace of `s` after its threats changed, over the same terrain as `base` (its
+/// envelope shared).
+pub(crate) fn rebuild_airspace(s: &mut Scenario, base: &Airspace) {
+    let region = s.search_region(s.start.position_m);
+    s.airspace = Some(Arc::new(base.with_volumes(volumes_of(s), &region)));
+}
+
+/// The threat volumes of `s` with their ids: prisms, and radars through their masks.
+fn volumes_of(s: &Scenario) -> Vec<(usize, Volume)> {
+    s.threats
         .iter()
         .enumerate()
         .filter_map(|(i, t)| match t {
@@ -271,20 +295,7 @@ pub(crate) fn build_airspace(s: &mut Scenario) -> Result<(), ScenarioError> {
             }
             ThreatSpec::Moving { .. } => None,
         })
-        .collect();
-    let core = s.area.including(s.start.position_m).union(Aabb::around(s.goal.center_m, s.goal.radius_m));
-    let region = s.search_region(s.start.position_m);
-    match Airspace::new(volumes, s.terrain.clone(), &core, &region, s.vertical.min_clearance_m, s.vertical.ceiling_m) {
-        Ok(a) => {
-            s.airspace = Some(Arc::new(a));
-            Ok(())
-        }
-        Err(e) => {
-            let mut ck = Check::default();
-            ck.fail("terrain.file", e.to_string());
-            Err(ScenarioError::Invalid(ck.problems))
-        }
-    }
+        .collect()
 }
 
 /// The highest ground within [`START_GROUND_REACH_M`] of the start (read every

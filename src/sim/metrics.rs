@@ -247,7 +247,7 @@ pub mod vertical {
     use crate::scenario::{Scenario, ThreatSpec};
     use crate::sim::SimRecord;
     use crate::terrain::Terrain;
-    use crate::threat::{Intervals, Radar, Visibility, Volume};
+    use crate::threat::{Intervals, Radar, RadarMask, Visibility, Volume};
     use crate::trajectory::Trajectory;
 
     /// Spacing of the checks of the ground under the path, m.
@@ -360,12 +360,17 @@ pub mod vertical {
         id: usize,
         radar: &Radar,
         terrain: Option<&Terrain>,
+        mask: Option<&RadarMask>,
         poly: &[(f64, Vec3)],
     ) -> (Vec<Crossing>, RadarSight) {
         let step = sight_step_m(terrain);
         let mut buf = Vec::new();
         let mut sight = RadarSight { threat: id, seen_m: 0.0, masked_m: 0.0, below_horizon_m: 0.0, outside_m: 0.0 };
-        let mut vis = |p: Vec3| radar.visibility(p.truncate(), p.z, terrain, step, &mut buf);
+        // the planner's surface lies below the exact one: under it, no march is needed
+        let mut vis = |p: Vec3| {
+            let hidden_below = mask.map_or(f64::NEG_INFINITY, |m| m.lowest_seen_m(p.truncate()).0);
+            radar.visibility_above(p.truncate(), p.z, terrain, step, hidden_below, &mut buf)
+        };
         let mut out: Vec<Crossing> = Vec::new();
         let mut open: Option<Crossing> = None;
         let reach = radar.range_m();
@@ -520,7 +525,11 @@ pub mod vertical {
         let mut radars = Vec::new();
         for (id, t) in scenario.threats.iter().enumerate() {
             if let ThreatSpec::Radar { radar, .. } = t {
-                let (c, sight) = radar_sight(id, radar, scenario.terrain.as_ref(), &poly);
+                let mask = volumes.iter().find_map(|(i, v)| match v {
+                    Volume::Radar(m) if *i == id => Some(m.as_ref()),
+                    _ => None,
+                });
+                let (c, sight) = radar_sight(id, radar, scenario.terrain.as_ref(), mask, &poly);
                 crossings.extend(c);
                 radars.push(sight);
             }

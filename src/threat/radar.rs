@@ -202,6 +202,23 @@ impl Radar {
         step_m: f64,
         profile: &mut Vec<f64>,
     ) -> Visibility {
+        self.visibility_above(p, z_m, terrain, step_m, f64::NEG_INFINITY, profile)
+    }
+
+    /// As [`Radar::visibility`], given an altitude `hidden_below_m` under which the line of
+    /// sight to `p` is known to meet the terrain (a [`RadarMask`]'s surface, which lies below
+    /// the exact one): a point in range, above the horizon and under it is masked without a
+    /// march. The answer is the march's; only its cost changes.
+    #[must_use]
+    pub fn visibility_above(
+        &self,
+        p: Vec2,
+        z_m: f64,
+        terrain: Option<&Terrain>,
+        step_m: f64,
+        hidden_below_m: f64,
+        profile: &mut Vec<f64>,
+    ) -> Visibility {
         if let Some(v) = self.outside(p, z_m) {
             return v;
         }
@@ -212,6 +229,9 @@ impl Radar {
             return Visibility::BelowHorizon;
         }
         let Some(t) = terrain else { return Visibility::Seen };
+        if z_m < hidden_below_m {
+            return Visibility::Masked;
+        }
         let n = ((d / step_m.max(1.0)).ceil() as usize).max(2);
         t.profile_m(self.center_m, p, n, profile);
         for (k, g) in profile.iter().enumerate().take(n).skip(1) {
