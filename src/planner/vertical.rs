@@ -76,9 +76,9 @@ impl Altitude {
             exposure_weight: self.exposure_weight,
         };
         let profile = profile::profile(&self.airspace, &route.points, &limits);
-        let feasible = profile.is_some();
+        let feasible = profile.as_ref().is_some_and(|p| p.1);
         let z: Vec<f64> = match profile {
-            Some(p) => altitudes_along(&p, dense),
+            Some((p, _)) => altitudes_along(&p, dense),
             None => dense
                 .iter()
                 .map(|q| {

@@ -48,16 +48,20 @@ fn samples(points: &[Vec2], spacing_m: f64) -> Vec<Vec2> {
 
 /// The cheapest altitude profile along `points` (the plane route, from the start to the
 /// arrival circle), as 3-D points: the route's samples with their altitudes, simplified
-/// where the altitude changes linearly. `None` when no profile keeps every sample between
-/// the lowest safe altitude and the ceiling within the gradients.
+/// where the altitude changes linearly, and whether it keeps the lowest safe altitude
+/// everywhere. Where the ground near the start rises faster than a climb from the start
+/// altitude can follow (or the start is below it), the lowest safe altitude there is lowered
+/// to what the steepest climb reaches, so that the profile climbs as it can instead of there
+/// being none (the flag is then `false`). `None` when no profile keeps every sample between
+/// that floor and the ceiling within the gradients.
 #[must_use]
-pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> Option<Vec<Vec3>> {
+pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> Option<(Vec<Vec3>, bool)> {
     let ps = samples(points, ENVELOPE_RADIUS_M);
     let n = ps.len();
     if n < 2 {
-        return ps.first().map(|p| vec![Vec3::new(p.x, p.y, limits.start_m)]);
+        return ps.first().map(|p| (vec![Vec3::new(p.x, p.y, limits.start_m)], true));
     }
-    let floor: Vec<f64> = ps.iter().map(|p| airspace.lowest_safe_m(*p).0).collect();
+    let mut floor: Vec<f64> = ps.iter().map(|p| airspace.lowest_safe_m(*p).0).collect();
     let ceiling = airspace.ceiling_m();
     let z_min = floor.iter().copied().filter(|v| v.is_finite()).fold(limits.start_m, f64::min);
     let z_max = ceiling.max(limits.start_m);
@@ -81,10 +85,23 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
                 bands.iter().filter(|v| v.contains(*p, z)).count().min(usize::from(u16::MAX)) as u16;
         }
     }
-    let ok = |i: usize, z: f64| z >= floor[i] && z <= ceiling;
     let step = ps[0].distance(ps[1]).max(1.0);
     let climb_run = ((LEVEL_M / (limits.climb_gradient * GRADIENT_SHARE * step)).ceil() as usize).max(1);
     let descent_run = ((LEVEL_M / (limits.descent_gradient * GRADIENT_SHARE * step)).ceil() as usize).max(1);
+    // the steepest climb from the start's level reaches one level every `climb_run` samples,
+    // linearly between: a floor above that is lowered to it (the start may be below the
+    // floor, or the ground rise faster than the vehicle climbs)
+    let start_level_m = z_min + ((limits.start_m - z_min) / LEVEL_M).round().max(0.0) * LEVEL_M;
+    let mut kept = true;
+    for (i, f) in floor.iter_mut().enumerate() {
+        let reach = start_level_m + LEVEL_M * i as f64 / climb_run as f64;
+        if f.is_finite() && *f > reach {
+            *f = reach;
+            kept = false;
+        }
+    }
+    let floor = floor;
+    let ok = |i: usize, z: f64| z >= floor[i] && z <= ceiling;
     let w = limits.exposure_weight;
     // cost of flying from sample i at level j to sample i + m at level j2, altitude linear
     let leg = |i: usize, j: usize, m: usize, j2: usize| -> f64 {
@@ -156,7 +173,7 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
         (i, j) = (pi, pj);
     }
     z[0] = limits.start_m;
-    Some(simplify(&ps, &z))
+    Some((simplify(&ps, &z), kept))
 }
 
 /// The 3-D points of the samples with their altitudes, dropping every sample on the straight
@@ -206,7 +223,7 @@ mod tests {
             ceiling_m: 1_200.0,
         }]);
         let route = [Vec2::ZERO, Vec2::new(60_000.0, 0.0)];
-        let p = profile(&a, &route, &limits(400.0)).expect("feasible");
+        let p = profile(&a, &route, &limits(400.0)).expect("feasible").0;
         // above the ceiling over the whole footprint, with its margin
         for x in [20_000.0, 25_000.0, 30_000.0, 39_900.0] {
             assert!(altitude_at(&p, x) > 1_200.0, "at {x}: {}", altitude_at(&p, x));
@@ -228,7 +245,7 @@ mod tests {
             floor_m: 900.0,
             ceiling_m: 6_000.0,
         }]);
-        let p = profile(&a, &[Vec2::ZERO, Vec2::new(60_000.0, 0.0)], &limits(2_000.0)).expect("feasible");
+        let p = profile(&a, &[Vec2::ZERO, Vec2::new(60_000.0, 0.0)], &limits(2_000.0)).expect("feasible").0;
         for x in [32_000.0, 40_000.0, 47_900.0] {
             let z = altitude_at(&p, x);
             assert!((100.0..900.0).contains(&z), "at {x}: {z}");
@@ -243,7 +260,7 @@ mod tests {
             floor_m: 0.0,
             ceiling_m: 1_400.0,
         }]);
-        let p = profile(&a, &[Vec2::ZERO, Vec2::new(60_000.0, 0.0)], &limits(400.0)).expect("feasible");
+        let p = profile(&a, &[Vec2::ZERO, Vec2::new(60_000.0, 0.0)], &limits(400.0)).expect("feasible").0;
         // it cannot be above the ceiling at the rim (2 km in): it crosses, then climbs out
         assert!(altitude_at(&p, 2_100.0) < 1_400.0);
         assert!(altitude_at(&p, 21_900.0) > 1_400.0);
