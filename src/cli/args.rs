@@ -1,10 +1,11 @@
 //! The command line as clap reads it: every subcommand's arguments, with the help texts
 //! `uavplan --help` prints.
 
-use super::{EXIT_HELP, EXIT_HELP_OTHER, EXIT_HELP_PLAN, EXIT_HELP_VERIFY};
+use super::{EXIT_HELP, EXIT_HELP_MERGE, EXIT_HELP_OTHER, EXIT_HELP_PLAN, EXIT_HELP_VERIFY};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use uavplan::geo::GeoPoint;
+use uavplan::mission::montecarlo::Shard;
 use uavplan::planner::Method;
 use uavplan::report::export::{AltitudeFrame, Firmware, MissionEnd};
 use uavplan::threat::MotionKind;
@@ -80,6 +81,10 @@ pub(crate) enum Command {
     /// Fly many seeded variants of a scene in parallel and report the statistics.
     #[command(after_help = EXIT_HELP_OTHER)]
     Montecarlo(MontecarloArgs),
+    /// Merge the files of a sharded Monte Carlo batch (`montecarlo --shard I/N --json`) into
+    /// the file of the whole batch.
+    #[command(after_help = EXIT_HELP_MERGE)]
+    Merge(MergeArgs),
     /// Time the planner on every preset (and, with --scaling, on growing random scenes).
     #[command(after_help = EXIT_HELP_OTHER)]
     Bench(BenchArgs),
@@ -196,12 +201,29 @@ pub(crate) struct MontecarloArgs {
     /// How moving threats move.
     #[arg(long, value_enum, default_value = "random")]
     pub(crate) threat_motion: ThreatMotionArg,
+    /// Run only the I-th of N contiguous slices of the variants (1-based: 1/4 is the first
+    /// quarter); variant i keeps seed + i, so `uavplan merge` of the N files gives the file
+    /// of the whole batch.
+    #[arg(long, value_name = "I/N")]
+    pub(crate) shard: Option<Shard>,
     /// Write the statistics and every run here (JSON).
     #[arg(long)]
     pub(crate) json: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     pub(crate) quiet: bool,
+}
+
+/// Arguments of `uavplan merge`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct MergeArgs {
+    /// The files of every shard of one batch (`montecarlo … --shard I/N --json`), in any
+    /// order.
+    #[arg(required = true)]
+    pub(crate) parts: Vec<PathBuf>,
+    /// Write the file of the whole batch here (JSON).
+    #[arg(long)]
+    pub(crate) json: Option<PathBuf>,
 }
 
 /// Arguments of `uavplan bench`.

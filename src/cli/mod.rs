@@ -50,7 +50,8 @@ pub(crate) const EXIT_HELP: &str = "Exit status: 0 on success; 1 on an error (ba
 written, standard output that cannot be written; a closed pipe is not an error); 2 on a usage error. \
 plan and compare: 3 when a planned result fails the tool's own check (the checks verify runs). \
 verify: 0 when every check holds, 1 when the result violates the scenario, 2 when it could not \
-check (the result or scenario unreadable, not in the format, of an unknown format_version).";
+check (the result or scenario unreadable, not in the format, of an unknown format_version). \
+merge: 1 when the files are not every shard of one batch, once each.";
 
 /// Exit status of `plan` and `compare`.
 pub(crate) const EXIT_HELP_PLAN: &str = "Exit status: 0 when the result passes the tool's own check (arrived, or an honest \
@@ -67,6 +68,11 @@ the report cannot be written, or the command line is wrong.";
 /// Exit status of the other commands.
 pub(crate) const EXIT_HELP_OTHER: &str = "Exit status: 0 on success; 1 on an error (bad input or option, a file that cannot \
 be read or written, standard output that cannot be written); 2 on a usage error.";
+
+/// Exit status of `merge`.
+pub(crate) const EXIT_HELP_MERGE: &str = "Exit status: 0 on success; 1 on an error (a file that cannot be read or \
+written or is not a Monte Carlo file, files that are not the shards of one batch: a different scenario, method, \
+threat motion, runs or seed, shards of different splits, a shard twice or a shard missing); 2 on a usage error.";
 
 /// Exit status of `verify` when the result violates the scenario.
 pub(crate) const EXIT_VIOLATED: u8 = 1;
@@ -109,6 +115,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Compare(a) => plan::compare(a, &mut inputs),
         Command::Verify(a) => Ok(verify::verify(&a, &mut inputs)),
         Command::Montecarlo(a) => montecarlo::montecarlo(a, &mut inputs),
+        Command::Merge(a) => montecarlo::merge(&a, &mut inputs),
         Command::Bench(a) => bench::bench(&a, &inputs),
         Command::Import { command } => scenarios::import(command, &mut inputs),
         Command::Scenarios => scenarios::list(),

@@ -10,6 +10,42 @@
 //! on every core and handed on in seed order as each chunk completes ([`run_each`]), so a
 //! batch's memory is one chunk's, not one record per variant allocated up front (a count
 //! of 2⁶⁴ − 1 overflowed that allocation, 10¹² asked for 56 TB).
+//!
+//! A batch can also be run in contiguous slices ([`Shard`]), on one machine after another or
+//! on many at once, and their files merged into the file of the whole batch ([`merge()`]):
+//! variant `i` of the batch has seed `seed + i` whichever slice runs it, and every statistic
+//! is computed from the variants' records ([`Tally`]), so the merged file is that of one
+//! run of the whole batch but for its timing.
+//!
+//! ```
+//! use uavplan::mission::montecarlo::{self, McConfig, Shard};
+//! use uavplan::mission::motion_model;
+//! use uavplan::planner::Method;
+//! use uavplan::threat::MotionKind;
+//!
+//! let s = uavplan::scenario::resolve("static-2")?;
+//! let cfg = McConfig {
+//!     runs: 3,
+//!     seed: 7,
+//!     method: Method::ThroughOut,
+//!     threat_motion: motion_model(MotionKind::RandomManoeuvre, &s),
+//! };
+//! let whole = montecarlo::run_file(&s, &cfg, None, &|| ())?;
+//! let parts = [Shard::new(1, 2)?, Shard::new(2, 2)?]
+//!     .into_iter()
+//!     .map(|shard| Ok((shard.to_string(), montecarlo::run_file(&s, &cfg, Some(shard), &|| ())?)))
+//!     .collect::<Result<Vec<_>, montecarlo::McConfigError>>()?;
+//! let merged = montecarlo::merge(&parts)?;
+//! assert_eq!(merged.variants, whole.variants);
+//! assert_eq!(merged.summary, whole.summary);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod file;
+mod merge;
+
+pub use file::{FORMAT_VERSION, Header, McFile, ShardOut, Summary, Tally, Timing, Variant, Writer};
+pub use merge::{MAX_FILE_BYTES, MergeError, ReadError, merge, read};
 
 use crate::mission;
 use crate::planner::Method;
@@ -18,6 +54,7 @@ use crate::sim::PlanOptions;
 use crate::threat::{MotionModel, ThreatTracks};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
+use std::ops::Range;
 use std::time::Instant;
 
 /// Most variants of a batch: a million, about seven hours of `dynamic-1` on two cores
@@ -35,6 +72,24 @@ pub enum McConfigError {
     #[error("the number of variants must be in [1, {MAX_RUNS}], got {runs}")]
     Runs {
         /// The number asked for.
+        runs: usize,
+    },
+    /// The variants asked for are not within the batch.
+    #[error("variants {start}..{end} are not within the batch's {runs}")]
+    Slice {
+        /// First variant asked for.
+        start: usize,
+        /// One past the last.
+        end: usize,
+        /// Variants of the batch.
+        runs: usize,
+    },
+    /// The batch has fewer variants than shards.
+    #[error("{count} shards of {runs} variants would leave a shard empty; use at most {runs} shards")]
+    Shards {
+        /// Shards asked for.
+        count: usize,
+        /// Variants of the batch.
         runs: usize,
     },
 }
@@ -166,15 +221,35 @@ pub fn run_each(
     on_run: &mut dyn FnMut(McRun),
     on_done: &(dyn Fn() + Sync),
 ) -> Result<McSummary, McConfigError> {
+    run_slice(scenario, cfg, 0..cfg.runs, on_started, on_run, on_done)
+}
+
+/// As [`run_each`], for variants `variants` of the batch only (variant `i` has seed
+/// `cfg.seed + i`, as in the whole batch). The reference flight is flown for every slice.
+///
+/// # Errors
+/// [`McConfigError`] when the settings are out of range, or [`McConfigError::Slice`] when
+/// the variants are not within `0..cfg.runs`, before any planning.
+pub fn run_slice(
+    scenario: &Scenario,
+    cfg: &McConfig,
+    variants: Range<usize>,
+    on_started: &mut dyn FnMut(f64),
+    on_run: &mut dyn FnMut(McRun),
+    on_done: &(dyn Fn() + Sync),
+) -> Result<McSummary, McConfigError> {
     cfg.check()?;
+    if variants.start > variants.end || variants.end > cfg.runs {
+        return Err(McConfigError::Slice { start: variants.start, end: variants.end, runs: cfg.runs });
+    }
     let started = Instant::now();
     let calm = without_moving_threats(scenario);
     let reference = mission::plan(&calm, cfg.method, &PlanOptions::default());
     let reference_time = reference.record.trajectory.end_time_s();
     on_started(reference_time);
-    let mut first = 0;
-    while first < cfg.runs {
-        let last = (first + CHUNK).min(cfg.runs);
+    let mut first = variants.start;
+    while first < variants.end {
+        let last = (first + CHUNK).min(variants.end);
         let chunk: Vec<McRun> = (first..last)
             .into_par_iter()
             .map(|i| variant(scenario, cfg, &reference, reference_time, i, on_done))
@@ -183,6 +258,151 @@ pub fn run_each(
         first = last;
     }
     Ok(McSummary { reference_flight_time_s: reference_time, wall_time_s: started.elapsed().as_secs_f64() })
+}
+
+/// One of `count` contiguous slices of a batch's variants, `index` 1-based
+/// (`--shard 2/4` is the second of four). Slice `I` of `N` of a batch of `R` variants holds
+/// variants `(I − 1)·R / N` up to but not including `I·R / N` (rounded down): the slices
+/// are disjoint, cover the batch and differ in size by one variant at most.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    index: usize,
+    count: usize,
+}
+
+/// Why a shard is not one.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ShardError {
+    /// The text is not `I/N`.
+    #[error("expected I/N (the I-th of N slices, 1 ≤ I ≤ N), got `{0}`")]
+    Format(String),
+    /// `I` is not within `1..=N`.
+    #[error("shard {index}/{count}: the index must be in [1, {count}] (shards are numbered from 1)")]
+    Index {
+        /// `I`.
+        index: usize,
+        /// `N`.
+        count: usize,
+    },
+}
+
+impl Shard {
+    /// The `index`-th (1-based) of `count` slices.
+    ///
+    /// # Errors
+    /// [`ShardError::Index`] unless `1 ≤ index ≤ count`.
+    pub fn new(index: usize, count: usize) -> Result<Self, ShardError> {
+        if index == 0 || index > count {
+            return Err(ShardError::Index { index, count });
+        }
+        Ok(Self { index, count })
+    }
+
+    /// Which slice, 1-based.
+    #[must_use]
+    pub fn index(&self) -> usize {
+        self.index
+    }
+
+    /// Into how many slices.
+    #[must_use]
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// The variants of a batch of `runs` this slice holds.
+    #[must_use]
+    pub fn variants(&self, runs: usize) -> Range<usize> {
+        let at = |k: usize| usize::try_from(k as u128 * runs as u128 / self.count as u128).unwrap_or(usize::MAX);
+        at(self.index - 1)..at(self.index)
+    }
+
+    /// What a file of this slice of a batch of `runs` says of it.
+    #[must_use]
+    pub fn describe(&self, runs: usize) -> ShardOut {
+        let v = self.variants(runs);
+        ShardOut { index: self.index, count: self.count, first_variant: v.start, variants: v.len() }
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = ShardError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || ShardError::Format(s.to_string());
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let i: usize = i.trim().parse().map_err(|_| bad())?;
+        let n: usize = n.trim().parse().map_err(|_| bad())?;
+        Shard::new(i, n)
+    }
+}
+
+/// Runs a batch, or one `shard` of it, and hands on its file as it goes: `on_started` gets
+/// the header once, `on_variant` each variant in seed order, `on_done` is called once per
+/// finished variant from any thread. Returns the header, the statistics of the variants
+/// run and their timing.
+///
+/// # Errors
+/// [`McConfigError`] before any planning: the settings are out of range, or the batch has
+/// fewer variants than shards.
+pub fn run_with(
+    scenario: &Scenario,
+    cfg: &McConfig,
+    shard: Option<Shard>,
+    on_started: &mut dyn FnMut(&Header),
+    on_variant: &mut dyn FnMut(&Variant),
+    on_done: &(dyn Fn() + Sync),
+) -> Result<(Header, Summary, Timing), McConfigError> {
+    cfg.check()?;
+    let (variants, out) = match shard {
+        Some(s) if s.count > cfg.runs => return Err(McConfigError::Shards { count: s.count, runs: cfg.runs }),
+        Some(s) => (s.variants(cfg.runs), Some(s.describe(cfg.runs))),
+        None => (0..cfg.runs, None),
+    };
+    let mut header = None;
+    let mut tally = Tally::default();
+    let sum = run_slice(
+        scenario,
+        cfg,
+        variants,
+        &mut |reference_s| {
+            let h = Header::new(&scenario.name, cfg, out, reference_s);
+            on_started(&h);
+            header = Some(h);
+        },
+        &mut |r| {
+            let v = Variant::from(&r);
+            tally.add(&v, r.planning_time_s);
+            on_variant(&v);
+        },
+        on_done,
+    )?;
+    let header = header.unwrap_or_else(|| Header::new(&scenario.name, cfg, out, sum.reference_flight_time_s));
+    let summary = tally.summary(sum.reference_flight_time_s);
+    let timing = tally.timing(sum.wall_time_s);
+    Ok((header, summary, timing))
+}
+
+/// Runs a batch, or one `shard` of it, into its file, kept in memory; `on_done` is called
+/// once per finished variant.
+///
+/// # Errors
+/// As [`run_with`].
+pub fn run_file(
+    scenario: &Scenario,
+    cfg: &McConfig,
+    shard: Option<Shard>,
+    on_done: &(dyn Fn() + Sync),
+) -> Result<McFile, McConfigError> {
+    let mut variants = Vec::new();
+    let (header, summary, timing) = run_with(scenario, cfg, shard, &mut |_| (), &mut |v| variants.push(*v), on_done)?;
+    Ok(McFile::new(header, variants, summary, timing))
 }
 
 /// Runs the batch on all cores and keeps every record; `on_done` is called once per
