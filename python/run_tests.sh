@@ -27,4 +27,4 @@ fi
 # Ray: no usage statistics sent anywhere
 export RAY_USAGE_STATS_ENABLED=0
 cd "$here"
-exec "$venv/bin/python" -m pytest -q -p no:cacheprovider tests "$@"
+exec "$venv/bin/pytest" -q -p no:cacheprovider tests "$@"
