@@ -22,6 +22,9 @@ from conftest import SCENARIOS, run_cli, without_timing_text
         ("static-1", "through-out", None, "constant", 1.0),
         ("dynamic-1", "through-out", 4, "random", 2.0),
         ("static-2", "cross-gaps", 0, "constant", 0.5),
+        ("mixed-1", "through-out", 3, "random", 1.0),
+        # a static method among moving threats: a result that fails the check (exit 3)
+        ("mixed-1", "detour", 3, "random", 1.0),
         ("ridge-pass", "through-out", 0, "constant", 1.0),
     ],
 )
@@ -31,14 +34,20 @@ def test_to_json_is_the_file_the_cli_writes(cli, tmp_path, preset, method, seed,
     if seed is not None:
         args += ["--seed", str(seed)]
     done = run_cli(cli, *args, "--out", str(out), cwd=tmp_path)
-    assert done.returncode == 0, done.stderr
+    # 3: the result is written but fails the tool's own check
+    assert done.returncode in (0, 3), done.stderr
     res = uavplan.plan(uavplan.Scenario.preset(preset), method=method, seed=seed, threat_motion=motion, sample_s=sample_s)
     # the same text, wall times aside
     assert without_timing_text(res.to_json()) == without_timing_text(out.read_text())
     cli_doc = json.loads(out.read_text())
-    assert res.reached_goal is cli_doc["reached_goal"] is True
+    assert res.reached_goal is cli_doc["reached_goal"]
     assert res.metrics == cli_doc["metrics"]
     assert (res.method, res.scenario, res.seed) == (method, preset, seed or 0)
+    # the tool's own check, as the CLI ran it
+    assert res.passed is (done.returncode == 0)
+    if not res.passed:
+        assert f"the first: {res.violations[0]}" in done.stderr
+        assert f"{len(res.violations)} violation(s)" in done.stderr
 
 
 def test_a_scenario_file_with_a_dem_plans_as_the_cli_plans_it(cli, tmp_path):
@@ -86,28 +95,43 @@ def test_compare_plans_every_method_of_the_cli_compare():
     assert [r.reached_goal for r in results.values()] == [True, False, False]
 
 
-def test_the_gil_is_released_while_planning():
+@pytest.mark.parametrize(
+    "call",
+    [
+        pytest.param(lambda sc: uavplan.plan(sc), id="plan"),
+        pytest.param(lambda sc: uavplan.compare(sc), id="compare"),
+        pytest.param(lambda sc: uavplan.montecarlo(sc, runs=2, threads=1), id="montecarlo"),
+    ],
+)
+def test_the_gil_is_released_while_planning(call):
+    """A Python thread keeps running while this one plans: with the GIL held it could not
+    record a single tick inside a call."""
+    sc = uavplan.Scenario.preset("dynamic-1")
+    period = 0.002
     ticks = []
     stop = threading.Event()
 
     def ticker():
         while not stop.is_set():
             ticks.append(time.perf_counter())
-            time.sleep(0.005)
+            time.sleep(period)
 
-    sc = uavplan.Scenario.preset("static-1")
     thread = threading.Thread(target=ticker)
     thread.start()
     time.sleep(0.05)
-    started = time.perf_counter()
-    uavplan.plan(sc)
-    ended = time.perf_counter()
-    stop.set()
-    thread.join()
-    during = [t for t in ticks if started < t < ended]
-    # a held GIL would stop the ticker for the whole plan
-    assert ended - started > 0.1
-    assert len(during) >= 0.3 * (ended - started) / 0.005, (len(during), ended - started)
+    windows = []
+    try:
+        while sum(e - s for s, e in windows) < 0.5:
+            started = time.perf_counter()
+            call(sc)
+            windows.append((started, time.perf_counter()))
+    finally:
+        stop.set()
+        thread.join()
+    inside = sum(any(s < t < e for s, e in windows) for t in ticks)
+    busy = sum(e - s for s, e in windows)
+    # a quarter of the ticks a free thread records, allowing for a loaded machine
+    assert inside >= 0.25 * busy / period, (inside, busy, len(windows))
 
 
 def test_results_read_back_and_say_they_were_not_planned_here(tmp_path):
