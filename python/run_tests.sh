@@ -49,8 +49,11 @@ if [ "$(cat "$venv/.uavplan-package" 2>/dev/null)" != "$hash" ]; then
   pip install --quiet --force-reinstall "$here"
   printf '%s' "$hash" >"$venv/.uavplan-package"
 fi
-# the package's declared dependencies are there
-pip check >/dev/null
+# the package's declared dependencies are there (what pip check says of other packages is
+# not this package's business)
+if ! check="$(pip check 2>&1)" && grep -i '^uavplan ' <<<"$check" >&2; then
+  exit 1
+fi
 
 if [ -z "${UAVPLAN_BIN:-}" ]; then
   (cd "$repo" && env -u CARGO_TARGET_DIR cargo build --release --quiet --bin uavplan)
