@@ -38,6 +38,10 @@ fn text(h: &Header, s: &Summary, t: &Timing) -> String {
     let extra = s
         .extra_time_on_encounters_s_median
         .map_or_else(|| "none (no encounters)".to_string(), |x| format!("{x:.1} s median"));
+    let extra_km = s.extra_length_on_encounters_km.map_or_else(
+        || "none (no encounters)".to_string(),
+        |a| format!("{:.3} / {:.3} / {:.3} (p50 / p90 / max)", a[0], a[1], a[2]),
+    );
     let (first, held) = h.shard.map_or((0, h.runs), |s| (s.first_variant, s.variants));
     let runs = match h.shard {
         Some(s) => format!("shard {}/{}: {held} of {} runs", s.index, s.count, h.runs),
@@ -45,7 +49,7 @@ fn text(h: &Header, s: &Summary, t: &Timing) -> String {
     };
     let seed = h.seed.wrapping_add(first as u64);
     format!(
-        "{} ({}), {runs}, seeds {}..{}, threats: {}\n  collision rate:       {:.4}\n  arrival rate:         {:.4}\n  min separation km:    {}\n  flight time s:        {}\n  planning time ms:     {}\n  encounters:           {} (runs whose threat-free reference flight would collide)\n  extra time on them:   {extra}, against the reference flight of {:.0} s\n  throughput:           {:.1} runs/s ({:.1} s wall)\n",
+        "{} ({}), {runs}, seeds {}..{}, threats: {}\n  collision rate:       {:.4}\n  arrival rate:         {:.4}\n  min separation km:    {}\n  flight time s:        {}\n  planning time ms:     {}\n  encounters:           {} (runs whose threat-free reference flight would collide)\n  extra time on them:   {extra}, against the reference flight of {:.0} s\n  extra km on them:     {extra_km}\n  loops:                {} in {} runs (full turns within five minutes)\n  throughput:           {:.1} runs/s ({:.1} s wall)\n",
         h.scenario,
         h.method,
         seed,
@@ -58,6 +62,8 @@ fn text(h: &Header, s: &Summary, t: &Timing) -> String {
         f(t.planning_time_ms),
         s.encounters,
         s.reference_flight_time_s,
+        s.loops,
+        s.runs_with_loops,
         t.runs_per_second,
         t.wall_time_s
     )

@@ -144,10 +144,13 @@ pub fn plan_checked(scenario: &Scenario, request: &Request) -> Result<Checked, M
         scenario: scenario.name.clone(),
         source,
     })?;
-    let m = metrics::evaluate(scenario, &plan.record);
+    let mut m = metrics::evaluate(scenario, &plan.record);
     let why = explain::explain_until(scenario, &m, planner::deadline(started, scenario));
+    m.avoidance = Some(avoidance_cost(scenario, request.method, &m));
+    let why = join_sentences(why, explain::loops(&plan.record, &m.loops));
     let options = ResultOptions { sample_s: request.sample_s, seed: request.seed };
     let mut result = PlanResult::new(scenario, &plan, why, motion.kind(), &options);
+    result.metrics.avoidance = m.avoidance.as_ref().map(result::AvoidanceOut::from);
     let (violations, unchecked) = match verify::check_plan(scenario, &result) {
         Ok(rep) => (rep.violations, None),
         Err(e) => (Vec::new(), Some(e.to_string())),
@@ -162,6 +165,29 @@ pub fn plan_checked(scenario: &Scenario, request: &Request) -> Result<Checked, M
         result.notes.push(format!("the tool's own check could not check this result: {why}"));
     }
     Ok(Checked { result, violations, unchecked })
+}
+
+/// Two optional sentences as one text.
+fn join_sentences(a: Option<String>, b: Option<String>) -> Option<String> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(format!("{a} {b}")),
+        (a, b) => a.or(b),
+    }
+}
+
+/// What avoiding the moving threats cost the flight whose metrics are `flown`: its length
+/// and time against `method`'s flight of `scenario` without its moving threats (planned
+/// here, with the scenario's own budget). Without moving threats the reference flight is
+/// the flight itself and the cost is zero, planned no second time.
+#[must_use]
+pub fn avoidance_cost(scenario: &Scenario, method: Method, flown: &metrics::Metrics) -> metrics::AvoidanceCost {
+    if !scenario.has_moving_threats() {
+        return metrics::AvoidanceCost::between(flown, flown);
+    }
+    let calm = montecarlo::without_moving_threats(scenario);
+    let reference = plan(&calm, method, &PlanOptions::default());
+    let r = metrics::evaluate(&calm, &reference.record);
+    metrics::AvoidanceCost::between(flown, &r)
 }
 
 /// Plans `scenario` with every method of [`Method::ALL`], in that order, each checked as
@@ -203,6 +229,7 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             let mut pilot =
                 planner::through_out::ThroughOut::with_deadline(scenario, planner::deadline(started, scenario));
             let mut record = sim::run(scenario, &mut pilot, &config, started);
+            stop_before_ground(scenario, &mut record);
             record.planning_time = started.elapsed();
             let plan = Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes(), full_column: None };
             no_worse_than_full_column(scenario, plan, options)
@@ -226,6 +253,25 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
             fly_baseline(scenario, method, path, config, started)
         }
     }
+}
+
+/// Ends a flight before it runs under the vehicle's clearance over the ground: a horizon that
+/// finds no plan over the ground ahead (none of its solves meets the terrain rows) leaves the
+/// least short one, which the loop would fly into the hill. The flight stops a second before
+/// the first point more than the planner's slack under the clearance, and says where.
+/// (Baselines planned in the plane are cut the same way when given their altitude.)
+fn stop_before_ground(scenario: &Scenario, record: &mut sim::SimRecord) {
+    let Some((_, p, t_s)) = planner::vertical::first_below_ground(scenario, record.trajectory.segments()) else {
+        return;
+    };
+    let cut = (t_s - 1.0).max(record.trajectory.start_time_s());
+    record.trajectory.truncate_at(cut);
+    record.reached_goal = false;
+    record.reason = Some(format!(
+        "no plan found over the ground ahead at ({:.1}, {:.1}) km that keeps the clearance within the climb limits and the ceiling; the flight stops before it, at t = {cut:.0} s",
+        p.x / 1e3,
+        p.y / 1e3
+    ));
 }
 
 /// How much cheaper than the full-column scenario's global route a 3-D plan must be for the

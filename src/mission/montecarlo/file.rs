@@ -33,6 +33,10 @@ pub struct Variant {
     pub encounter: bool,
     /// Flight time minus the reference flight's, s.
     pub extra_time_s: f64,
+    /// Flown length minus the reference flight's, m.
+    pub extra_length_m: f64,
+    /// Loops flown (full turns within five minutes).
+    pub loops: usize,
 }
 
 impl From<&McRun> for Variant {
@@ -45,6 +49,8 @@ impl From<&McRun> for Variant {
             flight_time_s: r.flight_time_s,
             encounter: r.encounter,
             extra_time_s: r.extra_time_s,
+            extra_length_m: r.extra_length_m,
+            loops: r.loops,
         }
     }
 }
@@ -68,6 +74,13 @@ pub struct Summary {
     pub extra_time_on_encounters_s_median: Option<f64>,
     /// Flight time of the reference flight, s.
     pub reference_flight_time_s: f64,
+    /// Extra length flown on the encounters, `[median, p90, max]`, km; `None` without
+    /// encounters.
+    pub extra_length_on_encounters_km: Option<[f64; 3]>,
+    /// Loops flown over every variant (full turns within five minutes).
+    pub loops: usize,
+    /// Variants with at least one loop.
+    pub runs_with_loops: usize,
 }
 
 /// Everything that depends on the machine's speed.
@@ -140,6 +153,9 @@ pub struct Tally {
     flight_s: Vec<f64>,
     planning_s: Vec<f64>,
     extra_s: Vec<f64>,
+    extra_km: Vec<f64>,
+    loops: usize,
+    runs_with_loops: usize,
 }
 
 impl Tally {
@@ -155,7 +171,10 @@ impl Tally {
         self.planning_s.push(planning_time_s);
         if v.encounter {
             self.extra_s.push(v.extra_time_s);
+            self.extra_km.push(v.extra_length_m / 1000.0);
         }
+        self.loops += v.loops;
+        self.runs_with_loops += usize::from(v.loops > 0);
     }
 
     /// Variants counted.
@@ -176,6 +195,10 @@ impl Tally {
             encounters: self.extra_s.len(),
             extra_time_on_encounters_s_median: (!self.extra_s.is_empty()).then(|| quantile(&self.extra_s, 0.5)),
             reference_flight_time_s,
+            extra_length_on_encounters_km: (!self.extra_km.is_empty())
+                .then(|| [quantile(&self.extra_km, 0.5), quantile(&self.extra_km, 0.9), quantile(&self.extra_km, 1.0)]),
+            loops: self.loops,
+            runs_with_loops: self.runs_with_loops,
         }
     }
 
@@ -388,6 +411,8 @@ mod tests {
             flight_time_s: flight,
             encounter,
             extra_time_s: flight - 100.0,
+            extra_length_m: 2.0 * (flight - 100.0),
+            loops: usize::from(collisions > 0),
         }
     }
 

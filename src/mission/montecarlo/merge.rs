@@ -276,6 +276,8 @@ mod tests {
                 flight_time_s: 1000.0 + i as f64,
                 encounter: i % 2 == 0,
                 extra_time_s: i as f64,
+                extra_length_m: 10.0 * i as f64,
+                loops: i % 5,
             })
             .collect();
         let mut tally = Tally::default();
