@@ -52,6 +52,10 @@ def test_the_summary_is_that_of_the_variants(local):
     extra = [x["extra_time_s"] for x in v if x["encounter"]]
     assert s["encounters"] == len(extra) > 0
     assert s["extra_time_on_encounters_s_median"] == quantile(extra, 0.5)
+    extra_km = [x["extra_length_m"] / 1000 for x in v if x["encounter"]]
+    assert s["extra_length_on_encounters_km"] == [quantile(extra_km, q) for q in (0.5, 0.9, 1)]
+    assert s["loops"] == sum(x["loops"] for x in v)
+    assert s["runs_with_loops"] == sum(x["loops"] > 0 for x in v)
     assert s["reference_flight_time_s"] == local["reference_flight_time_s"]
     assert len(local["timing"]["planning_time_s"]) == 12
 
