@@ -286,34 +286,24 @@ impl Profile {
     }
 }
 
-/// Checks `result` against `scenario`.
-///
-/// # Errors
-/// [`Unchecked`] when the result cannot be checked at all: an unknown format version, an
-/// invalid scenario, or moving-threat tracks beyond [`MAX_TRACK_STEPS`].
-pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unchecked> {
-    if result.format_version != FORMAT_VERSION {
-        return Err(Unchecked::FormatVersion { found: result.format_version });
-    }
-    let mut v: Vec<Violation> = Vec::new();
-    let mut fail = |t: Option<f64>, rule: &'static str, message: String| v.push(Violation { t_s: t, rule, message });
-    let mut m = Measured::default();
+/// The first value no flight can have, if any: no samples, a non-finite number, a sample
+/// beyond the coordinate or mission-time limits, a non-finite segment. Refused before any work
+/// that grows with such values (densifying a chord to a sample at 1e7 km, or stepping moving
+/// threats to 1e9 s); the check stops at it.
+fn unphysical(result: &PlanResult) -> Option<Violation> {
+    let refuse = |t: Option<f64>, rule: &'static str, message: String| Some(Violation { t_s: t, rule, message });
     let samples = &result.samples;
     if samples.is_empty() {
-        fail(None, "samples", "the result has no samples".into());
-        return Ok(Report { violations: v, measured: m });
+        return refuse(None, "samples", "the result has no samples".into());
     }
     for (k, s) in samples.iter().enumerate() {
         if ![s.t_s, s.x_km, s.y_km, s.speed_kmh, s.heading_deg].iter().all(|x| x.is_finite()) {
-            fail(Some(s.t_s), "finite", format!("sample {k} holds a non-finite number"));
-            return Ok(Report { violations: v, measured: m });
+            return refuse(Some(s.t_s), "finite", format!("sample {k} holds a non-finite number"));
         }
     }
-    // values no flight can have, refused before any work that grows with them (densifying a
-    // chord to a sample at 1e7 km, or stepping moving threats to 1e9 s)
     for (k, s) in samples.iter().enumerate() {
         if s.x_km.abs() > MAX_COORDINATE_KM || s.y_km.abs() > MAX_COORDINATE_KM {
-            fail(
+            return refuse(
                 Some(s.t_s),
                 "range",
                 format!(
@@ -321,26 +311,30 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
                     s.x_km, s.y_km
                 ),
             );
-            return Ok(Report { violations: v, measured: m });
         }
         if !(-1e-6..=MAX_MISSION_S).contains(&s.t_s) {
-            fail(
+            return refuse(
                 Some(s.t_s),
                 "range",
                 format!("sample {k} at t = {:.3e} s lies outside [0, {MAX_MISSION_S}] s, the longest mission", s.t_s),
             );
-            return Ok(Report { violations: v, measured: m });
         }
     }
     for (k, g) in result.segments.iter().enumerate() {
         let all = [g.p0_km[0], g.p0_km[1], g.p1_km[0], g.p1_km[1], g.p2_km[0], g.p2_km[1], g.t0_s, g.t1_s];
         if !all.iter().all(|x| x.is_finite()) {
-            fail(Some(g.t0_s), "finite", format!("segment {k} holds a non-finite number"));
-            return Ok(Report { violations: v, measured: m });
+            return refuse(Some(g.t0_s), "finite", format!("segment {k} holds a non-finite number"));
         }
     }
+    None
+}
 
-    // start and arrival
+/// The start rules (time, position, speed of the first sample) and the arrival rules (the
+/// claim matches the last sample; nothing flown after entering the arrival circle), pushed
+/// onto `v`; whether the last sample is in the arrival circle. `result` has samples.
+fn start_and_arrival(scenario: &ScenarioFile, result: &PlanResult, v: &mut Vec<Violation>) -> bool {
+    let mut fail = |t: Option<f64>, rule: &'static str, message: String| v.push(Violation { t_s: t, rule, message });
+    let samples = &result.samples;
     let start = &scenario.start;
     let s0 = &samples[0];
     if s0.t_s.abs() > 1e-6 {
@@ -356,15 +350,15 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
     let g = &scenario.goal;
     let in_goal = |x: f64, y: f64| shapes::len(x - g.center_km[0], y - g.center_km[1]) <= g.radius_km + 1e-6;
     let last = &samples[samples.len() - 1];
-    m.arrived = in_goal(last.x_km, last.y_km);
-    if result.reached_goal && !m.arrived {
+    let arrived = in_goal(last.x_km, last.y_km);
+    if result.reached_goal && !arrived {
         fail(
             Some(last.t_s),
             "arrival",
             "claims to reach the goal but the last sample is outside the arrival circle".into(),
         );
     }
-    if !result.reached_goal && m.arrived {
+    if !result.reached_goal && arrived {
         fail(
             Some(last.t_s),
             "arrival",
@@ -377,136 +371,44 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
     if let Some(early) = samples[..samples.len() - 1].iter().find(|s| clearly_in_goal(s.x_km, s.y_km)) {
         fail(Some(early.t_s), "arrival", "the path continues after entering the arrival circle".into());
     }
+    arrived
+}
+
+/// The first sample outside the scenario's fence, with the message, if any.
+fn outside_fence(scenario: &ScenarioFile, result: &PlanResult) -> Option<(f64, String)> {
+    let area = shapes::fence_area(scenario.fence.as_ref()?)?;
+    result
+        .samples
+        .iter()
+        .find(|s| !area.contains(s.x_km, s.y_km))
+        .map(|s| (s.t_s, format!("({:.3}, {:.3}) km is outside the fence", s.x_km, s.y_km)))
+}
+
+/// Checks `result` against `scenario`.
+///
+/// # Errors
+/// [`Unchecked`] when the result cannot be checked at all: an unknown format version, an
+/// invalid scenario, or moving-threat tracks beyond [`MAX_TRACK_STEPS`].
+pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unchecked> {
+    if result.format_version != FORMAT_VERSION {
+        return Err(Unchecked::FormatVersion { found: result.format_version });
+    }
+    let mut v: Vec<Violation> = Vec::new();
+    let mut m = Measured::default();
+    if let Some(refused) = unphysical(result) {
+        v.push(refused);
+        return Ok(Report { violations: v, measured: m });
+    }
+    let samples = &result.samples;
+    let (s0, last) = (&samples[0], &samples[samples.len() - 1]);
+    m.arrived = start_and_arrival(scenario, result, &mut v);
+    let mut fail = |t: Option<f64>, rule: &'static str, message: String| v.push(Violation { t_s: t, rule, message });
 
     // kinematics from consecutive samples
+    let (arc_bound_km, chord_reach_km) = kinematics(scenario, result, &mut m, &mut fail);
     let vf = &scenario.vehicle;
-    let (vmin, vmax) = (vf.speed_kmh[0], vf.speed_kmh[1]);
     let (amin, amax) = (vf.accel_mps2[0], vf.accel_mps2[1]);
     let lat_max = crate::units::G_MPS2 * vf.max_bank_deg.to_radians().tan();
-    let mut speed_range = (f64::INFINITY, 0.0f64);
-    let mut accel_range = (0.0f64, 0.0f64);
-    let mut turn_ratio = 0.0f64;
-    let mut length_km = 0.0;
-    // what the limits allow between two samples, with the checker's slack
-    let profile = |v0_kmh: f64, v1_kmh: f64| Profile {
-        v0_kmh,
-        v1_kmh,
-        floor_kmh: (vmin - SPEED_SLACK_KMH).max(0.0),
-        ceiling_kmh: vmax + SPEED_SLACK_KMH,
-        accel_min_kmhps: (amin.min(0.0) - ACCEL_SLACK_MPS2) * 3.6,
-        accel_max_kmhps: (amax.max(0.0) + ACCEL_SLACK_MPS2) * 3.6,
-    };
-    // the most a chord may be shorter than the arc it stands for, summed: the claimed
-    // length must lie between the chords and this
-    let mut arc_bound_km = 0.0;
-    // the most each chord may cover, which bounds the exposure's densification too
-    let mut chord_reach_km: Vec<f64> = Vec::with_capacity(samples.len().saturating_sub(1));
-    let mut gap_reported = false;
-    for (k, s) in samples.iter().enumerate() {
-        speed_range = (speed_range.0.min(s.speed_kmh), speed_range.1.max(s.speed_kmh));
-        if s.speed_kmh < vmin - SPEED_SLACK_KMH || s.speed_kmh > vmax + SPEED_SLACK_KMH {
-            fail(
-                Some(s.t_s),
-                if s.speed_kmh > vmax { "speed_max" } else { "speed_min" },
-                format!("speed {:.2} km/h outside [{vmin}, {vmax}]", s.speed_kmh),
-            );
-        }
-        if k == 0 {
-            continue;
-        }
-        let p = &samples[k - 1];
-        let dt = s.t_s - p.t_s;
-        // along the path in three dimensions where the samples give their altitudes
-        let dz_km = match (p.altitude_m, s.altitude_m) {
-            (Some(a), Some(b)) if a.is_finite() && b.is_finite() => (b - a) / 1000.0,
-            _ => 0.0,
-        };
-        let step_km = shapes::len(s.x_km - p.x_km, s.y_km - p.y_km).hypot(dz_km);
-        if dt <= 0.0 {
-            fail(Some(s.t_s), "time", format!("sample {k} does not advance in time"));
-            chord_reach_km.push(0.0);
-            length_km += step_km;
-            arc_bound_km += step_km;
-            continue;
-        }
-        if dt > MAX_SAMPLE_GAP_S + 1e-9 && !gap_reported {
-            gap_reported = true;
-            fail(
-                Some(s.t_s),
-                "sample_gap",
-                format!(
-                    "{dt:.1} s since the last sample, more than the {MAX_SAMPLE_GAP_S} s between samples the checker can see through"
-                ),
-            );
-        }
-        length_km += step_km;
-        let (s_min_km, s_max_km, inv_v) = profile(p.speed_kmh, s.speed_kmh).integrals(dt);
-        // the flight between the samples is at most the highest speed profile, and at most
-        // the speed limit whatever the samples claim
-        let reach_km = s_max_km.max(0.0);
-        chord_reach_km.push((vmax + SPEED_SLACK_KMH) / 3600.0 * dt * 1.01 + 0.002);
-        if step_km > reach_km * 1.01 + 0.002 {
-            fail(
-                Some(s.t_s),
-                "jump",
-                format!("moved {step_km:.3} km in {dt:.2} s, more than {reach_km:.3} km at the speeds flown"),
-            );
-        }
-        // the heading turns by at most Θ over the interval: the chord is at least
-        // s_min·cos(Θ/2), and the arc at most chord / cos(Θ/2)
-        let theta = lat_max * (1.0 + TURN_SLACK_RATIO) * inv_v / 1000.0;
-        if theta < std::f64::consts::PI {
-            let c = (0.5 * theta).cos();
-            let least_km = s_min_km * c;
-            if step_km < least_km * 0.99 - 0.002 {
-                fail(
-                    Some(s.t_s),
-                    "progress",
-                    format!(
-                        "moved {step_km:.3} km in {dt:.2} s, less than the {least_km:.3} km the speeds flown and the bank limit allow"
-                    ),
-                );
-            }
-            arc_bound_km += (step_km / c).min(reach_km.max(step_km));
-        } else {
-            arc_bound_km += reach_km.max(step_km);
-        }
-        let a = (s.speed_kmh - p.speed_kmh) / 3.6 / dt;
-        accel_range = (accel_range.0.min(a), accel_range.1.max(a));
-        if a > amax + ACCEL_SLACK_MPS2 || a < amin - ACCEL_SLACK_MPS2 {
-            fail(Some(s.t_s), "accel_tangential", format!("speed changes at {a:.2} m/s², outside [{amin}, {amax}]"));
-        }
-        let mut dh = (s.heading_deg - p.heading_deg).to_radians();
-        dh = (dh + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-        let omega = dh.abs() / dt;
-        // The bank limit holds at every instant, ω ≤ g·tan φ / v, so the heading can change
-        // over the interval by at most g·tan φ·∫ dt / v. The speed between two samples is not
-        // known: it may dip below both (a turn at the bottom of a speed dip is the tightest),
-        // but no lower than the speed range and the tangential acceleration limits allow
-        // from either end. The mean of 1/v over that lowest profile makes the check one a
-        // flyable path never fails; the mean speed of the two samples made it fail U-turns
-        // flown at the bottom of the speed range.
-        let (v0, v1) = (p.speed_kmh / 3.6, s.speed_kmh / 3.6);
-        let v_floor = (vmin / 3.6).max(1e-3);
-        let lowest = |tau: f64| v_floor.max(v0 + amin.min(0.0) * tau).max(v1 - amax.max(0.0) * (dt - tau));
-        const STEPS: usize = 64;
-        let inv_v_mean = (0..STEPS).map(|j| 1.0 / lowest(dt * (j as f64 + 0.5) / STEPS as f64)).fold(0.0, |a, b| a + b)
-            / STEPS as f64;
-        let v_mps = 1.0 / inv_v_mean;
-        let ratio = omega * v_mps / lat_max;
-        turn_ratio = turn_ratio.max(ratio);
-        if ratio > 1.0 + TURN_SLACK_RATIO {
-            fail(
-                Some(s.t_s),
-                "turn_rate",
-                format!("turns at {:.4} rad/s, above the bank limit g·tan φ / v = {:.4} rad/s", omega, lat_max / v_mps),
-            );
-        }
-    }
-    m.speed_range_kmh = speed_range;
-    m.accel_range_mps2 = accel_range;
-    m.turn_ratio_max = turn_ratio;
-    m.length_km = length_km;
     let span_s = last.t_s - s0.t_s;
     if (result.metrics.flight_time_s - span_s).abs() > FLIGHT_TIME_TOL_S + 1e-9 * span_s.abs() {
         fail(
@@ -516,16 +418,8 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
         );
     }
 
-    // fence
-    if let Some(f) = &scenario.fence {
-        if let Some(area) = shapes::fence_area(f) {
-            for s in samples {
-                if !area.contains(s.x_km, s.y_km) {
-                    fail(Some(s.t_s), "fence", format!("({:.3}, {:.3}) km is outside the fence", s.x_km, s.y_km));
-                    break;
-                }
-            }
-        }
+    if let Some(out) = outside_fence(scenario, result) {
+        fail(Some(out.0), "fence", out.1);
     }
 
     // exposure and depth on the densified polyline, with the band the chords leave open
@@ -670,40 +564,200 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
         fail(None, "max_depth", format!("claims {:.3} km, samples give {:.3} km", c.max_depth, m.max_depth_km));
     }
 
-    // moving threats: their tracks regenerated step by step alongside the samples
-    let movers = scenario.threats.iter().filter(|t| matches!(t, ThreatFile::MovingCircle { .. })).count();
-    if movers > 0 {
-        match shapes::Walker::new(scenario, result) {
-            Ok(mut walker) => {
-                let duration_s = last.t_s.max(0.0);
-                let steps = movers as f64 * (duration_s / walker.dt_s() + samples.len() as f64);
-                if steps > MAX_TRACK_STEPS {
-                    return Err(Unchecked::TooMuchWork { threats: movers, duration_s, dt_s: walker.dt_s(), steps });
-                }
-                let threats = walker.threats.clone();
-                let mut min_sep = f64::INFINITY;
-                for s in samples {
-                    for ((id, radius_km), (cx, cy)) in threats.iter().zip(walker.at(s.t_s)) {
-                        let sep = shapes::len(s.x_km - cx, s.y_km - cy) - radius_km;
-                        min_sep = min_sep.min(sep);
-                        if sep < 0.0 {
-                            fail(Some(s.t_s), "collision", format!("{:.3} km inside moving threat {id}", -sep));
-                        }
-                    }
-                }
-                m.min_separation_km = Some(min_sep);
-                if let Some(claimed) = c.min_separation_km {
-                    // the result measures at every world step, the samples only every sample_s
-                    if claimed > min_sep + CLAIM_ABSOLUTE_KM {
-                        fail(None, "min_separation", format!("claims {claimed:.3} km, samples give {min_sep:.3} km"));
-                    }
-                }
+    m.min_separation_km = moving_threats(scenario, result, &mut fail)?;
+    joins(result, &mut fail);
+    Ok(Report { violations: v, measured: m })
+}
+
+/// The kinematic rules between consecutive samples: the speed band, time advancing, no gap
+/// the checker cannot see through, no jump beyond the speeds flown and no less progress than
+/// they and the bank limit allow, the tangential acceleration and the turn rate. Fills the
+/// measured ranges and length into `m`; returns the most the arcs between the samples may
+/// be longer than their chords, summed, and each chord's reach (which bounds the exposure's
+/// densification).
+fn kinematics(
+    scenario: &ScenarioFile,
+    result: &PlanResult,
+    m: &mut Measured,
+    fail: &mut impl FnMut(Option<f64>, &'static str, String),
+) -> (f64, Vec<f64>) {
+    let samples = &result.samples;
+    let vf = &scenario.vehicle;
+    let (vmin, vmax) = (vf.speed_kmh[0], vf.speed_kmh[1]);
+    let (amin, amax) = (vf.accel_mps2[0], vf.accel_mps2[1]);
+    let lat_max = crate::units::G_MPS2 * vf.max_bank_deg.to_radians().tan();
+    let mut speed_range = (f64::INFINITY, 0.0f64);
+    let mut accel_range = (0.0f64, 0.0f64);
+    let mut turn_ratio = 0.0f64;
+    let mut length_km = 0.0;
+    // what the limits allow between two samples, with the checker's slack
+    let profile = |v0_kmh: f64, v1_kmh: f64| Profile {
+        v0_kmh,
+        v1_kmh,
+        floor_kmh: (vmin - SPEED_SLACK_KMH).max(0.0),
+        ceiling_kmh: vmax + SPEED_SLACK_KMH,
+        accel_min_kmhps: (amin.min(0.0) - ACCEL_SLACK_MPS2) * 3.6,
+        accel_max_kmhps: (amax.max(0.0) + ACCEL_SLACK_MPS2) * 3.6,
+    };
+    // the most a chord may be shorter than the arc it stands for, summed: the claimed
+    // length must lie between the chords and this
+    let mut arc_bound_km = 0.0;
+    // the most each chord may cover, which bounds the exposure's densification too
+    let mut chord_reach_km: Vec<f64> = Vec::with_capacity(samples.len().saturating_sub(1));
+    let mut gap_reported = false;
+    for (k, s) in samples.iter().enumerate() {
+        speed_range = (speed_range.0.min(s.speed_kmh), speed_range.1.max(s.speed_kmh));
+        if s.speed_kmh < vmin - SPEED_SLACK_KMH || s.speed_kmh > vmax + SPEED_SLACK_KMH {
+            fail(
+                Some(s.t_s),
+                if s.speed_kmh > vmax { "speed_max" } else { "speed_min" },
+                format!("speed {:.2} km/h outside [{vmin}, {vmax}]", s.speed_kmh),
+            );
+        }
+        if k == 0 {
+            continue;
+        }
+        let p = &samples[k - 1];
+        let dt = s.t_s - p.t_s;
+        // along the path in three dimensions where the samples give their altitudes
+        let dz_km = match (p.altitude_m, s.altitude_m) {
+            (Some(a), Some(b)) if a.is_finite() && b.is_finite() => (b - a) / 1000.0,
+            _ => 0.0,
+        };
+        let step_km = shapes::len(s.x_km - p.x_km, s.y_km - p.y_km).hypot(dz_km);
+        if dt <= 0.0 {
+            fail(Some(s.t_s), "time", format!("sample {k} does not advance in time"));
+            chord_reach_km.push(0.0);
+            length_km += step_km;
+            arc_bound_km += step_km;
+            continue;
+        }
+        if dt > MAX_SAMPLE_GAP_S + 1e-9 && !gap_reported {
+            gap_reported = true;
+            fail(
+                Some(s.t_s),
+                "sample_gap",
+                format!(
+                    "{dt:.1} s since the last sample, more than the {MAX_SAMPLE_GAP_S} s between samples the checker can see through"
+                ),
+            );
+        }
+        length_km += step_km;
+        let (s_min_km, s_max_km, inv_v) = profile(p.speed_kmh, s.speed_kmh).integrals(dt);
+        // the flight between the samples is at most the highest speed profile, and at most
+        // the speed limit whatever the samples claim
+        let reach_km = s_max_km.max(0.0);
+        chord_reach_km.push((vmax + SPEED_SLACK_KMH) / 3600.0 * dt * 1.01 + 0.002);
+        if step_km > reach_km * 1.01 + 0.002 {
+            fail(
+                Some(s.t_s),
+                "jump",
+                format!("moved {step_km:.3} km in {dt:.2} s, more than {reach_km:.3} km at the speeds flown"),
+            );
+        }
+        // the heading turns by at most Θ over the interval: the chord is at least
+        // s_min·cos(Θ/2), and the arc at most chord / cos(Θ/2)
+        let theta = lat_max * (1.0 + TURN_SLACK_RATIO) * inv_v / 1000.0;
+        if theta < std::f64::consts::PI {
+            let c = (0.5 * theta).cos();
+            let least_km = s_min_km * c;
+            if step_km < least_km * 0.99 - 0.002 {
+                fail(
+                    Some(s.t_s),
+                    "progress",
+                    format!(
+                        "moved {step_km:.3} km in {dt:.2} s, less than the {least_km:.3} km the speeds flown and the bank limit allow"
+                    ),
+                );
             }
-            Err(shapes::TrackError::InvalidScenario(e)) => return Err(Unchecked::InvalidScenario(e)),
+            arc_bound_km += (step_km / c).min(reach_km.max(step_km));
+        } else {
+            arc_bound_km += reach_km.max(step_km);
+        }
+        let a = (s.speed_kmh - p.speed_kmh) / 3.6 / dt;
+        accel_range = (accel_range.0.min(a), accel_range.1.max(a));
+        if a > amax + ACCEL_SLACK_MPS2 || a < amin - ACCEL_SLACK_MPS2 {
+            fail(Some(s.t_s), "accel_tangential", format!("speed changes at {a:.2} m/s², outside [{amin}, {amax}]"));
+        }
+        let mut dh = (s.heading_deg - p.heading_deg).to_radians();
+        dh = (dh + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        let omega = dh.abs() / dt;
+        // The bank limit holds at every instant, ω ≤ g·tan φ / v, so the heading can change
+        // over the interval by at most g·tan φ·∫ dt / v. The speed between two samples is not
+        // known: it may dip below both (a turn at the bottom of a speed dip is the tightest),
+        // but no lower than the speed range and the tangential acceleration limits allow
+        // from either end. The mean of 1/v over that lowest profile makes the check one a
+        // flyable path never fails; the mean speed of the two samples made it fail U-turns
+        // flown at the bottom of the speed range.
+        let (v0, v1) = (p.speed_kmh / 3.6, s.speed_kmh / 3.6);
+        let v_floor = (vmin / 3.6).max(1e-3);
+        let lowest = |tau: f64| v_floor.max(v0 + amin.min(0.0) * tau).max(v1 - amax.max(0.0) * (dt - tau));
+        const STEPS: usize = 64;
+        let inv_v_mean = (0..STEPS).map(|j| 1.0 / lowest(dt * (j as f64 + 0.5) / STEPS as f64)).fold(0.0, |a, b| a + b)
+            / STEPS as f64;
+        let v_mps = 1.0 / inv_v_mean;
+        let ratio = omega * v_mps / lat_max;
+        turn_ratio = turn_ratio.max(ratio);
+        if ratio > 1.0 + TURN_SLACK_RATIO {
+            fail(
+                Some(s.t_s),
+                "turn_rate",
+                format!("turns at {:.4} rad/s, above the bank limit g·tan φ / v = {:.4} rad/s", omega, lat_max / v_mps),
+            );
         }
     }
+    m.speed_range_kmh = speed_range;
+    m.accel_range_mps2 = accel_range;
+    m.turn_ratio_max = turn_ratio;
+    m.length_km = length_km;
+    (arc_bound_km, chord_reach_km)
+}
 
-    // C1 of the segments, when given
+/// The moving-threat rules: their tracks regenerated step by step alongside the samples, no
+/// sample inside one, and the claimed closest approach no closer than the samples give;
+/// the least separation measured, if the scenario has moving threats.
+fn moving_threats(
+    scenario: &ScenarioFile,
+    result: &PlanResult,
+    fail: &mut impl FnMut(Option<f64>, &'static str, String),
+) -> Result<Option<f64>, Unchecked> {
+    let samples = &result.samples;
+    let movers = scenario.threats.iter().filter(|t| matches!(t, ThreatFile::MovingCircle { .. })).count();
+    if movers == 0 {
+        return Ok(None);
+    }
+    let mut walker = match shapes::Walker::new(scenario, result) {
+        Ok(w) => w,
+        Err(shapes::TrackError::InvalidScenario(e)) => return Err(Unchecked::InvalidScenario(e)),
+    };
+    let duration_s = samples.last().map_or(0.0, |s| s.t_s).max(0.0);
+    let steps = movers as f64 * (duration_s / walker.dt_s() + samples.len() as f64);
+    if steps > MAX_TRACK_STEPS {
+        return Err(Unchecked::TooMuchWork { threats: movers, duration_s, dt_s: walker.dt_s(), steps });
+    }
+    let threats = walker.threats.clone();
+    let mut min_sep = f64::INFINITY;
+    for s in samples {
+        for ((id, radius_km), (cx, cy)) in threats.iter().zip(walker.at(s.t_s)) {
+            let sep = shapes::len(s.x_km - cx, s.y_km - cy) - radius_km;
+            min_sep = min_sep.min(sep);
+            if sep < 0.0 {
+                fail(Some(s.t_s), "collision", format!("{:.3} km inside moving threat {id}", -sep));
+            }
+        }
+    }
+    if let Some(claimed) = result.metrics.min_separation_km {
+        // the result measures at every world step, the samples only every sample_s
+        if claimed > min_sep + CLAIM_ABSOLUTE_KM {
+            fail(None, "min_separation", format!("claims {claimed:.3} km, samples give {min_sep:.3} km"));
+        }
+    }
+    Ok(Some(min_sep))
+}
+
+/// The C1 rule of the segments, when the result gives them: no gap, no velocity jump, no
+/// time gap at any join.
+fn joins(result: &PlanResult, fail: &mut impl FnMut(Option<f64>, &'static str, String)) {
     for (k, w) in result.segments.windows(2).enumerate() {
         let (a, b) = (&w[0], &w[1]);
         let gap = shapes::len(a.p2_km[0] - b.p0_km[0], a.p2_km[1] - b.p0_km[1]);
@@ -718,7 +772,6 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
             );
         }
     }
-    Ok(Report { violations: v, measured: m })
 }
 
 #[cfg(test)]
