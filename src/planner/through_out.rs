@@ -348,6 +348,39 @@ impl<'a> ThroughOut<'a> {
         self.notes.clone()
     }
 
+    /// A horizon's segment time: nominal, or longer while a moving threat's closest approach
+    /// lies beyond the nominal horizon, so that the horizon sees the encounter and can dodge
+    /// early and gently instead of late and hard.
+    fn segment_time_s(&self, state: &VehicleState, known: &[MovingState]) -> f64 {
+        let p = &self.scenario.planner;
+        let n = p.horizon_segments;
+        let mut t_nom = p.segment_time_s;
+        for m in known {
+            let r = m.radius_m + p.safety_margin_m;
+            let (t_cpa, d_cpa) = closest_approach(state.position_m, state.velocity_mps, m.position_m, m.velocity_mps);
+            if d_cpa < r + CLEARANCE_GROWTH_CAP_M + 2_000.0 {
+                let need = (t_cpa + 0.5 * p.segment_time_s) / n as f64;
+                t_nom = t_nom.max(need.min(MAX_TIME_STRETCH * p.segment_time_s));
+            }
+        }
+        t_nom
+    }
+
+    /// Progress along the global route from `state`, for a horizon whose segments are `len`
+    /// long; a new route when the UAV is far off it.
+    fn follow_route(&mut self, state: &VehicleState, len: f64) {
+        let p0 = state.position_m;
+        if let Some(g) = &self.guidance {
+            let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
+            let off = g.route.point_at(s_now).distance(p0);
+            if off > (2.0 * len).max(3_000.0) {
+                self.reroute(p0, state.altitude_m);
+            } else {
+                self.progress_s = self.progress_s.max(s_now);
+            }
+        }
+    }
+
     fn route_problem(&self, from: Vec2) -> RouteProblem<'_> {
         RouteProblem::for_scenario(self.scenario, &self.field, self.scenario.planner.exposure_weight, from)
     }
@@ -554,30 +587,9 @@ impl Pilot for ThroughOut<'_> {
         let n = p.horizon_segments;
         let l = s.vehicle;
         let p0 = state.position_m;
-        // Segment time: nominal, or longer while a moving threat's closest approach lies beyond
-        // the nominal horizon, so that the horizon sees the encounter and can dodge early and
-        // gently instead of late and hard.
-        let mut t_nom = p.segment_time_s;
-        for m in known {
-            let r = m.radius_m + p.safety_margin_m;
-            let (t_cpa, d_cpa) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
-            if d_cpa < r + CLEARANCE_GROWTH_CAP_M + 2_000.0 {
-                let need = (t_cpa + 0.5 * p.segment_time_s) / n as f64;
-                t_nom = t_nom.max(need.min(MAX_TIME_STRETCH * p.segment_time_s));
-            }
-        }
+        let t_nom = self.segment_time_s(&state, known);
         let len = p.cruise_speed_mps * t_nom;
-
-        // progress along the route; reroute when far off it
-        if let Some(g) = &self.guidance {
-            let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
-            let off = g.route.point_at(s_now).distance(p0);
-            if off > (2.0 * len).max(3_000.0) {
-                self.reroute(p0, state.altitude_m);
-            } else {
-                self.progress_s = self.progress_s.max(s_now);
-            }
-        }
+        self.follow_route(&state, len);
         let frame = ChainFrame {
             p0_m: p0,
             v0_mps: state.velocity_mps,
