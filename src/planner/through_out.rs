@@ -268,6 +268,18 @@ fn local_cost(field: &ThreatField, scenario: &Scenario, region: Aabb) -> ChordCo
     )
 }
 
+/// The shape of one horizon's chain, shared by its start generators.
+struct HorizonShape<'a> {
+    /// The chain's encoding frame.
+    frame: &'a ChainFrame,
+    /// Nominal segment time, s.
+    t_nom: f64,
+    /// Nominal segment length, m.
+    len: f64,
+    /// Least and largest segment durations, s.
+    dur_bounds: (f64, f64),
+}
+
 /// The Through-out planner as a closed-loop pilot.
 #[derive(Debug)]
 pub struct ThroughOut<'a> {
@@ -346,6 +358,137 @@ impl<'a> ThroughOut<'a> {
     #[must_use]
     pub fn notes(&self) -> Vec<String> {
         self.notes.clone()
+    }
+
+    /// The previous plan as a start, minus the sliver of its first segment left before the
+    /// next tick; a tracked route is sampled at nominal segment times instead: its legs run
+    /// for tens of minutes, and clamping their durations would leave ends tens of kilometres
+    /// beyond what the durations can fly.
+    fn previous_start(
+        &self,
+        h: &HorizonShape<'_>,
+        state: &VehicleState,
+        t_s: f64,
+        previous: &[TimedBezier],
+    ) -> Option<Vec<f64>> {
+        let n = h.frame.segments;
+        let (t_nom, dur_bounds, p0) = (h.t_nom, h.dur_bounds, state.position_m);
+        let kept: Vec<&TimedBezier> = previous.iter().filter(|sg| sg.duration_s >= dur_bounds.0).take(n).collect();
+        if self.tracked_last && !previous.is_empty() {
+            let ends = positions_along(previous, t_s, t_nom, n);
+            return Some(h.frame.encode(&ends, &vec![t_nom; n]));
+        }
+        if kept.is_empty() {
+            return None;
+        }
+        let mut ends: Vec<Vec2> = kept.iter().map(|sg| sg.curve.p2).collect();
+        let mut durs: Vec<f64> = kept.iter().map(|sg| sg.duration_s.clamp(dur_bounds.0, dur_bounds.1)).collect();
+        while ends.len() < n {
+            let last = *ends.last().unwrap_or(&p0);
+            let v = kept.last().map_or(state.velocity_mps, |sg| sg.velocity(1.0));
+            // straight on for a nominal segment, or, where that would enter a threat (the
+            // plan parked at a corner it has yet to turn), for a short stretch: a start deep
+            // inside a threat to evade costs SQP dozens of evaluations to leave it
+            let blocked = self.field.inside_length_m(last, last + t_nom * v) > 0.0;
+            let ext = if blocked { (BLOCKED_EXTENSION * t_nom).max(dur_bounds.0) } else { t_nom };
+            ends.push(last + ext * v);
+            durs.push(ext);
+        }
+        Some(h.frame.encode(&ends, &durs))
+    }
+
+    /// Starts along the global route from `s_now` (the route's position at the UAV): the
+    /// route ahead at nominal segments, and the rest of the route into the arrival circle
+    /// when it is within reach (the chain spread evenly over it ends where the route enters
+    /// the circle).
+    fn route_starts(&self, h: &HorizonShape<'_>, s_now: Option<f64>) -> Vec<Vec<f64>> {
+        let (Some(g), Some(s_now)) = (&self.guidance, s_now) else { return Vec::new() };
+        let n = h.frame.segments;
+        let cruise = self.scenario.planner.cruise_speed_mps;
+        let mut out = Vec::new();
+        let ends: Vec<Vec2> = (1..=n).map(|k| g.route.point_at(s_now + k as f64 * h.len)).collect();
+        out.push(h.frame.encode(&ends, &vec![h.t_nom; n]));
+        let rest = g.route.length_m - s_now;
+        if rest > 0.0 && rest <= n as f64 * h.dur_bounds.1 * cruise {
+            let step = rest / n as f64;
+            let ends: Vec<Vec2> = (1..=n).map(|k| g.route.point_at(s_now + k as f64 * step)).collect();
+            let dur = (step / cruise).clamp(h.dur_bounds.0, h.dur_bounds.1);
+            out.push(h.frame.encode(&ends, &vec![dur; n]));
+        }
+        out
+    }
+
+    /// Flyable turns toward the route ahead (or the goal), and 30° either side of it: the
+    /// previous plan can sit in a local optimum that heads the wrong way.
+    fn turn_starts(&self, h: &HorizonShape<'_>, state: &VehicleState, s_now: Option<f64>) -> Vec<Vec<f64>> {
+        let p0 = state.position_m;
+        let aim = match (&self.guidance, s_now) {
+            (Some(g), Some(s_now)) => g.route.point_at(s_now + 1.5 * h.len),
+            _ => self.scenario.goal.center_m,
+        };
+        let v0 = state.velocity_mps;
+        let to = aim - p0;
+        let delta = v0.perp_dot(to).atan2(v0.dot(to));
+        if delta.abs() <= 0.2 || to.length() <= 1.0 {
+            return Vec::new();
+        }
+        let radius = 1.2 * self.scenario.vehicle.min_turn_radius_m(state.speed_mps());
+        [0.0f64, 0.52, -0.52]
+            .into_iter()
+            .map(|extra| {
+                let (ends, durs) = turn_start(*state, delta + extra, radius, h.t_nom, h.frame.segments);
+                h.frame.encode(&ends, &durs)
+            })
+            .collect()
+    }
+
+    /// Dodging starts: pass each threat on a collision course on either side, the soonest
+    /// few; with the shortest horizon that then reaches past the earliest such closest
+    /// approach.
+    fn dodge_starts(
+        &self,
+        h: &HorizonShape<'_>,
+        state: &VehicleState,
+        s_now: Option<f64>,
+        known: &[MovingState],
+    ) -> (Vec<Vec<f64>>, Option<f64>) {
+        let p = &self.scenario.planner;
+        let n = h.frame.segments;
+        let (t_nom, len, p0) = (h.t_nom, h.len, state.position_m);
+        let mut out = Vec::new();
+        let mut min_total_s: Option<f64> = None;
+        let mut on_course: Vec<(f64, &MovingState)> = known
+            .iter()
+            .filter_map(|m| {
+                let r = m.radius_m + p.safety_margin_m + CLEARANCE_GROWTH_CAP_M;
+                let (t_cpa, d_cpa) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
+                let horizon = n as f64 * t_nom;
+                (d_cpa < r && t_cpa > 0.0 && t_cpa <= horizon).then_some((t_cpa, m))
+            })
+            .collect();
+        if on_course.len() > MAX_DODGED {
+            on_course.sort_by(|a, b| a.0.total_cmp(&b.0));
+            on_course.truncate(MAX_DODGED);
+        }
+        for m in on_course.into_iter().map(|(_, m)| m) {
+            let r = m.radius_m + p.safety_margin_m + CLEARANCE_GROWTH_CAP_M;
+            let (t_cpa, _) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
+            let v_rel = state.velocity_mps - m.velocity_mps;
+            let side = v_rel.perp().normalize_or_zero();
+            let threat_then = m.predict(t_cpa);
+            let after = match (&self.guidance, s_now) {
+                (Some(g), Some(s_now)) => g.route.point_at(s_now + (t_cpa / t_nom + 1.5) * len),
+                _ => p0 + (t_cpa + t_nom) * state.velocity_mps,
+            };
+            for sign in [1.0, -1.0] {
+                let dodge = threat_then + sign * (r + 1_000.0) * side;
+                let ends = along_polyline(&[p0, dodge, after], len, n);
+                out.push(h.frame.encode(&ends, &vec![t_nom; n]));
+            }
+            let need = (t_cpa + 60.0).min(0.9 * n as f64 * h.dur_bounds.1);
+            min_total_s = Some(min_total_s.map_or(need, |t: f64| t.min(need)));
+        }
+        (out, min_total_s)
     }
 
     /// A horizon's segment time: nominal, or longer while a moving threat's closest approach
@@ -601,112 +744,16 @@ impl Pilot for ThroughOut<'_> {
         };
         let dur_bounds = ((0.05 * t_nom).max(5.0), 2.0 * t_nom);
 
-        // starts: the previous plan, the route ahead, straight on
+        // starts: the previous plan, the route ahead, turns toward it, dodges, straight on;
+        // the route's position at the UAV is found once for all of them
+        let h = HorizonShape { frame: &frame, t_nom, len, dur_bounds };
+        let s_now = self.guidance.as_ref().map(|g| g.route.project(p0, (self.progress_s - len).max(0.0)));
         let mut starts: Vec<Vec<f64>> = Vec::new();
-        let route_start = self.guidance.as_ref().map(|g| {
-            let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
-            let ends: Vec<Vec2> = (1..=n).map(|k| g.route.point_at(s_now + k as f64 * len)).collect();
-            ends
-        });
-        // the previous plan, minus the sliver of its first segment left before the next tick;
-        // a tracked route is sampled at nominal segment times instead: its legs run for tens
-        // of minutes, and clamping their durations would leave ends tens of kilometres beyond
-        // what the durations can fly
-        let kept: Vec<&TimedBezier> = previous.iter().filter(|sg| sg.duration_s >= dur_bounds.0).take(n).collect();
-        if self.tracked_last && !previous.is_empty() {
-            let ends = positions_along(previous, t_s, t_nom, n);
-            starts.push(frame.encode(&ends, &vec![t_nom; n]));
-        } else if !kept.is_empty() {
-            let mut ends: Vec<Vec2> = kept.iter().map(|sg| sg.curve.p2).collect();
-            let mut durs: Vec<f64> = kept.iter().map(|sg| sg.duration_s.clamp(dur_bounds.0, dur_bounds.1)).collect();
-            while ends.len() < n {
-                let last = *ends.last().unwrap_or(&p0);
-                let v = kept.last().map_or(state.velocity_mps, |sg| sg.velocity(1.0));
-                // straight on for a nominal segment, or, where that would enter a threat (the
-                // plan parked at a corner it has yet to turn), for a short stretch: a start deep
-                // inside a threat to evade costs SQP dozens of evaluations to leave it
-                let blocked = self.field.inside_length_m(last, last + t_nom * v) > 0.0;
-                let ext = if blocked { (BLOCKED_EXTENSION * t_nom).max(dur_bounds.0) } else { t_nom };
-                ends.push(last + ext * v);
-                durs.push(ext);
-            }
-            starts.push(frame.encode(&ends, &durs));
-        }
-        if let Some(ends) = &route_start {
-            starts.push(frame.encode(ends, &vec![t_nom; n]));
-        }
-        // the rest of the route into the arrival circle, when it is within reach: the chain
-        // spread evenly over it ends where the route enters the circle
-        if let Some(g) = &self.guidance {
-            let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
-            let rest = g.route.length_m - s_now;
-            if rest > 0.0 && rest <= n as f64 * dur_bounds.1 * p.cruise_speed_mps {
-                let step = rest / n as f64;
-                let ends: Vec<Vec2> = (1..=n).map(|k| g.route.point_at(s_now + k as f64 * step)).collect();
-                let dur = (step / p.cruise_speed_mps).clamp(dur_bounds.0, dur_bounds.1);
-                starts.push(frame.encode(&ends, &vec![dur; n]));
-            }
-        }
-        // flyable turns toward the route ahead (or the goal), and 30° either side of it: the
-        // previous plan can sit in a local optimum that heads the wrong way
-        {
-            let aim = self
-                .guidance
-                .as_ref()
-                .map(|g| {
-                    let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
-                    g.route.point_at(s_now + 1.5 * len)
-                })
-                .unwrap_or(s.goal.center_m);
-            let v0 = state.velocity_mps;
-            let to = aim - p0;
-            let delta = v0.perp_dot(to).atan2(v0.dot(to));
-            if delta.abs() > 0.2 && to.length() > 1.0 {
-                let radius = 1.2 * l.min_turn_radius_m(state.speed_mps());
-                for extra in [0.0f64, 0.52, -0.52] {
-                    let (ends, durs) = turn_start(state, delta + extra, radius, t_nom, n);
-                    starts.push(frame.encode(&ends, &durs));
-                }
-            }
-        }
-        // dodging starts: pass each threat on a collision course on either side, the
-        // soonest few; the horizon must then reach past the earliest such closest approach
-        let mut min_total_s: Option<f64> = None;
-        let mut on_course: Vec<(f64, &MovingState)> = known
-            .iter()
-            .filter_map(|m| {
-                let r = m.radius_m + p.safety_margin_m + CLEARANCE_GROWTH_CAP_M;
-                let (t_cpa, d_cpa) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
-                let horizon = n as f64 * t_nom;
-                (d_cpa < r && t_cpa > 0.0 && t_cpa <= horizon).then_some((t_cpa, m))
-            })
-            .collect();
-        if on_course.len() > MAX_DODGED {
-            on_course.sort_by(|a, b| a.0.total_cmp(&b.0));
-            on_course.truncate(MAX_DODGED);
-        }
-        for m in on_course.into_iter().map(|(_, m)| m) {
-            let r = m.radius_m + p.safety_margin_m + CLEARANCE_GROWTH_CAP_M;
-            let (t_cpa, _) = closest_approach(p0, state.velocity_mps, m.position_m, m.velocity_mps);
-            let v_rel = state.velocity_mps - m.velocity_mps;
-            let side = v_rel.perp().normalize_or_zero();
-            let threat_then = m.predict(t_cpa);
-            let after = self
-                .guidance
-                .as_ref()
-                .map(|g| {
-                    let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
-                    g.route.point_at(s_now + (t_cpa / t_nom + 1.5) * len)
-                })
-                .unwrap_or(p0 + (t_cpa + t_nom) * state.velocity_mps);
-            for sign in [1.0, -1.0] {
-                let dodge = threat_then + sign * (r + 1_000.0) * side;
-                let ends = along_polyline(&[p0, dodge, after], len, n);
-                starts.push(frame.encode(&ends, &vec![t_nom; n]));
-            }
-            let need = (t_cpa + 60.0).min(0.9 * n as f64 * dur_bounds.1);
-            min_total_s = Some(min_total_s.map_or(need, |t: f64| t.min(need)));
-        }
+        starts.extend(self.previous_start(&h, &state, t_s, previous));
+        starts.extend(self.route_starts(&h, s_now));
+        starts.extend(self.turn_starts(&h, &state, s_now));
+        let (dodges, min_total_s) = self.dodge_starts(&h, &state, s_now, known);
+        starts.extend(dodges);
         let straight: Vec<Vec2> = (1..=n).map(|k| p0 + (k as f64 * t_nom) * state.velocity_mps).collect();
         let fallback = frame.encode(&straight, &vec![t_nom; n]);
         // straight on is always the last start: it meets the vehicle limits, so a solve from
