@@ -78,6 +78,16 @@ fn crossing_y_m(p: &Plan, x_m: f64) -> Option<f64> {
     pts.windows(2).find(|w| (w[0].0.x - x_m) * (w[1].0.x - x_m) <= 0.0).map(|w| w[0].0.y)
 }
 
+/// Writes a synthetic DEM of `height` (m, over the plane of a scenario whose origin is 46.5° N
+/// 9° E) on a 200 m grid over `region` as the GeoTIFF `dir/file`.
+fn write_dem(dir: &std::path::Path, file: &str, region: &uavplan::geometry::Aabb, height: impl Fn(Vec2) -> f64) {
+    let origin = uavplan::geo::GeoPoint::new(46.5, 9.0);
+    let frame = uavplan::geo::LocalFrame::new(origin, uavplan::geo::OriginSource::Scenario);
+    let dem = uavplan::terrain::synth::dem_from_fn(&frame, region, 200.0, height);
+    let out = std::fs::File::create(dir.join(file)).expect("create the DEM");
+    dem.write_geotiff(std::io::BufWriter::new(out), false).expect("write the DEM");
+}
+
 #[test]
 fn a_ridge_above_the_ceiling_forces_the_pass() {
     // ridge-pass: a north-south ridge at x = 30 km, 2600 m high (ceiling 2200 m), with a
@@ -251,12 +261,8 @@ fn a_valley_hides_the_route_from_the_radar_on_the_hill() {
 
 #[test]
 fn plans_over_random_terrain_keep_their_clearance_and_vertical_limits() {
-    use uavplan::geo::GeoPoint;
     use uavplan::geometry::Aabb;
-    use uavplan::terrain::synth::dem_from_fn;
     let dir = tempfile::tempdir().expect("temp dir");
-    let origin = GeoPoint::new(46.5, 9.0);
-    let frame = uavplan::geo::LocalFrame::new(origin, uavplan::geo::OriginSource::Scenario);
     for seed in 0..5_u32 {
         // hills of random height and place over rolling ground: some steep, some higher
         // than a straight climb from the start can clear
@@ -279,10 +285,8 @@ fn plans_over_random_terrain_keep_their_clearance_and_vertical_limits() {
                     .sum::<f64>()
         };
         let region = Aabb::from_corners(Vec2::new(-10_000.0, -25_000.0), Vec2::new(72_000.0, 25_000.0));
-        let dem = dem_from_fn(&frame, &region, 200.0, height);
         let file = format!("dem-{seed}.tif");
-        let out = std::fs::File::create(dir.path().join(&file)).expect("create the DEM");
-        dem.write_geotiff(std::io::BufWriter::new(out), false).expect("write the DEM");
+        write_dem(dir.path(), &file, &region, height);
         let text = format!(
             r#"{{"name": "hills-{seed}", "origin": {{"lat_deg": 46.5, "lon_deg": 9.0}},
             "terrain": {{"file": "{file}"}},
@@ -314,21 +318,16 @@ fn plans_over_random_terrain_keep_their_clearance_and_vertical_limits() {
 
 #[test]
 fn a_default_start_over_rising_ground_keeps_its_clearance() {
-    use uavplan::geo::GeoPoint;
     use uavplan::geometry::Aabb;
-    use uavplan::terrain::synth::dem_from_fn;
     let dir = tempfile::tempdir().expect("temp dir");
-    let frame = uavplan::geo::LocalFrame::new(GeoPoint::new(46.5, 9.0), uavplan::geo::OriginSource::Scenario);
     for (k, grade) in [0.01, 0.02, 0.04, 0.06].into_iter().enumerate() {
         // ground rising eastwards from the start, levelling off at 20 km; the start's
         // altitude is left to its default: the clearance above the highest ground within
         // 2 km of the start
         let height = move |p: Vec2| 400.0 + grade * p.x.clamp(0.0, 20_000.0);
         let region = Aabb::from_corners(Vec2::new(-10_000.0, -15_000.0), Vec2::new(50_000.0, 15_000.0));
-        let dem = dem_from_fn(&frame, &region, 200.0, height);
         let file = format!("slope-{k}.tif");
-        let out = std::fs::File::create(dir.path().join(&file)).expect("create the DEM");
-        dem.write_geotiff(std::io::BufWriter::new(out), false).expect("write the DEM");
+        write_dem(dir.path(), &file, &region, height);
         let text = format!(
             r#"{{"name": "slope-{k}", "origin": {{"lat_deg": 46.5, "lon_deg": 9.0}},
             "terrain": {{"file": "{file}"}},
@@ -351,18 +350,13 @@ fn a_default_start_over_rising_ground_keeps_its_clearance() {
 
 #[test]
 fn through_out_stops_before_a_wall_it_cannot_climb_over_and_never_flies_into_it() {
-    use uavplan::geo::GeoPoint;
     use uavplan::geometry::Aabb;
-    use uavplan::terrain::synth::dem_from_fn;
     let dir = tempfile::tempdir().expect("temp dir");
-    let frame = uavplan::geo::LocalFrame::new(GeoPoint::new(46.5, 9.0), uavplan::geo::OriginSource::Scenario);
     // a wall across the whole map at x = 25 km, 2800 m high, with the ceiling at 2500 m: no
     // altitude clears it and there is no way round
     let height = |p: Vec2| 300.0 + 2_500.0 * (-((p.x - 25_000.0) / 2_000.0).powi(2)).exp();
     let region = Aabb::from_corners(Vec2::new(-10_000.0, -30_000.0), Vec2::new(60_000.0, 30_000.0));
-    let dem = dem_from_fn(&frame, &region, 200.0, height);
-    let out = std::fs::File::create(dir.path().join("wall.tif")).expect("create the DEM");
-    dem.write_geotiff(std::io::BufWriter::new(out), false).expect("write the DEM");
+    write_dem(dir.path(), "wall.tif", &region, height);
     let text = r#"{"name": "wall", "origin": {"lat_deg": 46.5, "lon_deg": 9.0},
         "terrain": {"file": "wall.tif"},
         "area": {"min_km": [-5, -25], "max_km": [55, 25]},
