@@ -156,8 +156,33 @@ impl Airspace {
         if !(q.x >= -0.5 && q.y >= -0.5 && q.x <= nx as f64 - 0.5 && q.y <= ny as f64 - 0.5) {
             return f64::INFINITY;
         }
-        let (i, j) = ((q.x.round() as usize).min(nx - 1), (q.y.round() as usize).min(ny - 1));
+        let (i, j) = (nearest_node(q.x, nx), nearest_node(q.y, ny));
         g.at(i, j)
+    }
+
+    /// The mean of [`Airspace::best_coverage`] over `n` points of `a`–`b`, each at the middle
+    /// of its stretch (`+∞` if any is): the grid's coordinates are found once for the
+    /// segment, not once a point, since a route search prices tens of thousands of edges.
+    #[must_use]
+    pub fn mean_best_coverage(&self, a: Vec2, b: Vec2, n: usize) -> f64 {
+        let g = &self.coverage;
+        let (nx, ny) = g.dimensions();
+        let (qa, qb) = ((a - g.node_m(0, 0)) / g.step_m(), (b - g.node_m(0, 0)) / g.step_m());
+        let n = n.max(1);
+        let mut sum = 0.0;
+        for k in 0..n {
+            let q = qa.lerp(qb, (k as f64 + 0.5) / n as f64);
+            if !(q.x >= -0.5 && q.y >= -0.5 && q.x <= nx as f64 - 0.5 && q.y <= ny as f64 - 0.5) {
+                return f64::INFINITY;
+            }
+            let (i, j) = (nearest_node(q.x, nx), nearest_node(q.y, ny));
+            let c = g.at(i, j);
+            if !c.is_finite() {
+                return f64::INFINITY;
+            }
+            sum += c;
+        }
+        sum / n as f64
     }
 
     /// The altitudes `[lo, hi]` covered by each volume over `p`, clipped to `[z_lo, z_hi]`.
@@ -245,6 +270,13 @@ impl Airspace {
     }
 }
 
+/// The nearest of `n` nodes to the grid coordinate `q` (at least −0.5): `f64::round` is a
+/// software routine on the baseline x86-64 target and a route search calls this millions of
+/// times, while truncating `q + 0.5 ≥ 0` is one instruction.
+fn nearest_node(q: f64, n: usize) -> usize {
+    ((q + 0.5) as usize).min(n - 1)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -294,5 +326,42 @@ mod tests {
         )
         .expect("no terrain");
         assert_eq!(low_ceiling_vehicle.best_coverage(Vec2::ZERO), 1.0);
+    }
+
+    #[test]
+    fn mean_best_coverage_is_the_mean_of_the_points_it_reads() {
+        let a = Airspace::new(
+            vec![
+                (0, Volume::column(Shape::Circle(Circle::new(Vec2::new(-6_000.0, 2_000.0), 5_000.0)))),
+                (1, Volume::column(Shape::Circle(Circle::new(Vec2::new(4_000.0, -3_000.0), 6_000.0)))),
+                (2, Volume::column(Shape::Circle(Circle::new(Vec2::new(3_000.0, -1_000.0), 3_000.0)))),
+            ],
+            None,
+            &region(),
+            &region(),
+            100.0,
+            4_000.0,
+        )
+        .expect("no terrain");
+        let mut rng = 11u64;
+        let mut next = || {
+            rng = rng.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut nonzero = 0;
+        for _ in 0..300 {
+            let mut point = || Vec2::new(-19_000.0 + 38_000.0 * next(), -19_000.0 + 38_000.0 * next());
+            let (p, q) = (point(), point());
+            let n = 1 + (p.distance(q) / 300.0) as usize;
+            let direct: f64 =
+                (0..n).map(|k| a.best_coverage(p.lerp(q, (k as f64 + 0.5) / n as f64))).sum::<f64>() / n as f64;
+            let mean = a.mean_best_coverage(p, q, n);
+            // the grid's nearest node can differ where a point lies halfway between two
+            assert!((mean - direct).abs() <= 2.0 / n as f64 + 1e-12, "{p}–{q}: {mean} against {direct}");
+            nonzero += usize::from(direct > 0.0);
+        }
+        assert!(nonzero > 50, "too few segments over the threats: {nonzero}");
+        // beyond the grid: unknown
+        assert!(a.mean_best_coverage(Vec2::ZERO, Vec2::new(90_000.0, 0.0), 40).is_infinite());
     }
 }

@@ -267,9 +267,12 @@ mod vertical {
     use crate::threat::Volume;
     use std::sync::Arc;
 
+    /// Rolling hills and, across the chains' way, a knife-edge ridge 400 m wide at its
+    /// foot: samples far enough apart straddle it.
     fn hills(p: Vec2) -> f64 {
         let (x, y) = (p.x / 1000.0, p.y / 1000.0);
-        300.0 + 180.0 * (0.35 * x).sin() * (0.28 * y + 0.4).cos() + 90.0 * (0.9 * x - 0.6 * y).sin()
+        let ridge = 1000.0 * (1.0 - ((x + y - 14.0).abs() / 0.2 / std::f64::consts::SQRT_2)).max(0.0);
+        300.0 + 180.0 * (0.35 * x).sin() * (0.28 * y + 0.4).cos() + 90.0 * (0.9 * x - 0.6 * y).sin() + ridge
     }
 
     fn airspace() -> Arc<Airspace> {
@@ -298,8 +301,8 @@ mod vertical {
             ceiling_m: 1_000.0,
         };
         let cost = VolumeCost::new(a.volumes().iter().map(|(_, v)| v.clone()).collect(), 10.0, s.cost.goal());
-        let (tmax, vmax) = (s.settings.duration_bounds_s.1, s.limits.speed_max_mps);
         s.keep_out.clear();
+        let (tmax, vmax) = (s.settings.duration_bounds_s.1, s.limits.speed_max_mps);
         s.vertical = Some(VerticalSpec {
             cost,
             terminal: Terminal3 {
@@ -362,8 +365,19 @@ mod vertical {
     #[test]
     fn a_chain_whose_terrain_rows_hold_clears_the_ground_everywhere() {
         // random chains over the hills: wherever the terrain rows are met, the exact ground,
-        // sampled every few metres along every segment, stays the clearance below the path
-        let p = HorizonProblem::new(spec3());
+        // sampled every few metres along every segment, stays the clearance below the path;
+        // with the least sample count from the longest segment, and with none (each segment
+        // then counts its own samples from its length)
+        for least in [None, Some(2)] {
+            let mut spec = spec3();
+            if let (Some(least), Some(v)) = (least, spec.vertical.as_mut()) {
+                v.terrain_samples = least;
+            }
+            chains_meeting_the_terrain_rows_clear_the_ground(&HorizonProblem::new(spec));
+        }
+    }
+
+    fn chains_meeting_the_terrain_rows_clear_the_ground(p: &HorizonProblem) {
         let a = airspace();
         let terrain = a.terrain().expect("terrain");
         let mut rng = 7u64;

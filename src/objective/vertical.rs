@@ -23,7 +23,7 @@ use super::chain::{self, ChainSegment};
 use super::rows::Rows;
 use super::volume_cost::{VolumeCost, point3};
 use super::{FAR_M, HorizonProblem, SOFTMIN_CUTOFF, SOFTMIN_M, cheapest_route_point};
-use crate::airspace::Airspace;
+use crate::airspace::{Airspace, ENVELOPE_RADIUS_M};
 use crate::geometry::{Aabb, QuadBezier, Vec2, Vec3};
 use crate::threat::{BoundaryPiece, Volume};
 use std::sync::Arc;
@@ -87,8 +87,9 @@ pub struct VerticalSpec {
     pub climb_mps: (f64, f64),
     /// Largest vertical acceleration, m/s².
     pub vertical_accel_max_mps2: f64,
-    /// Samples per segment of the terrain and keep-out rows (at most the envelope's radius
-    /// apart over the longest segment the durations allow).
+    /// The least samples a segment takes in the ground and keep-out rows (those of a nominal
+    /// segment at the top speed, with a margin; a longer segment takes more, see
+    /// [`samples_of`]).
     pub terrain_samples: usize,
     /// Height kept above the lowest safe altitude, m.
     pub terrain_margin_m: f64,
@@ -216,10 +217,10 @@ impl HorizonProblem {
     /// The terrain row of segment `i`.
     pub(super) fn terrain_row(&self, v: &VerticalSpec, seg: &ChainSegment, rows: &mut Rows<'_>) {
         let ls = self.spec.frame.length_scale_m;
-        let m = v.terrain_samples.clamp(2, 512);
+        let z = seg.z;
+        let m = samples_of(seg, v.terrain_samples);
         let du = 1.0 / m as f64;
         let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
-        let z = seg.z;
         let cz = 2.0 * (z[2] - 2.0 * z[1] + z[0]);
         // the altitude's sag below its chord between samples, |c_z|·Δu²/8, smoothly
         let smooth = (cz * cz + 1.0).sqrt();
@@ -269,12 +270,14 @@ impl HorizonProblem {
         let s = &self.spec;
         let ls = s.frame.length_scale_m;
         let goal = s.cost.goal();
-        let m = v.terrain_samples.clamp(2, 512);
         // sample points up to the arrival circle, shared by every volume
-        let mut points: Vec<(Vec3, usize, f64)> = Vec::with_capacity(m * chain.len());
+        let mut points: Vec<(Vec3, usize, f64)> = Vec::with_capacity(v.terrain_samples * chain.len());
         let mut sampled_to = [0.0; chain::MAX_SEGMENTS];
+        let mut first_u = [1.0; chain::MAX_SEGMENTS];
         'chain: for (i, seg) in chain.iter().enumerate() {
             let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
+            let m = samples_of(seg, v.terrain_samples);
+            first_u[i] = 1.0 / m as f64;
             for k in 1..=m {
                 let u = k as f64 / m as f64;
                 let q = point3(&curve, &seg.z, u);
@@ -288,7 +291,6 @@ impl HorizonProblem {
         let chain_box = chain.iter().fold(Aabb::EMPTY, |b, sg| b.union(Aabb::from_points([sg.p0, sg.p1, sg.p2])));
         let (z_lo, z_hi) =
             chain.iter().flat_map(|sg| sg.z).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| (a.min(z), b.max(z)));
-        let first_u = 1.0 / m as f64;
         let mut samples: Vec<(f64, Vec3, usize, f64)> = Vec::new();
         for (vol, pieces) in v.keep_out.iter().zip(&self.keep_out3_pieces) {
             let (floor, ceiling) = vol.altitude_range_m();
@@ -308,16 +310,16 @@ impl HorizonProblem {
             // the closest approaches to the footprint's pieces, as in the plane
             for piece in pieces {
                 for (i, seg) in chain.iter().enumerate() {
-                    let u_hi = sampled_to[i];
-                    if u_hi < first_u {
+                    let (u_lo, u_hi) = (first_u[i], sampled_to[i]);
+                    if u_hi < u_lo {
                         break;
                     }
                     let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
-                    if piece.sampling_error_m(&curve, first_u) <= super::SAMPLING_TOL_M {
+                    if piece.sampling_error_m(&curve, u_lo) <= super::SAMPLING_TOL_M {
                         continue;
                     }
                     let reach = lo + SOFTMIN_CUTOFF * SOFTMIN_M;
-                    let Some(u) = piece.closest_param(&curve, first_u, u_hi, reach) else { continue };
+                    let Some(u) = piece.closest_param(&curve, u_lo, u_hi, reach) else { continue };
                     let q = point3(&curve, &seg.z, u);
                     if let Some((sd, g)) = vol.signed_distance_with_gradient(q.truncate(), q.z) {
                         if sd <= reach {
@@ -354,6 +356,18 @@ impl HorizonProblem {
             }
         }
     }
+}
+
+/// Samples of a segment for the ground and keep-out rows: at least `least`, and enough that
+/// consecutive ones lie at most [`ENVELOPE_RADIUS_M`] apart (a quadratic's speed peaks at an
+/// end, so `max(|B'(0)|, |B'(1)|)·Δu` bounds their distance). A count fixed per horizon
+/// keeps the rows smooth as the solver moves the points; counting every segment by the
+/// longest one the durations allow would double a nominal segment's samples.
+pub(super) fn samples_of(seg: &ChainSegment, least: usize) -> usize {
+    let reach_m = 2.0 * (seg.p1 - seg.p0).length().max((seg.p2 - seg.p1).length());
+    let m = (reach_m / ENVELOPE_RADIUS_M).ceil();
+    let m = if m.is_finite() { (m as usize).min(512) } else { 512 };
+    m.max(least).clamp(2, 512)
 }
 
 /// The boundary pieces of each volume to evade (its footprint's), for the closest approaches.

@@ -39,6 +39,12 @@ impl Candidate {
         self.violations.vehicle <= FEASIBILITY_TOL && self.violations.terrain <= FEASIBILITY_TOL
     }
 
+    /// Within the vehicle's limits, whatever the ground: what the aircraft can fly at all
+    /// (the ground is the flight's own check, which stops it short of the terrain).
+    fn within_limits(&self) -> bool {
+        self.violations.vehicle <= FEASIBILITY_TOL
+    }
+
     /// How far the plan is from flyable (vehicle limits and ground together).
     fn unflyable(&self) -> f64 {
         self.violations.vehicle.max(self.violations.terrain)
@@ -56,7 +62,8 @@ impl Candidate {
         self.vehicle_ok() && self.clearance_ok() && self.keep_out_ok()
     }
 
-    /// Ordering: within the vehicle limits first; then clear of moving threats (a collision is
+    /// Ordering: within the vehicle limits and clear of the ground first (of two plans that are
+    /// not, the one within the vehicle limits, then the one nearer both); then clear of moving threats (a collision is
     /// worse than entering a static threat, which only costs exposure); then clear of the
     /// static threats to evade; among plans that miss a clearance, the one that comes less near
     /// a threat as predicted, then the smaller shortfall with the allowance for turns (which
@@ -68,7 +75,12 @@ impl Candidate {
         if a != b {
             return a > b;
         }
-        // neither can be flown: the one closer to flyable
+        // neither can be flown: the one within the vehicle's limits (a plan over them is
+        // one the aircraft cannot fly, while one short of the ground clearance is flown only
+        // until the flight stops before the ground), then the one closer to flyable
+        if !a.0 && self.within_limits() != other.within_limits() {
+            return self.within_limits();
+        }
         if !a.0 && (self.unflyable() - other.unflyable()).abs() > 1e-9 {
             return self.unflyable() < other.unflyable();
         }

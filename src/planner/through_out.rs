@@ -782,7 +782,7 @@ impl Pilot for ThroughOut<'_> {
                     alt.local_cost(&region),
                     t3,
                     alt.keep_out(p0, state.altitude_m, &region, &window),
-                    dur_bounds.1 * l.speed_max_mps,
+                    t_nom * l.speed_max_mps,
                 );
                 let goal_only = ChordCost::new(Vec::new(), p.exposure_weight, s.goal);
                 (

@@ -35,6 +35,9 @@ const CLEARANCE_SLACK_M: f64 = 1.0;
 /// within its tolerance (some thousandths of a m/s), so the rows keep this far inside the
 /// vehicle's limits and the flown rates never pass them.
 const CLIMB_ROW_SHARE: f64 = 0.99;
+/// The ground rows' least samples per segment are those of this many nominal segments at
+/// the top speed: segments a little longer than nominal keep the same count.
+const NOMINAL_SAMPLE_MARGIN: f64 = 1.3;
 /// Share of the climb and descent rates a start's altitudes use.
 const START_GRADIENT_SHARE: f64 = 0.8;
 
@@ -143,7 +146,7 @@ impl Altitude {
         cost: VolumeCost,
         terminal: Terminal3,
         keep_out: Vec<Volume>,
-        longest_segment_m: f64,
+        nominal_segment_m: f64,
     ) -> VerticalSpec {
         VerticalSpec {
             cost,
@@ -152,7 +155,7 @@ impl Altitude {
             airspace: Arc::clone(&self.airspace),
             climb_mps: (CLIMB_ROW_SHARE * self.limits.descent_max_mps, CLIMB_ROW_SHARE * self.limits.climb_max_mps),
             vertical_accel_max_mps2: VERTICAL_ACCEL_MPS2,
-            terrain_samples: (longest_segment_m / ENVELOPE_RADIUS_M).ceil() as usize,
+            terrain_samples: (NOMINAL_SAMPLE_MARGIN * nominal_segment_m / ENVELOPE_RADIUS_M).ceil() as usize,
             terrain_margin_m: TERRAIN_MARGIN_M,
         }
     }

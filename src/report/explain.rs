@@ -157,13 +157,12 @@ fn threats_at_start(scenario: &Scenario, field: &ThreatField) -> Vec<usize> {
         return (0..field.len()).filter(|&k| field.shape(k).contains(p)).map(|k| field.id(k)).collect();
     };
     let z = scenario.start.altitude_m;
-    let mut buf = Vec::new();
     air.volumes()
         .iter()
         .filter(|(id, v)| match (v, &scenario.threats[*id]) {
             (_, crate::scenario::ThreatSpec::Radar { radar, .. }) => {
                 let step = crate::sim::metrics::vertical::sight_step_m(scenario.terrain.as_ref());
-                radar.visibility(p, z, scenario.terrain.as_ref(), step, &mut buf) == crate::threat::Visibility::Seen
+                radar.visibility(p, z, scenario.terrain.as_ref(), step) == crate::threat::Visibility::Seen
             }
             (v, _) => v.contains(p, z),
         })

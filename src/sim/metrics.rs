@@ -364,16 +364,22 @@ pub mod vertical {
         poly: &[(f64, Vec3)],
     ) -> (Vec<Crossing>, RadarSight) {
         let step = sight_step_m(terrain);
-        let mut buf = Vec::new();
+        // one plane-to-pixel map for every line of sight: the site and the path within range
+        let reach = radar.range_m();
+        let region = poly
+            .iter()
+            .map(|(_, q)| q.truncate())
+            .filter(|q| q.distance(radar.center_m()) <= reach + SIGHT_SPACING_M)
+            .fold(crate::geometry::Aabb::from_points([radar.center_m()]), crate::geometry::Aabb::including);
+        let map = terrain.map(|t| t.plane_map(&region.inflated(SIGHT_SPACING_M)));
         let mut sight = RadarSight { threat: id, seen_m: 0.0, masked_m: 0.0, below_horizon_m: 0.0, outside_m: 0.0 };
         // the planner's surface lies below the exact one: under it, no march is needed
-        let mut vis = |p: Vec3| {
+        let vis = |p: Vec3| {
             let hidden_below = mask.map_or(f64::NEG_INFINITY, |m| m.lowest_seen_m(p.truncate()).0);
-            radar.visibility_above(p.truncate(), p.z, terrain, step, hidden_below, &mut buf)
+            radar.visibility_above(p.truncate(), p.z, terrain, map.as_ref(), step, hidden_below)
         };
         let mut out: Vec<Crossing> = Vec::new();
         let mut open: Option<Crossing> = None;
-        let reach = radar.range_m();
         for w in poly.windows(2) {
             let ((ta, a), (tb, b)) = (w[0], w[1]);
             let len = a.distance(b);

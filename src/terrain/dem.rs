@@ -238,8 +238,9 @@ impl Dem {
         }
         let c = col.clamp(0.0, w - 1.0);
         let r = row.clamp(0.0, h - 1.0);
-        let c0 = (c.floor() as usize).min(self.width - 2);
-        let r0 = (r.floor() as usize).min(self.height - 2);
+        // both are at least 0: truncation is the floor, and no call into libm
+        let c0 = (c as usize).min(self.width - 2);
+        let r0 = (r as usize).min(self.height - 2);
         let (fx, fy) = (c - c0 as f64, r - r0 as f64);
         let at = |i: usize, j: usize| f64::from(self.heights_m[j * self.width + i]);
         let (h00, h10, h01, h11) = (at(c0, r0), at(c0 + 1, r0), at(c0, r0 + 1), at(c0 + 1, r0 + 1));

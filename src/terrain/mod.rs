@@ -160,8 +160,9 @@ impl Warp {
     #[must_use]
     pub fn pixel(&self, p: Vec2) -> (f64, f64) {
         let q = (p - self.origin_m) / self.step_m;
-        let i = (q.x.floor().max(0.0) as usize).min(self.nx - 2);
-        let j = (q.y.floor().max(0.0) as usize).min(self.ny - 2);
+        // truncation of a value at least 0 is its floor, and no call into libm
+        let i = (q.x.max(0.0) as usize).min(self.nx - 2);
+        let j = (q.y.max(0.0) as usize).min(self.ny - 2);
         let (fx, fy) = (q.x - i as f64, q.y - j as f64);
         let at = |a: usize, b: usize| self.pixels[b * self.nx + a];
         let (p00, p10, p01, p11) = (at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1));
@@ -224,7 +225,26 @@ impl Terrain {
     /// less than a millimetre over a knot), so a long profile costs a bilinear lookup a point.
     pub fn profile_m(&self, a: Vec2, b: Vec2, samples: usize, out: &mut Vec<f64>) {
         out.clear();
-        self.for_each_along(a, b, samples, |c, r| out.push(self.dem.bilinear(c, r).unwrap_or(f64::NAN)));
+        self.for_each_along(a, b, samples, None, |_, c, r| {
+            out.push(self.dem.bilinear(c, r).unwrap_or(f64::NAN));
+            false
+        });
+    }
+
+    /// The ground along `a`–`b` as [`Terrain::profile_m`] samples it, handed point by point to
+    /// `stop(k, height)` until it returns true (whether it did): a line-of-sight test ends at
+    /// the first post that blocks it, without the rest of the profile. With `map` (a
+    /// [`Terrain::plane_map`] over a region holding the segment) the knots' pixels come from
+    /// it, within its tolerance of the exact map, instead of a geodesic each.
+    pub fn march(
+        &self,
+        a: Vec2,
+        b: Vec2,
+        samples: usize,
+        map: Option<&Warp>,
+        mut stop: impl FnMut(usize, f64) -> bool,
+    ) -> bool {
+        self.for_each_along(a, b, samples, map, |k, c, r| stop(k, self.dem.bilinear(c, r).unwrap_or(f64::NAN)))
     }
 
     /// As [`Terrain::profile_m`], each height with a bound of the ground's slope near it
@@ -239,8 +259,9 @@ impl Terrain {
         out: &mut Vec<(f64, f64)>,
     ) {
         out.clear();
-        self.for_each_along(a, b, samples, |c, r| {
+        self.for_each_along(a, b, samples, None, |_, c, r| {
             out.push((self.dem.bilinear(c, r).unwrap_or(f64::NAN), slopes.bound(c, r)));
+            false
         });
     }
 
@@ -260,22 +281,38 @@ impl Terrain {
         (self.dem.bilinear(c, r).unwrap_or(f64::NAN), slopes.bound(c, r))
     }
 
-    /// Calls `f` with the pixel coordinates of `samples + 1` evenly spaced points of `a`–`b`.
-    fn for_each_along(&self, a: Vec2, b: Vec2, samples: usize, mut f: impl FnMut(f64, f64)) {
+    /// Calls `f(k, column, row)` with the pixel coordinates of `samples + 1` evenly spaced
+    /// points of `a`–`b` (`k` from 0 at `a`) until it returns true; whether it did. Pixels
+    /// at the knots come from `map` when given, else from the exact map.
+    fn for_each_along(
+        &self,
+        a: Vec2,
+        b: Vec2,
+        samples: usize,
+        map: Option<&Warp>,
+        mut f: impl FnMut(usize, f64, f64) -> bool,
+    ) -> bool {
         const KNOT_M: f64 = 500.0;
         let n = samples.max(1);
         let pieces = ((a.distance(b) / KNOT_M).ceil() as usize).clamp(1, n);
-        let knots: Vec<Option<(f64, f64)>> =
-            (0..=pieces).map(|k| self.pixel_of(a.lerp(b, k as f64 / pieces as f64))).collect();
+        let pixel = |p: Vec2| match map {
+            Some(w) => Some(w.pixel(p)).filter(|q| q.0.is_finite() && q.1.is_finite()),
+            None => self.pixel_of(p),
+        };
+        let knots: Vec<Option<(f64, f64)>> = (0..=pieces).map(|k| pixel(a.lerp(b, k as f64 / pieces as f64))).collect();
         for k in 0..=n {
             let s = k as f64 / n as f64 * pieces as f64;
-            let i = (s.floor() as usize).min(pieces - 1);
+            let i = (s as usize).min(pieces - 1);
             let t = s - i as f64;
-            match (knots[i], knots[i + 1]) {
-                (Some(p), Some(q)) => f(p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)),
-                _ => f(f64::NAN, f64::NAN),
+            let stop = match (knots[i], knots[i + 1]) {
+                (Some(p), Some(q)) => f(k, p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)),
+                _ => f(k, f64::NAN, f64::NAN),
+            };
+            if stop {
+                return true;
             }
         }
+        false
     }
 
     /// Slope bounds over the DEM cells under `region`, in blocks of posts (see

@@ -30,7 +30,7 @@
 //! hidden (it may count as seen what is just hidden).
 
 use crate::geometry::Vec2;
-use crate::terrain::{HeightGrid, Terrain};
+use crate::terrain::{HeightGrid, Terrain, Warp};
 
 /// Mean Earth radius, m.
 pub const EARTH_RADIUS_M: f64 = 6_371_000.0;
@@ -93,6 +93,8 @@ pub struct Radar {
     site_ground_m: f64,
     range_m: f64,
     min_elevation_rad: f64,
+    /// `tan(min_elevation_rad)`, which every exposure test reads (a libm call each otherwise).
+    tan_min_elevation: f64,
     floor_m: f64,
     ceiling_m: f64,
 }
@@ -129,7 +131,17 @@ impl Radar {
         if floor_m.is_nan() || ceiling_m.is_nan() || floor_m >= ceiling_m {
             return Err(format!("floor_m must be below ceiling_m, got {floor_m} and {ceiling_m}"));
         }
-        Ok(Self { center_m, antenna_agl_m, site_ground_m, range_m, min_elevation_rad, floor_m, ceiling_m })
+        let tan_min_elevation = min_elevation_rad.tan();
+        Ok(Self {
+            center_m,
+            antenna_agl_m,
+            site_ground_m,
+            range_m,
+            min_elevation_rad,
+            tan_min_elevation,
+            floor_m,
+            ceiling_m,
+        })
     }
 
     /// The site, m.
@@ -184,7 +196,7 @@ impl Radar {
         if z < self.floor_m || z > self.ceiling_m {
             return Some(Visibility::OutsideBand);
         }
-        if d > 0.0 && dz / d - d / (2.0 * EFFECTIVE_EARTH_RADIUS_M) < self.min_elevation_rad.tan() {
+        if d > 0.0 && dz / d - d / (2.0 * EFFECTIVE_EARTH_RADIUS_M) < self.tan_min_elevation {
             return Some(Visibility::BelowElevation);
         }
         None
@@ -192,32 +204,27 @@ impl Radar {
 
     /// Whether the radar sees the point `p` at altitude `z_m`, marching the line of sight
     /// every `step_m` or less over `terrain` (sea level without one; where the DEM has no
-    /// data, sea level too). `profile` is scratch space.
+    /// data, sea level too).
     #[must_use]
-    pub fn visibility(
-        &self,
-        p: Vec2,
-        z_m: f64,
-        terrain: Option<&Terrain>,
-        step_m: f64,
-        profile: &mut Vec<f64>,
-    ) -> Visibility {
-        self.visibility_above(p, z_m, terrain, step_m, f64::NEG_INFINITY, profile)
+    pub fn visibility(&self, p: Vec2, z_m: f64, terrain: Option<&Terrain>, step_m: f64) -> Visibility {
+        self.visibility_above(p, z_m, terrain, None, step_m, f64::NEG_INFINITY)
     }
 
     /// As [`Radar::visibility`], given an altitude `hidden_below_m` under which the line of
     /// sight to `p` is known to meet the terrain (a [`RadarMask`]'s surface, which lies below
     /// the exact one): a point in range, above the horizon and under it is masked without a
-    /// march. The answer is the march's; only its cost changes.
+    /// march. The answer is the march's; only its cost changes. With `map` (a
+    /// [`Terrain::plane_map`] over a region holding the site and `p`) the march reads pixels
+    /// through it, within its tolerance (hundredths of a pixel) of the exact map.
     #[must_use]
     pub fn visibility_above(
         &self,
         p: Vec2,
         z_m: f64,
         terrain: Option<&Terrain>,
+        map: Option<&Warp>,
         step_m: f64,
         hidden_below_m: f64,
-        profile: &mut Vec<f64>,
     ) -> Visibility {
         if let Some(v) = self.outside(p, z_m) {
             return v;
@@ -233,15 +240,15 @@ impl Radar {
             return Visibility::Masked;
         }
         let n = ((d / step_m.max(1.0)).ceil() as usize).max(2);
-        t.profile_m(self.center_m, p, n, profile);
-        for (k, g) in profile.iter().enumerate().take(n).skip(1) {
+        let blocked = t.march(self.center_m, p, n, map, |k, g| {
+            if k == 0 || k >= n {
+                return false;
+            }
             let x = k as f64 / n as f64 * d;
             let ray = za + x / d * (z_m - za) - x * (d - x) / (2.0 * EFFECTIVE_EARTH_RADIUS_M);
-            if g.is_finite() && *g >= ray {
-                return Visibility::Masked;
-            }
-        }
-        Visibility::Seen
+            g.is_finite() && g >= ray
+        });
+        if blocked { Visibility::Masked } else { Visibility::Seen }
     }
 }
 
@@ -314,7 +321,7 @@ impl RadarMask {
         let a_at = |k: usize, j: usize| f64::from(slope[(k % rays) * steps + j.min(steps - 1)]);
         let (origin, nx, ny) = HeightGrid::layout(&region, s);
         let reach = s * std::f64::consts::SQRT_2;
-        let tan_e = radar.min_elevation_rad.tan();
+        let tan_e = radar.tan_min_elevation;
         let mut values = vec![0.0; nx * ny];
         values.par_chunks_mut(nx).enumerate().for_each(|(j, row)| {
             for (i, out) in row.iter_mut().enumerate() {
@@ -403,7 +410,7 @@ fn sea_level_surface(r: &Radar, p: Vec2) -> (f64, Vec2) {
     let za = r.antenna_m();
     let x_star = (kr2 * za.max(0.0)).sqrt();
     let (horizon, dh) = if d <= x_star { (0.0, 0.0) } else { ((d - x_star).powi(2) / kr2, 2.0 * (d - x_star) / kr2) };
-    let tan_e = r.min_elevation_rad.tan();
+    let tan_e = r.tan_min_elevation;
     let elevation = za + d * tan_e + d * d / kr2;
     let de = tan_e + 2.0 * d / kr2;
     if elevation > horizon { (elevation, de * u) } else { (horizon, dh * u) }
@@ -426,10 +433,9 @@ mod tests {
         let d_max = (2.0 * EFFECTIVE_EARTH_RADIUS_M * 30.0).sqrt() + (2.0 * EFFECTIVE_EARTH_RADIUS_M * 500.0).sqrt();
         assert!((horizon_range_m(30.0, 500.0) - d_max).abs() < 1e-9);
         assert!((d_max / 1000.0 - 114.8).abs() < 0.1, "{d_max}");
-        let mut buf = Vec::new();
         let p = |d: f64| Vec2::new(d * 0.6, d * 0.8);
-        assert_eq!(r.visibility(p(d_max - 50.0), 500.0, None, 20.0, &mut buf), Visibility::Seen);
-        assert_eq!(r.visibility(p(d_max + 50.0), 500.0, None, 20.0, &mut buf), Visibility::BelowHorizon);
+        assert_eq!(r.visibility(p(d_max - 50.0), 500.0, None, 20.0), Visibility::Seen);
+        assert_eq!(r.visibility(p(d_max + 50.0), 500.0, None, 20.0), Visibility::BelowHorizon);
         // the planner's closed-form surface: 500 m is the lowest seen altitude at d_max
         let mask = RadarMask::sea_level(r);
         let (m, _) = mask.lowest_seen_m(p(d_max));
@@ -440,12 +446,11 @@ mod tests {
     #[test]
     fn range_band_and_elevation_hide_a_point() {
         let r = Radar::new(Vec2::ZERO, 10.0, 0.0, 40_000.0, 2f64.to_radians(), 100.0, 5_000.0).expect("valid");
-        let mut buf = Vec::new();
-        assert_eq!(r.visibility(Vec2::new(41_000.0, 0.0), 3_000.0, None, 20.0, &mut buf), Visibility::OutOfRange);
-        assert_eq!(r.visibility(Vec2::new(20_000.0, 0.0), 50.0, None, 20.0, &mut buf), Visibility::OutsideBand);
+        assert_eq!(r.visibility(Vec2::new(41_000.0, 0.0), 3_000.0, None, 20.0), Visibility::OutOfRange);
+        assert_eq!(r.visibility(Vec2::new(20_000.0, 0.0), 50.0, None, 20.0), Visibility::OutsideBand);
         // 2° at 20 km is 698 m up, plus the bulge (23.5 m), plus the antenna
-        assert_eq!(r.visibility(Vec2::new(20_000.0, 0.0), 700.0, None, 20.0, &mut buf), Visibility::BelowElevation);
-        assert_eq!(r.visibility(Vec2::new(20_000.0, 0.0), 760.0, None, 20.0, &mut buf), Visibility::Seen);
+        assert_eq!(r.visibility(Vec2::new(20_000.0, 0.0), 700.0, None, 20.0), Visibility::BelowElevation);
+        assert_eq!(r.visibility(Vec2::new(20_000.0, 0.0), 760.0, None, 20.0), Visibility::Seen);
         assert!(Radar::new(Vec2::ZERO, 10.0, 0.0, 40_000.0, 0.0, 500.0, 100.0).is_err());
     }
 
@@ -476,21 +481,20 @@ mod tests {
             "ridge",
         );
         let r = Radar::new(Vec2::ZERO, 15.0, 100.0, 60_000.0, 0.0, -1e9, 1e9).expect("valid");
-        let mut buf = Vec::new();
         // behind the ridge at 20 km: the ray from 115 m over the 600 m crest (at half the
         // distance) reaches 2·600 − 115 = 1085 m at 20 km, plus the bulge's share
         let behind = Vec2::new(20_000.0, 0.0);
         let crest_bulge = 10_000.0 * 10_000.0 / (2.0 * EFFECTIVE_EARTH_RADIUS_M);
         let lowest = 115.0 + 2.0 * (600.0 + crest_bulge - 115.0);
-        assert_eq!(r.visibility(behind, lowest - 25.0, Some(&terrain), 10.0, &mut buf), Visibility::Masked);
-        assert_eq!(r.visibility(behind, lowest + 25.0, Some(&terrain), 10.0, &mut buf), Visibility::Seen);
+        assert_eq!(r.visibility(behind, lowest - 25.0, Some(&terrain), 10.0), Visibility::Masked);
+        assert_eq!(r.visibility(behind, lowest + 25.0, Some(&terrain), 10.0), Visibility::Seen);
         // in front of the ridge, low: seen
-        assert_eq!(r.visibility(Vec2::new(5_000.0, 0.0), 250.0, Some(&terrain), 10.0, &mut buf), Visibility::Seen);
+        assert_eq!(r.visibility(Vec2::new(5_000.0, 0.0), 250.0, Some(&terrain), 10.0), Visibility::Seen);
         // the planner's surface is below the exact one: just under it, hidden
         let mask = RadarMask::over_terrain(r, &terrain, 150.0);
         let (m, _) = mask.lowest_seen_m(behind);
         assert!(m <= lowest + 1.0 && m > lowest - 150.0, "surface {m} against {lowest}");
-        assert_eq!(r.visibility(behind, m - 1.0, Some(&terrain), 10.0, &mut buf), Visibility::Masked);
+        assert_eq!(r.visibility(behind, m - 1.0, Some(&terrain), 10.0), Visibility::Masked);
     }
 
     #[test]
@@ -513,7 +517,6 @@ mod tests {
         .expect("valid");
         let r = r.with_site_ground_m(terrain.height_m(r.center_m()).expect("covered"));
         let mask = RadarMask::over_terrain(r, &terrain, 150.0);
-        let mut buf = Vec::new();
         let mut hidden = 0;
         for k in 0..400 {
             let a = k as f64 * 2.399;
@@ -524,7 +527,7 @@ mod tests {
             if m > ground + 1.0 {
                 // just below the surface, above the ground: the march agrees it is hidden
                 let z = (m - 0.5).max(ground + 0.5);
-                let v = r.visibility(p, z, Some(&terrain), 10.0, &mut buf);
+                let v = r.visibility(p, z, Some(&terrain), 10.0);
                 assert!(v != Visibility::Seen, "at {p} z {z}: surface {m}, but seen");
                 hidden += 1;
             }

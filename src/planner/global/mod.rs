@@ -94,15 +94,11 @@ impl<'a> RouteProblem<'a> {
     fn coverage_cost(&self, air: &Airspace, a: Vec2, b: Vec2) -> f64 {
         let len = a.distance(b);
         let n = ((len / (0.5 * air.coverage_step_m())).ceil() as usize).max(1);
-        let mut sum = 0.0;
-        for k in 0..n {
-            let c = air.best_coverage(a.lerp(b, (k as f64 + 0.5) / n as f64));
-            if !c.is_finite() {
-                return f64::INFINITY;
-            }
-            sum += c;
+        let mean = air.mean_best_coverage(a, b, n);
+        if !mean.is_finite() {
+            return f64::INFINITY;
         }
-        let exposure = len * sum / n as f64;
+        let exposure = len * mean;
         if self.exposure_weight.is_infinite() {
             return if exposure > 0.0 { f64::INFINITY } else { len };
         }

@@ -103,26 +103,40 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
     let floor = floor;
     let ok = |i: usize, z: f64| z >= floor[i] && z <= ceiling;
     let w = limits.exposure_weight;
-    // cost of flying from sample i at level j to sample i + m at level j2, altitude linear
+    // the 3-D length of each stretch between consecutive samples flown level, in a climb and
+    // in a descent (a leg changes one level over `climb_run` or `descent_run` stretches)
+    let run2: Vec<f64> = ps.windows(2).map(|p| p[0].distance_squared(p[1])).collect();
+    let stretch = |rise: f64| -> Vec<f64> { run2.iter().map(|r| (r + rise * rise).sqrt()).collect() };
+    let (d_level, d_climb, d_descent) =
+        (stretch(0.0), stretch(LEVEL_M / climb_run as f64), stretch(LEVEL_M / descent_run as f64));
+    // cost of flying from sample i at level j to sample i + m at level j2 (j, or one level up
+    // over `climb_run` samples, or down over `descent_run`), altitude linear; the coverage of
+    // each stretch is that of its ends, each at the level nearest its altitude
     let leg = |i: usize, j: usize, m: usize, j2: usize| -> f64 {
         let (z0, z1) = (z_of(j), z_of(j2));
+        let d = match j2.cmp(&j) {
+            std::cmp::Ordering::Greater => &d_climb,
+            std::cmp::Ordering::Less => &d_descent,
+            std::cmp::Ordering::Equal => &d_level,
+        };
+        // the level nearest the altitude at the leg's k-th sample (halfway rounds up)
+        let level_at = |k: usize| match j2.cmp(&j) {
+            std::cmp::Ordering::Greater => j + usize::from(2 * k >= m),
+            std::cmp::Ordering::Less => j - usize::from(2 * k > m),
+            std::cmp::Ordering::Equal => j,
+        };
         let mut c = 0.0;
         for k in 0..m {
             let (a, b) = (i + k, i + k + 1);
             if b >= n {
                 return f64::INFINITY;
             }
-            let (za, zb) = (z0 + (z1 - z0) * k as f64 / m as f64, z0 + (z1 - z0) * (k + 1) as f64 / m as f64);
-            if !ok(b, zb) {
+            if !ok(b, z0 + (z1 - z0) * (k + 1) as f64 / m as f64) {
                 return f64::INFINITY;
             }
-            let d = ps[a].distance(ps[b]).hypot(zb - za);
-            // coverage at the ends, at the nearer level
-            let (la, lb) = (((za - z_min) / LEVEL_M).round() as usize, ((zb - z_min) / LEVEL_M).round() as usize);
-            let cov = 0.5
-                * (f64::from(cover[a * levels + la.min(levels - 1)])
-                    + f64::from(cover[b * levels + lb.min(levels - 1)]));
-            c += d * (1.0 + w * cov);
+            let cov =
+                0.5 * (f64::from(cover[a * levels + level_at(k)]) + f64::from(cover[b * levels + level_at(k + 1)]));
+            c += d[a] * (1.0 + w * cov);
         }
         c
     };

@@ -862,12 +862,11 @@ impl<'a> Checker<'a> {
         let Some(v) = &self.vertical else { return Vec::new() };
         let terrain = v.terrain.as_ref().map(|t| &t.0);
         let step = crate::sim::metrics::vertical::sight_step_m(terrain);
-        let mut buf = Vec::new();
         let pts = &self.path.points;
         self.radars
             .iter()
             .map(|(id, radar)| {
-                let mut seen = |q: Vec2, z: f64| radar.visibility(q, z, terrain, step, &mut buf) == Visibility::Seen;
+                let seen = |q: Vec2, z: f64| radar.visibility(q, z, terrain, step) == Visibility::Seen;
                 let mut legs_m = 0.0;
                 for w in idx.windows(2) {
                     let (i, j) = (w[0], w[1]);

@@ -263,7 +263,13 @@ pub(super) fn draw_radar_sight<DB: DrawingBackend>(
     let clearance = scenario.vertical.min_clearance_m;
     let centre = |i: usize, j: usize| (x.0 + (i as f64 + 0.5) * step_km, y.1 - (j as f64 + 0.5) * step_km);
     for (k, (id, radar)) in radars.iter().enumerate() {
-        let mut buf = Vec::new();
+        // one plane-to-pixel map for every cell's line of sight
+        let region = crate::geometry::Aabb::from_corners(
+            Vec2::new(x.0 * 1000.0, y.0 * 1000.0),
+            Vec2::new(x.1 * 1000.0, y.1 * 1000.0),
+        )
+        .including(radar.center_m());
+        let map = terrain.map(|t| t.plane_map(&region));
         let mut seen = vec![false; nx * ny];
         for j in 0..ny {
             for i in 0..nx {
@@ -272,7 +278,9 @@ pub(super) fn draw_radar_sight<DB: DrawingBackend>(
                 if p.distance(radar.center_m()) <= radar.range_m() {
                     let lowest = terrain.and_then(|t| t.height_m(p)).map_or(f64::NEG_INFINITY, |g| g + clearance);
                     let z = nearest_z(p).max(lowest);
-                    seen[j * nx + i] = radar.visibility(p, z, terrain, sight_step, &mut buf) == Visibility::Seen;
+                    seen[j * nx + i] =
+                        radar.visibility_above(p, z, terrain, map.as_ref(), sight_step, f64::NEG_INFINITY)
+                            == Visibility::Seen;
                 }
             }
         }
