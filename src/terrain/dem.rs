@@ -163,6 +163,21 @@ pub struct Dem {
     heights_m: Vec<f32>,
     transform: PixelTransform,
     crs: Crs,
+    /// The highest post of each block of `POST_BLOCK + 1` posts a side (neighbours share an
+    /// edge; no-data posts left out), `(width − 1) / POST_BLOCK + 1` blocks a row: see
+    /// [`Dem::highest_post_in`].
+    block_max_m: Vec<f32>,
+}
+
+/// Cells along a side of a block of [`Dem`]'s maxima.
+const POST_BLOCK: usize = 8;
+
+/// The blocks (of `n`) whose posts include post `i`: `i / POST_BLOCK`, and the one before
+/// where `i` lies on the edge between them.
+fn blocks_of(i: usize, n: usize) -> std::ops::RangeInclusive<usize> {
+    let b = (i / POST_BLOCK).min(n - 1);
+    let first = if i % POST_BLOCK == 0 && i > 0 { b - 1 } else { b };
+    first..=b
 }
 
 impl Dem {
@@ -183,7 +198,45 @@ impl Dem {
         if width.checked_mul(height) != Some(heights_m.len()) {
             return Err(TerrainError::Format(format!("{} heights for {width} × {height} posts", heights_m.len())));
         }
-        Ok(Self { width, height, heights_m, transform, crs })
+        let (bw, bh) = ((width - 1) / POST_BLOCK + 1, (height - 1) / POST_BLOCK + 1);
+        let mut block_max_m = vec![f32::NEG_INFINITY; bw * bh];
+        for row in 0..height {
+            for col in 0..width {
+                let h = heights_m[row * width + col];
+                for b in blocks_of(row, bh) {
+                    for a in blocks_of(col, bw) {
+                        // `max` leaves a no-data post out
+                        block_max_m[b * bw + a] = block_max_m[b * bw + a].max(h);
+                    }
+                }
+            }
+        }
+        Ok(Self { width, height, heights_m, transform, crs, block_max_m })
+    }
+
+    /// At least every height [`Dem::bilinear`] gives inside the pixel box `[c0, c1] × [r0, r1]`
+    /// (a bilinear height never exceeds the four posts it reads), from the maxima of the
+    /// blocks of posts that meet it: `−∞` where the box misses the DEM.
+    #[must_use]
+    pub fn highest_post_in(&self, c0: f64, r0: f64, c1: f64, r1: f64) -> f64 {
+        // heights reach half a pixel beyond the outer posts (see [`Dem::bilinear`])
+        let (w, h) = ((self.width - 1) as f64, (self.height - 1) as f64);
+        if !(c1 >= -0.5 && r1 >= -0.5 && c0 <= w + 0.5 && r0 <= h + 0.5) {
+            return f64::NEG_INFINITY;
+        }
+        let bw = (self.width - 1) / POST_BLOCK + 1;
+        let bh = self.block_max_m.len() / bw;
+        // the posts a height in the box reads: floor(c0)..=ceil(c1), within the DEM
+        let block = |v: f64, n: usize| ((v.clamp(0.0, f64::MAX) as usize) / POST_BLOCK).min(n - 1);
+        let (a0, a1) = (block(c0, bw), block(c1.ceil(), bw));
+        let (b0, b1) = (block(r0, bh), block(r1.ceil(), bh));
+        let mut m = f32::NEG_INFINITY;
+        for b in b0..=b1 {
+            for a in a0..=a1 {
+                m = m.max(self.block_max_m[b * bw + a]);
+            }
+        }
+        f64::from(m)
     }
 
     /// Posts along a row.
@@ -266,6 +319,39 @@ mod tests {
         let heights: Vec<f32> = (0..3).flat_map(|r| (0..4).map(move |c| (10 + 2 * c + 3 * r) as f32)).collect();
         let t = PixelTransform::new([-5.0, 0.01, 0.0, 57.0, 0.0, -0.01]).expect("regular");
         Dem::new(4, 3, heights, t, Crs::wgs84()).expect("valid")
+    }
+
+    #[test]
+    fn the_block_maxima_bound_every_height_in_a_box_and_stay_local() {
+        let (w, h) = (53usize, 41usize);
+        let mut posts: Vec<f32> = (0..h).flat_map(|r| (0..w).map(move |c| ((c * 31 + r * 17) % 13) as f32)).collect();
+        posts[20 * w + 40] = 500.0;
+        posts[3 * w + 3] = f32::NAN;
+        let t = PixelTransform::new([-5.0, 0.01, 0.0, 57.0, 0.0, -0.01]).expect("regular");
+        let dem = Dem::new(w, h, posts, t, Crs::wgs84()).expect("valid");
+        let mut rng = 5u64;
+        let mut next = || {
+            rng = rng.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut local, mut spiked) = (0, 0);
+        for _ in 0..3_000 {
+            let (c0, r0) = (-2.0 + 56.0 * next(), -2.0 + 44.0 * next());
+            let (c1, r1) = (c0 + 12.0 * next(), r0 + 12.0 * next());
+            let bound = dem.highest_post_in(c0, r0, c1, r1);
+            for k in 0..=6 {
+                for l in 0..=6 {
+                    let (c, r) = (c0 + (c1 - c0) * f64::from(k) / 6.0, r0 + (r1 - r0) * f64::from(l) / 6.0);
+                    if let Some(v) = dem.bilinear(c, r) {
+                        assert!(bound >= v, "box ({c0}, {r0})–({c1}, {r1}): {bound} under {v} at ({c}, {r})");
+                    }
+                }
+            }
+            local += usize::from(bound < 500.0);
+            spiked += usize::from(bound == 500.0);
+        }
+        assert!(local > 1_000 && spiked > 50, "local: {local} without the spike, {spiked} with");
+        assert_eq!(dem.highest_post_in(-9.0, -9.0, -3.0, -3.0), f64::NEG_INFINITY, "off the DEM");
     }
 
     #[test]

@@ -142,6 +142,54 @@ const WARP_TOLERANCE_PX: f64 = 0.02;
 const WARP_STEP_MAX_M: f64 = 4_000.0;
 const WARP_STEP_MIN_M: f64 = 50.0;
 
+/// Evenly spaced points of a plane segment over a DEM ([`Terrain::along`]): their pixels,
+/// exact at knots at most 500 m apart and linear between, and the ground there.
+#[derive(Debug, Clone)]
+pub struct Along<'a> {
+    dem: &'a Dem,
+    knots: Vec<Option<(f64, f64)>>,
+    samples: usize,
+}
+
+impl Along<'_> {
+    /// The last point's index (there are `samples() + 1`).
+    #[must_use]
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// Pixel coordinates of point `k` (`None` off the map).
+    #[must_use]
+    pub fn pixel(&self, k: usize) -> Option<(f64, f64)> {
+        let pieces = self.knots.len() - 1;
+        let s = k as f64 / self.samples as f64 * pieces as f64;
+        let i = (s as usize).min(pieces - 1);
+        let t = s - i as f64;
+        let (p, q) = (self.knots[i]?, self.knots[i + 1]?);
+        Some((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)))
+    }
+
+    /// The ground at point `k`, m (`NaN` where unknown).
+    #[must_use]
+    pub fn height_m(&self, k: usize) -> f64 {
+        self.pixel(k).and_then(|(c, r)| self.dem.bilinear(c, r)).unwrap_or(f64::NAN)
+    }
+
+    /// At least the ground at every point from `k0` to `k1` (`−∞` where it is all unknown):
+    /// the highest post of the blocks under their pixels (the pixels of a stretch lie within
+    /// the box of its ends, give or take the bend at a knot inside it, far under a pixel;
+    /// the box is widened a pixel for that and for the posts a height reads).
+    #[must_use]
+    pub fn highest_m(&self, k0: usize, k1: usize) -> f64 {
+        match (self.pixel(k0), self.pixel(k1)) {
+            (Some(a), Some(b)) => {
+                self.dem.highest_post_in(a.0.min(b.0) - 1.0, a.1.min(b.1) - 1.0, a.0.max(b.0) + 1.0, a.1.max(b.1) + 1.0)
+            }
+            _ => f64::INFINITY,
+        }
+    }
+}
+
 /// The plane-to-pixel map on a lattice, exact at its nodes and bilinear between them (as
 /// GDAL's approximate transformer): within `WARP_TOLERANCE_PX` of the exact map, checked
 /// at every cell's centre. [`Terrain::plane_map`] gives one for a region.
@@ -231,22 +279,6 @@ impl Terrain {
         });
     }
 
-    /// The ground along `a`–`b` as [`Terrain::profile_m`] samples it, handed point by point to
-    /// `stop(k, height)` until it returns true (whether it did): a line-of-sight test ends at
-    /// the first post that blocks it, without the rest of the profile. With `map` (a
-    /// [`Terrain::plane_map`] over a region holding the segment) the knots' pixels come from
-    /// it, within its tolerance of the exact map, instead of a geodesic each.
-    pub fn march(
-        &self,
-        a: Vec2,
-        b: Vec2,
-        samples: usize,
-        map: Option<&Warp>,
-        mut stop: impl FnMut(usize, f64) -> bool,
-    ) -> bool {
-        self.for_each_along(a, b, samples, map, |k, c, r| stop(k, self.dem.bilinear(c, r).unwrap_or(f64::NAN)))
-    }
-
     /// As [`Terrain::profile_m`], each height with a bound of the ground's slope near it
     /// (m per m, over the cells within two posts, from `slopes`): the ground within `ρ`
     /// metres of a sample is at least its height less `ρ` times the bound.
@@ -292,6 +324,17 @@ impl Terrain {
         map: Option<&Warp>,
         mut f: impl FnMut(usize, f64, f64) -> bool,
     ) -> bool {
+        let along = self.along(a, b, samples, map);
+        (0..=along.samples()).any(|k| {
+            let (c, r) = along.pixel(k).unwrap_or((f64::NAN, f64::NAN));
+            f(k, c, r)
+        })
+    }
+
+    /// The `samples + 1` evenly spaced points of `a`–`b` as [`Terrain::profile_m`] reads them
+    /// (see there), to be read one by one or by stretches.
+    #[must_use]
+    pub fn along(&self, a: Vec2, b: Vec2, samples: usize, map: Option<&Warp>) -> Along<'_> {
         const KNOT_M: f64 = 500.0;
         let n = samples.max(1);
         let pieces = ((a.distance(b) / KNOT_M).ceil() as usize).clamp(1, n);
@@ -299,20 +342,8 @@ impl Terrain {
             Some(w) => Some(w.pixel(p)).filter(|q| q.0.is_finite() && q.1.is_finite()),
             None => self.pixel_of(p),
         };
-        let knots: Vec<Option<(f64, f64)>> = (0..=pieces).map(|k| pixel(a.lerp(b, k as f64 / pieces as f64))).collect();
-        for k in 0..=n {
-            let s = k as f64 / n as f64 * pieces as f64;
-            let i = (s as usize).min(pieces - 1);
-            let t = s - i as f64;
-            let stop = match (knots[i], knots[i + 1]) {
-                (Some(p), Some(q)) => f(k, p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)),
-                _ => f(k, f64::NAN, f64::NAN),
-            };
-            if stop {
-                return true;
-            }
-        }
-        false
+        let knots = (0..=pieces).map(|k| pixel(a.lerp(b, k as f64 / pieces as f64))).collect();
+        Along { dem: &self.dem, knots, samples: n }
     }
 
     /// Slope bounds over the DEM cells under `region`, in blocks of posts (see

@@ -240,14 +240,30 @@ impl Radar {
             return Visibility::Masked;
         }
         let n = ((d / step_m.max(1.0)).ceil() as usize).max(2);
-        let blocked = t.march(self.center_m, p, n, map, |k, g| {
-            if k == 0 || k >= n {
-                return false;
-            }
+        let along = t.along(self.center_m, p, n, map);
+        let kr2 = 2.0 * EFFECTIVE_EARTH_RADIUS_M;
+        let ray = |k: usize| {
             let x = k as f64 / n as f64 * d;
-            let ray = za + x / d * (z_m - za) - x * (d - x) / (2.0 * EFFECTIVE_EARTH_RADIUS_M);
-            g.is_finite() && g >= ray
-        });
+            za + x / d * (z_m - za) - x * (d - x) / kr2
+        };
+        // by stretches of samples: one whose ground is surely under the ray's lowest point
+        // over it (the chord's lower end less the Earth's bulge at its widest there) is
+        // passed without reading its samples one by one
+        let mut blocked = false;
+        let mut k = 1;
+        while k < n && !blocked {
+            let e = (k + SIGHT_STRETCH - 1).min(n - 1);
+            let (xk, xe) = (k as f64 / n as f64 * d, e as f64 / n as f64 * d);
+            let chord = (za + xk / d * (z_m - za)).min(za + xe / d * (z_m - za));
+            let widest = (0.5 * d).clamp(xk, xe);
+            if along.highest_m(k, e) >= chord - widest * (d - widest) / kr2 {
+                blocked = (k..=e).any(|j| {
+                    let g = along.height_m(j);
+                    g.is_finite() && g >= ray(j)
+                });
+            }
+            k = e + 1;
+        }
         if blocked { Visibility::Masked } else { Visibility::Seen }
     }
 }
@@ -260,6 +276,9 @@ pub struct RadarMask {
     radar: Radar,
     grid: Option<HeightGrid>,
 }
+
+/// Samples of a line of sight passed at once where the ground under them is surely below it.
+const SIGHT_STRETCH: usize = 16;
 
 /// Altitude the planner's surface keeps below the exact one, m: a margin for the rounding
 /// of a checker's own line-of-sight march.
@@ -533,5 +552,57 @@ mod tests {
             }
         }
         assert!(hidden > 50, "the scene hides too little to test: {hidden}");
+    }
+
+    #[test]
+    fn the_stretched_march_answers_as_the_sample_by_sample_one() {
+        // rough ground (ripples of a few hundred metres on hills) and points near the
+        // masking altitude: skipping stretches under the ray must never change an answer
+        let frame = LocalFrame::new(GeoPoint::new(57.0, -4.0), OriginSource::Scenario);
+        let rough = |p: Vec2| {
+            let (x, y) = (p.x / 1000.0, p.y / 1000.0);
+            400.0 + 300.0 * (0.29 * x).sin() * (0.21 * y).cos() + 40.0 * (3.1 * x).sin() * (2.7 * y).cos()
+        };
+        let terrain = Terrain::new(dem_of(&frame, rough), frame, "rough");
+        let site = Vec2::new(500.0, -800.0);
+        // no least elevation: the line of sight alone decides
+        let r =
+            Radar::new(site, 25.0, terrain.height_m(site).expect("covered"), 14_000.0, -1.5, -1e9, 1e9).expect("valid");
+        let step = 10.0;
+        let mut profile = Vec::new();
+        // the plain march: every sample of the profile against the ray
+        let mut plain_masked = |p: Vec2, z: f64| {
+            let d = p.distance(site);
+            let n = ((d / step).ceil() as usize).max(2);
+            terrain.profile_m(site, p, n, &mut profile);
+            let za = r.antenna_m();
+            (1..n).any(|j| {
+                let x = j as f64 / n as f64 * d;
+                let ray = za + x / d * (z - za) - x * (d - x) / (2.0 * EFFECTIVE_EARTH_RADIUS_M);
+                profile[j].is_finite() && profile[j] >= ray
+            })
+        };
+        let (mut seen, mut masked) = (0, 0);
+        for k in 0..300 {
+            let a = k as f64 * 2.399;
+            let d = 800.0 + (k as f64 * 53.0) % 12_500.0;
+            let p = site + d * Vec2::new(a.cos(), a.sin());
+            let ground = terrain.height_m(p).expect("covered");
+            // the lowest altitude the plain march sees, to a few centimetres, and a metre
+            // either side of it (where a stretch wrongly passed would show)
+            let (mut lo, mut hi) = (ground + 1.0, ground + 3_000.0);
+            if !plain_masked(p, lo) || plain_masked(p, hi) {
+                continue;
+            }
+            while hi - lo > 0.05 {
+                let mid = 0.5 * (lo + hi);
+                if plain_masked(p, mid) { lo = mid } else { hi = mid }
+            }
+            assert_eq!(r.visibility(p, lo - 1.0, Some(&terrain), step), Visibility::Masked, "at {p} z {}", lo - 1.0);
+            assert_eq!(r.visibility(p, hi + 1.0, Some(&terrain), step), Visibility::Seen, "at {p} z {}", hi + 1.0);
+            masked += 1;
+            seen += 1;
+        }
+        assert!(seen > 100 && masked > 100, "both sides tested: {seen} seen, {masked} masked");
     }
 }
