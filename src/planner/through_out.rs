@@ -295,6 +295,10 @@ pub struct ThroughOut<'a> {
     tracked_last: bool,
     /// Where altitude is planned.
     altitude: Option<Altitude>,
+    /// The start altitude of the global route's altitude profile while it is still to be
+    /// found: the first horizon finds it, so that a pilot built for its route's cost alone
+    /// (as the full-column comparison builds one) never pays for it.
+    profile_from_m: Option<f64>,
 }
 
 impl<'a> ThroughOut<'a> {
@@ -338,12 +342,14 @@ impl<'a> ThroughOut<'a> {
             deadline,
             tracked_last: false,
             altitude,
+            profile_from_m: None,
         };
         // from inside the arrival circle there is nothing to plan (and no route to search)
         if scenario.goal.contains(scenario.start.position_m) {
             me.notes.push("the start lies inside the arrival circle: the mission is complete before it starts".into());
         } else if p.global_guidance {
-            me.reroute(scenario.start.position_m, scenario.start.altitude_m);
+            // the altitude profile waits for the first horizon
+            me.reroute(scenario.start.position_m, scenario.start.altitude_m, false);
         }
         me
     }
@@ -517,7 +523,7 @@ impl<'a> ThroughOut<'a> {
             let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
             let off = g.route.point_at(s_now).distance(p0);
             if off > (2.0 * len).max(3_000.0) {
-                self.reroute(p0, state.altitude_m);
+                self.reroute(p0, state.altitude_m, true);
             } else {
                 self.progress_s = self.progress_s.max(s_now);
             }
@@ -536,27 +542,26 @@ impl<'a> ThroughOut<'a> {
         self.deadline.map(|d| now + d.saturating_duration_since(now) / 2)
     }
 
-    fn reroute(&mut self, from: Vec2, from_altitude_m: f64) {
+    /// A new global route from `from`; its altitude profile (from `from_altitude_m`, where
+    /// altitude is planned) now, or at the next horizon unless `profile_now`.
+    fn reroute(&mut self, from: Vec2, from_altitude_m: f64, profile_now: bool) {
         let problem = self.route_problem(from);
         match global::plan_route_until(&problem, self.route_deadline()) {
             Ok(route) => {
-                let mut g = Guidance::new(
+                let g = Guidance::new(
                     route,
                     &self.field,
                     self.scenario.planner.exposure_weight,
                     0.5 * self.segment_length_m,
                 );
-                if let Some(alt) = &self.altitude {
-                    let (z, remaining, feasible) = alt.route_altitudes(&g.route, &g.points, from_altitude_m);
-                    g.z_m = Some(z);
-                    g.remaining_m = remaining;
-                    let note = "no altitude profile of the global route keeps within the climb limits over the ground; the horizons climb as they can";
-                    if !feasible && !self.notes.iter().any(|n| n == note) {
-                        self.notes.push(note.into());
-                    }
-                }
                 self.guidance = Some(g);
                 self.progress_s = 0.0;
+                self.profile_from_m = None;
+                if profile_now {
+                    self.attach_profile(from_altitude_m);
+                } else if self.altitude.is_some() {
+                    self.profile_from_m = Some(from_altitude_m);
+                }
             }
             Err(why) => {
                 let note = match why {
@@ -573,6 +578,19 @@ impl<'a> ThroughOut<'a> {
                 }
                 self.guidance = None;
             }
+        }
+    }
+
+    /// Gives the guiding route its altitude profile from `from_altitude_m`, where altitude is
+    /// planned.
+    fn attach_profile(&mut self, from_altitude_m: f64) {
+        let (Some(alt), Some(g)) = (&self.altitude, self.guidance.as_mut()) else { return };
+        let (z, remaining, feasible) = alt.route_altitudes(&g.route, &g.points, from_altitude_m);
+        g.z_m = Some(z);
+        g.remaining_m = remaining;
+        let note = "no altitude profile of the global route keeps within the climb limits over the ground; the horizons climb as they can";
+        if !feasible && !self.notes.iter().any(|n| n == note) {
+            self.notes.push(note.into());
         }
     }
 
@@ -725,6 +743,9 @@ impl ThroughOut<'_> {
 
 impl Pilot for ThroughOut<'_> {
     fn plan(&mut self, state: VehicleState, t_s: f64, known: &[MovingState], previous: &[TimedBezier]) -> HorizonPlan {
+        if let Some(z0) = self.profile_from_m.take() {
+            self.attach_profile(z0);
+        }
         let s = self.scenario;
         let p = &s.planner;
         let n = p.horizon_segments;
