@@ -214,8 +214,9 @@ impl Airspace {
         }
     }
 
-    /// The best coverage at `p`, exactly.
-    fn best_coverage_at(&self, p: Vec2, bands: &mut Vec<(f64, f64)>) -> f64 {
+    /// The best coverage at `p`, exactly (`bands` and `events` are scratch space: the grid
+    /// asks at every one of up to 160 000 nodes).
+    fn best_coverage_at(&self, p: Vec2, bands: &mut Vec<(f64, f64)>, events: &mut Vec<(f64, i32)>) -> f64 {
         let z_lo = self.lowest_safe_m(p).0;
         let z_hi = self.ceiling_m;
         // unknown ground (an infinite or NaN floor) or ground above the ceiling
@@ -231,7 +232,7 @@ impl Airspace {
             *b = ((b.0 - VERTICAL_MARGIN_M).max(z_lo), (b.1 + VERTICAL_MARGIN_M).min(z_hi));
         }
         // least coverage over [z_lo, z_hi]: sweep the band ends
-        let mut events: Vec<(f64, i32)> = Vec::with_capacity(2 * bands.len());
+        events.clear();
         for &(lo, hi) in bands.iter() {
             events.push((lo, 1));
             events.push((hi, -1));
@@ -241,7 +242,7 @@ impl Airspace {
         let mut count = 0i32;
         let mut best = i32::MAX;
         let mut z = z_lo;
-        for (at, delta) in events {
+        for &(at, delta) in events.iter() {
             if at > z {
                 best = best.min(count);
             }
@@ -261,10 +262,10 @@ impl Airspace {
     fn best_coverage_grid(&self, region: &Aabb) -> HeightGrid {
         let step = (region.size().max_element() / COVERAGE_NODES_MAX).max(ENVELOPE_STEP_M);
         let (origin, nx, ny) = HeightGrid::layout(region, step);
-        let mut bands = Vec::new();
+        let (mut bands, mut events) = (Vec::new(), Vec::new());
         let values = (0..ny)
             .flat_map(|j| (0..nx).map(move |i| (i, j)))
-            .map(|(i, j)| self.best_coverage_at(origin + step * Vec2::new(i as f64, j as f64), &mut bands))
+            .map(|(i, j)| self.best_coverage_at(origin + step * Vec2::new(i as f64, j as f64), &mut bands, &mut events))
             .collect();
         HeightGrid::new(origin, step, nx, ny, values, f64::INFINITY)
     }
