@@ -42,6 +42,9 @@ pub struct SceneTiming {
     /// `median_ms` over the reference workload's median time in the same run
     /// ([`reference_workload`]): the scene's time in units that travel between machines.
     pub reference_ratio: Option<f64>,
+    /// Whether altitude is planned (the scenario has terrain or threats with floors and
+    /// ceilings): a 3-D preset, judged against `static-1`'s time in the same run.
+    pub altitude_planned: bool,
 }
 
 /// The reference workload's size: a 48 × 48 dense system (the size of a large SLSQP
@@ -165,6 +168,7 @@ pub fn time_scene(scenario: &Scenario, paper_s: Option<f64>, runs: usize) -> Sce
         reached_goal: plan.reached_goal(),
         collisions: plan.record.collisions.len(),
         reference_ratio: None,
+        altitude_planned: scenario.plans_altitude(),
     }
 }
 
@@ -430,8 +434,10 @@ pub struct Target {
 
 /// The targets of the performance work, checked against preset timings (and a Monte Carlo
 /// batch when given): median horizon solve ≤ 1 ms on every preset, whole static-1/static-2
-/// plan ≤ 20 ms, dynamic-1/dynamic-2 closed loop ≤ 100 ms, peak memory ≤ 50 MB, and 1000
-/// Monte Carlo runs of dynamic-1 ≤ 60 s (the batch's time scaled to 1000 runs).
+/// plan ≤ 20 ms, dynamic-1/dynamic-2 closed loop ≤ 100 ms, every 3-D preset's whole plan
+/// ≤ 3 × static-1's in the same run (a ratio, so it holds on any machine), peak memory
+/// ≤ 50 MB, and 1000 Monte Carlo runs of dynamic-1 ≤ 60 s (the batch's time scaled to
+/// 1000 runs).
 #[must_use]
 pub fn targets(rows: &[SceneTiming], mc: Option<&MonteCarloTiming>) -> Vec<Target> {
     let mut out = Vec::new();
@@ -446,6 +452,11 @@ pub fn targets(rows: &[SceneTiming], mc: Option<&MonteCarloTiming>) -> Vec<Targe
             "dynamic-1" | "dynamic-2" => push(format!("{} closed loop", r.scenario), 100.0, r.median_ms, "ms"),
             _ => {}
         }
+    }
+    let static_1 = rows.iter().find(|r| r.scenario == "static-1").map(|r| r.median_ms);
+    let slowest_3d = rows.iter().filter(|r| r.altitude_planned).map(|r| r.median_ms).reduce(f64::max);
+    if let (Some(s1), Some(worst)) = (static_1, slowest_3d) {
+        push("whole 3-D plan / static-1, slowest 3-D".into(), 3.0, worst / s1, "x");
     }
     if let Some(peak) = rows.iter().filter_map(|r| r.peak_mb).reduce(f64::max) {
         push("peak memory, any preset".into(), 50.0, peak, "MB");
@@ -474,13 +485,19 @@ mod tests {
             reached_goal: true,
             collisions: 0,
             reference_ratio: Some(median_ms / 5.0),
+            altitude_planned: name.starts_with("3d-"),
         }
     }
 
     #[test]
     fn targets_flag_what_is_over_its_limit() {
-        let rows =
-            [row("static-1", 25.0, 0.4, 6.0), row("static-2", 15.0, 0.3, 7.0), row("dynamic-1", 120.0, 1.5, 60.0)];
+        let rows = [
+            row("static-1", 25.0, 0.4, 6.0),
+            row("static-2", 15.0, 0.3, 7.0),
+            row("dynamic-1", 120.0, 1.5, 60.0),
+            row("3d-a", 70.0, 0.9, 20.0),
+            row("3d-b", 80.0, 0.9, 20.0),
+        ];
         let mc = MonteCarloTiming {
             scenario: "dynamic-1".into(),
             runs: 100,
@@ -499,6 +516,9 @@ mod tests {
         let h = get("median horizon solve, slowest preset");
         assert!(!h.met && (h.measured - 1.5).abs() < 1e-12);
         assert!(!get("peak memory, any preset").met);
+        // the slowest 3-D plan against static-1's: 80 / 25
+        let r = get("whole 3-D plan / static-1, slowest 3-D");
+        assert!(!r.met && (r.measured - 3.2).abs() < 1e-12);
         // 1000 runs at 50 runs/s take 20 s
         let m = get("dynamic-1 Monte Carlo, 1000 runs");
         assert!(m.met && (m.measured - 20.0).abs() < 1e-12);
