@@ -88,8 +88,8 @@ pub struct VerticalSpec {
     /// Largest vertical acceleration, m/s².
     pub vertical_accel_max_mps2: f64,
     /// The least samples a segment takes in the ground and keep-out rows (those of a nominal
-    /// segment at the top speed, with a margin; a longer segment takes more, see
-    /// [`samples_of`]).
+    /// segment at the top speed, with a margin): a longer segment takes enough that its
+    /// samples lie at most [`ENVELOPE_RADIUS_M`] apart.
     pub terrain_samples: usize,
     /// Height kept above the lowest safe altitude, m.
     pub terrain_margin_m: f64,
