@@ -150,14 +150,23 @@ impl Airspace {
     /// over the flyable altitudes, read from a grid at the nearest node.
     #[must_use]
     pub fn best_coverage(&self, p: Vec2) -> f64 {
+        self.coverage_at_node_nearest(self.coverage_coordinates(p))
+    }
+
+    /// `p` in the best-coverage grid's coordinates (node `(i, j)` at `(i, j)`).
+    fn coverage_coordinates(&self, p: Vec2) -> Vec2 {
+        (p - self.coverage.node_m(0, 0)) / self.coverage.step_m()
+    }
+
+    /// The best-coverage grid at the node nearest the grid coordinates `q`; `+∞` beyond
+    /// half a cell outside the nodes.
+    fn coverage_at_node_nearest(&self, q: Vec2) -> f64 {
         let g = &self.coverage;
         let (nx, ny) = g.dimensions();
-        let q = (p - g.node_m(0, 0)) / g.step_m();
         if !(q.x >= -0.5 && q.y >= -0.5 && q.x <= nx as f64 - 0.5 && q.y <= ny as f64 - 0.5) {
             return f64::INFINITY;
         }
-        let (i, j) = (nearest_node(q.x, nx), nearest_node(q.y, ny));
-        g.at(i, j)
+        g.at(nearest_node(q.x, nx), nearest_node(q.y, ny))
     }
 
     /// The mean of [`Airspace::best_coverage`] over `n` points of `a`–`b`, each at the middle
@@ -165,18 +174,11 @@ impl Airspace {
     /// segment, not once a point, since a route search prices tens of thousands of edges.
     #[must_use]
     pub fn mean_best_coverage(&self, a: Vec2, b: Vec2, n: usize) -> f64 {
-        let g = &self.coverage;
-        let (nx, ny) = g.dimensions();
-        let (qa, qb) = ((a - g.node_m(0, 0)) / g.step_m(), (b - g.node_m(0, 0)) / g.step_m());
+        let (qa, qb) = (self.coverage_coordinates(a), self.coverage_coordinates(b));
         let n = n.max(1);
         let mut sum = 0.0;
         for k in 0..n {
-            let q = qa.lerp(qb, (k as f64 + 0.5) / n as f64);
-            if !(q.x >= -0.5 && q.y >= -0.5 && q.x <= nx as f64 - 0.5 && q.y <= ny as f64 - 0.5) {
-                return f64::INFINITY;
-            }
-            let (i, j) = (nearest_node(q.x, nx), nearest_node(q.y, ny));
-            let c = g.at(i, j);
+            let c = self.coverage_at_node_nearest(qa.lerp(qb, (k as f64 + 0.5) / n as f64));
             if !c.is_finite() {
                 return f64::INFINITY;
             }
@@ -287,13 +289,18 @@ mod tests {
         Aabb::from_corners(Vec2::new(-20_000.0, -20_000.0), Vec2::new(20_000.0, 20_000.0))
     }
 
+    /// The airspace of `volumes` over sea level, a clearance of 100 m and `ceiling_m`.
+    fn without_terrain(volumes: Vec<(usize, Volume)>, ceiling_m: f64) -> Airspace {
+        Airspace::new(volumes, None, &region(), &region(), 100.0, ceiling_m).expect("no terrain")
+    }
+
     fn prism(c: Vec2, r: f64, floor: f64, ceiling: f64) -> Volume {
         Volume::Prism { shape: Shape::Circle(Circle::new(c, r)), floor_m: floor, ceiling_m: ceiling }
     }
 
     #[test]
     fn best_coverage_sees_over_a_low_ceiling_and_under_a_high_floor() {
-        let a = Airspace::new(
+        let a = without_terrain(
             vec![
                 (0, prism(Vec2::new(-10_000.0, 0.0), 4_000.0, 0.0, 1_200.0)),
                 (1, prism(Vec2::new(10_000.0, 0.0), 4_000.0, 1_500.0, 6_000.0)),
@@ -302,13 +309,8 @@ mod tests {
                 (3, prism(Vec2::new(0.0, -10_000.0), 4_000.0, 0.0, 2_000.0)),
                 (4, prism(Vec2::new(0.0, -10_000.0), 3_000.0, 1_900.0, 9_000.0)),
             ],
-            None,
-            &region(),
-            &region(),
-            100.0,
             4_000.0,
-        )
-        .expect("no terrain");
+        );
         assert_eq!(a.best_coverage(Vec2::new(-10_000.0, 0.0)), 0.0, "over the low ceiling");
         assert_eq!(a.best_coverage(Vec2::new(10_000.0, 0.0)), 0.0, "under the high floor");
         assert_eq!(a.best_coverage(Vec2::new(0.0, 10_000.0)), 1.0, "a whole column");
@@ -317,38 +319,21 @@ mod tests {
         assert_eq!(a.coverage(Vec2::new(0.0, -10_000.0), 1_950.0), 2);
         assert_eq!(a.lowest_safe_m(Vec2::ZERO).0, 100.0);
         // a ceiling the vehicle cannot climb above: covered
-        let low_ceiling_vehicle = Airspace::new(
-            vec![(0, prism(Vec2::ZERO, 4_000.0, 0.0, 1_200.0))],
-            None,
-            &region(),
-            &region(),
-            100.0,
-            1_000.0,
-        )
-        .expect("no terrain");
+        let low_ceiling_vehicle = without_terrain(vec![(0, prism(Vec2::ZERO, 4_000.0, 0.0, 1_200.0))], 1_000.0);
         assert_eq!(low_ceiling_vehicle.best_coverage(Vec2::ZERO), 1.0);
     }
 
     #[test]
     fn mean_best_coverage_is_the_mean_of_the_points_it_reads() {
-        let a = Airspace::new(
+        let a = without_terrain(
             vec![
                 (0, Volume::column(Shape::Circle(Circle::new(Vec2::new(-6_000.0, 2_000.0), 5_000.0)))),
                 (1, Volume::column(Shape::Circle(Circle::new(Vec2::new(4_000.0, -3_000.0), 6_000.0)))),
                 (2, Volume::column(Shape::Circle(Circle::new(Vec2::new(3_000.0, -1_000.0), 3_000.0)))),
             ],
-            None,
-            &region(),
-            &region(),
-            100.0,
             4_000.0,
-        )
-        .expect("no terrain");
-        let mut rng = 11u64;
-        let mut next = || {
-            rng = rng.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
+        );
+        let mut next = crate::test_support::uniform(11);
         let mut nonzero = 0;
         for _ in 0..300 {
             let mut point = || Vec2::new(-19_000.0 + 38_000.0 * next(), -19_000.0 + 38_000.0 * next());

@@ -19,3 +19,6 @@ pub mod vehicle;
 pub mod verify;
 
 pub use error::{Error, Result};
+
+#[cfg(test)]
+mod test_support;

@@ -380,11 +380,7 @@ mod vertical {
     fn chains_meeting_the_terrain_rows_clear_the_ground(p: &HorizonProblem) {
         let a = airspace();
         let terrain = a.terrain().expect("terrain");
-        let mut rng = 7u64;
-        let mut next = || {
-            rng = rng.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::test_support::uniform(7);
         let mut checked = 0;
         for _ in 0..400 {
             let mut x = x3();

@@ -329,11 +329,7 @@ mod tests {
         posts[3 * w + 3] = f32::NAN;
         let t = PixelTransform::new([-5.0, 0.01, 0.0, 57.0, 0.0, -0.01]).expect("regular");
         let dem = Dem::new(w, h, posts, t, Crs::wgs84()).expect("valid");
-        let mut rng = 5u64;
-        let mut next = || {
-            rng = rng.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::test_support::uniform(5);
         let (mut local, mut spiked) = (0, 0);
         for _ in 0..3_000 {
             let (c0, r0) = (-2.0 + 56.0 * next(), -2.0 + 44.0 * next());

@@ -149,11 +149,7 @@ fn the_envelope_is_above_the_highest_ground_within_its_radius() {
     let region = Aabb::from_corners(Vec2::new(-6_000.0, -5_000.0), Vec2::new(6_000.0, 5_000.0));
     let radius = 150.0;
     let env = terrain.envelope(&region, 100.0, radius);
-    let mut rng = 12_345u64;
-    let mut next = || {
-        rng = rng.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-        (rng >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = crate::test_support::uniform(12_345);
     let mut tight = f64::INFINITY;
     for _ in 0..300 {
         let p = region.min + region.size() * Vec2::new(0.1 + 0.8 * next(), 0.1 + 0.8 * next());
