@@ -36,6 +36,9 @@ pub(super) const VERTICAL_ROWS: usize = 6;
 /// Ground above the highest the rows read (where the envelope is infinite: unknown ground),
 /// so that the rows stay finite, m.
 const UNKNOWN_GROUND_CAP_M: f64 = 20_000.0;
+/// Rounding margin of the keep-out rows' skipped samples, m: far above the error of a
+/// distance bound summed over a chain's samples, far below anything the rows resolve.
+const SKIP_MARGIN_M: f64 = 1e-3;
 
 /// Cost-to-go along a 3-D route: the least of `cost(p → q_k) + R_k` over route points `q_k`
 /// (with their altitudes) and, when the window reaches the route's end, of flying straight
@@ -301,8 +304,26 @@ impl HorizonProblem {
             }
             samples.clear();
             let mut lo = f64::INFINITY;
+            // A sample farther than the cutoff above the least is dropped below, so it need
+            // not be priced: the signed distance is at least the vertical gap, and it is
+            // 1-Lipschitz in space (the larger of two 1-Lipschitz distances), so it falls
+            // no faster than the samples' spacing from the last one priced. The margin
+            // covers rounding, so exactly the samples kept below are priced.
+            let cut = SOFTMIN_CUTOFF * SOFTMIN_M + SKIP_MARGIN_M;
+            let (mut bound, mut last) = (f64::NEG_INFINITY, None::<Vec3>);
             for &(q, i, u) in &points {
+                if let Some(a) = last.replace(q) {
+                    bound -= (q - a).length();
+                }
+                let vertical = (floor - q.z).max(q.z - ceiling);
+                if vertical > bound {
+                    bound = vertical;
+                }
+                if bound > lo + cut {
+                    continue;
+                }
                 if let Some((sd, g)) = vol.signed_distance_with_gradient(q.truncate(), q.z) {
+                    bound = sd;
                     samples.push((sd, g, i, u));
                     lo = lo.min(sd);
                 }

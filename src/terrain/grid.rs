@@ -78,8 +78,9 @@ impl HeightGrid {
         if !(q.x >= 0.0 && q.y >= 0.0 && q.x <= w && q.y <= h) {
             return (self.outside_m, Vec2::ZERO);
         }
-        let i = (q.x.floor() as usize).min(self.nx - 2);
-        let j = (q.y.floor() as usize).min(self.ny - 2);
+        // truncation of a value at least 0 is its floor, and no call into libm
+        let i = (q.x as usize).min(self.nx - 2);
+        let j = (q.y as usize).min(self.ny - 2);
         let (fx, fy) = (q.x - i as f64, q.y - j as f64);
         let (v00, v10, v01, v11) = (self.at(i, j), self.at(i + 1, j), self.at(i, j + 1), self.at(i + 1, j + 1));
         let value = (1.0 - fy) * ((1.0 - fx) * v00 + fx * v10) + fy * ((1.0 - fx) * v01 + fx * v11);
