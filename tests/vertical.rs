@@ -224,7 +224,9 @@ fn seen(s: &Scenario, radar_m: Vec2, antenna_m: f64, range_m: f64, p: Vec2, z: f
 
 /// Length flown in the radar's sight, m, by the march above at 25 m steps.
 fn exposure_to_radar_m(s: &Scenario, p: &Plan, radar_m: Vec2, antenna_agl_m: f64, range_m: f64) -> f64 {
-    let antenna = ground_m(s, radar_m).expect("the radar is on the DEM") + antenna_agl_m;
+    let has_terrain = s.airspace().and_then(|a| a.terrain()).is_some();
+    let site = if has_terrain { ground_m(s, radar_m).expect("the radar is on the DEM") } else { 0.0 };
+    let antenna = site + antenna_agl_m;
     let pts = dense(p.record.trajectory.segments());
     pts.windows(2)
         .filter(|w| seen(s, radar_m, antenna, range_m, (w[0].0 + w[1].0) * 0.5, 0.5 * (w[0].1 + w[1].1)))
@@ -233,6 +235,32 @@ fn exposure_to_radar_m(s: &Scenario, p: &Plan, radar_m: Vec2, antenna_agl_m: f64
             (a.0.distance_squared(b.0) + (a.1 - b.1).powi(2)).sqrt()
         })
         .sum()
+}
+
+#[test]
+fn a_plan_low_under_a_radar_horizon_claims_the_exposure_a_march_finds() {
+    // radar-horizon: a coastal radar at (30, 75) km, antenna 20 m up over the sea, 120 km
+    // range; the plan drops below its horizon and flies there. Over the sea the planner's
+    // horizon is a closed form, and a plan flown within millimetres of it once left a march of
+    // its own on the other side for 100 m: the planner keeps a margin under the exact horizon,
+    // so its E agrees with a march whatever start heading (eight, a few thousandths of a
+    // degree apart) chooses the descent.
+    let base = preset("radar-horizon");
+    let (radar, agl, range) = (Vec2::new(30_000.0, 75_000.0), 20.0, 120_000.0);
+    for k in 0..8 {
+        let mut s = base.clone();
+        let turn = (0.003 * f64::from(k)).to_radians();
+        let v = s.start.velocity_mps;
+        s.start.velocity_mps = Vec2::new(v.x * turn.cos() - v.y * turn.sin(), v.x * turn.sin() + v.y * turn.cos());
+        let p = plan(&s, Method::ThroughOut);
+        assert!(p.reached_goal(), "heading turned {k}: arrives");
+        let marched = exposure_to_radar_m(&s, &p, radar, agl, range);
+        let claimed = metrics::evaluate(&s, &p.record).exposure_m;
+        assert!(
+            (claimed - marched).abs() <= (0.02 * marched).max(100.0),
+            "heading turned {k}: planner's E {claimed:.0} m against the march's {marched:.0} m"
+        );
+    }
 }
 
 #[test]

@@ -384,7 +384,13 @@ impl RadarMask {
     pub fn lowest_seen_m(&self, p: Vec2) -> (f64, Vec2) {
         match &self.grid {
             Some(g) => g.value_and_gradient(p),
-            None => sea_level_surface(&self.radar, p),
+            None => {
+                // the same margin as the terrain's grid: a plan that hugs the exact horizon
+                // (it costs nothing to) leaves a checker's own discretisation of the path on
+                // either side of it by millimetres, over stretches of hundreds of metres
+                let (m, g) = sea_level_surface(&self.radar, p);
+                (m - MASK_MARGIN_M, g)
+            }
         }
     }
 
@@ -455,11 +461,14 @@ mod tests {
         let p = |d: f64| Vec2::new(d * 0.6, d * 0.8);
         assert_eq!(r.visibility(p(d_max - 50.0), 500.0, None, 20.0), Visibility::Seen);
         assert_eq!(r.visibility(p(d_max + 50.0), 500.0, None, 20.0), Visibility::BelowHorizon);
-        // the planner's closed-form surface: 500 m is the lowest seen altitude at d_max
+        // the planner's closed-form surface: 500 m is the lowest seen altitude at d_max, and
+        // the planner keeps its margin under it
         let mask = RadarMask::sea_level(r);
         let (m, _) = mask.lowest_seen_m(p(d_max));
-        assert!((m - 500.0).abs() < 1e-6, "{m}");
-        assert!(!mask.exposed(p(d_max + 50.0), 500.0) && mask.exposed(p(d_max - 50.0), 500.0));
+        assert!((m - (500.0 - MASK_MARGIN_M)).abs() < 1e-6, "{m}");
+        assert!(mask.exposed(p(d_max), 500.0 - 0.9 * MASK_MARGIN_M));
+        // the surface climbs 2(d − x*)/(2kR) ≈ 1.1 cm per m here: 500 m on, 5 m above 500
+        assert!(!mask.exposed(p(d_max + 500.0), 500.0) && mask.exposed(p(d_max - 50.0), 500.0));
     }
 
     #[test]

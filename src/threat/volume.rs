@@ -298,8 +298,10 @@ mod tests {
     fn a_radar_over_sea_level_sees_a_high_chord_and_not_a_low_one_beyond_its_horizon() {
         let r = Radar::new(Vec2::ZERO, 20.0, 0.0, 120_000.0, -0.5, -1e9, 1e9).expect("valid");
         let v = Volume::Radar(std::sync::Arc::new(RadarMask::sea_level(r)));
-        // at 60 km, 100 m up: beyond the horizon (18.4 + 41.2 = 59.7 km)... just
-        let low = inside(&v, Vec3::new(60_000.0, -5_000.0, 100.0), Vec3::new(60_000.0, 5_000.0, 100.0));
+        // at 60 km, 95 m up: beyond the horizon (18.4 + 40.2 = 58.6 km), 6.6 m under the
+        // lowest altitude seen there and so under the planner's margin too (at 100 m, 1.6 m
+        // under it, the planner counts it as seen)
+        let low = inside(&v, Vec3::new(60_000.0, -5_000.0, 95.0), Vec3::new(60_000.0, 5_000.0, 95.0));
         assert!(low.is_empty(), "{low:?}");
         let high = inside(&v, Vec3::new(60_000.0, -5_000.0, 2_000.0), Vec3::new(60_000.0, 5_000.0, 2_000.0));
         assert_eq!(high.len(), 1);
