@@ -197,7 +197,7 @@ impl Airspace {
             let band = match v {
                 Volume::Prism { shape, floor_m, ceiling_m } => shape.contains(p).then_some((*floor_m, *ceiling_m)),
                 Volume::Radar(m) => {
-                    let r = m.radar();
+                    let r = m.planning();
                     let d2 = p.distance_squared(r.center_m());
                     let reach2 = r.range_m() * r.range_m() - d2;
                     (reach2 > 0.0).then(|| {

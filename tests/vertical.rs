@@ -119,6 +119,39 @@ fn methods_that_plan_in_the_plane_stop_before_a_ridge_they_cannot_climb() {
 }
 
 #[test]
+fn the_pass_is_found_from_starts_moved_and_turned_a_little() {
+    // ridge-pass from starts a few hundred metres off and a few degrees turned. The
+    // cost-to-go flies straight to a route point: priced at its length alone, a chord
+    // through the ridge to a point beyond the pass undercut the route through it, drew the
+    // horizons east into the ridge, and two of these flights stopped before it (safe, but
+    // short of the goal). A chord now pays for the ground it runs through.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/scenarios/ridge-pass.toml")).expect("preset file");
+    let text = text
+        .replace("file = \"terrain/ridge-pass.tif\"", &format!("file = \"{root}/scenarios/terrain/ridge-pass.tif\""));
+    for (k, (x_km, y_km, heading_deg)) in [
+        (-0.15312294872912252, 0.057293358851469356, 1.6669616271142083),
+        (-0.013244279429033279, -0.5529512915430748, -4.176185584073943),
+        (0.3, 0.4, 5.0),
+        (-0.4, -0.2, -2.5),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let moved = text
+            .replace("position_km = [0.0, 0.0]", &format!("position_km = [{x_km:?}, {y_km:?}]"))
+            .replace("heading_deg = 0.0", &format!("heading_deg = {heading_deg:?}"));
+        let path = dir.path().join(format!("ridge-pass-{k}.toml"));
+        std::fs::write(&path, moved).expect("written");
+        let s = scenario::from_path(&path).expect("loads");
+        let p = plan(&s, Method::ThroughOut);
+        assert!(p.reached_goal(), "start {k}: reaches the goal through the pass");
+        assert_flyable(&format!("ridge-pass start {k}"), &s, &p);
+    }
+}
+
+#[test]
 fn a_threat_with_a_low_ceiling_is_flown_over_when_the_climb_costs_less_than_going_round() {
     // low-ceiling: a 12 km circle at (30, 0) km from the ground to 1200 m across the way
     let s = preset("low-ceiling");

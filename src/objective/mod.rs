@@ -526,7 +526,7 @@ impl NlpProblem for HorizonProblem {
                     Some(v) => {
                         let mut gp = Vec3::ZERO;
                         let end = Vec3::new(last.p2.x, last.p2.y, last.z[2]);
-                        total += v.terminal.eval(&v.cost, end, want_grad.then_some(&mut gp));
+                        total += v.terminal.eval(&v.cost, &v.airspace, end, want_grad.then_some(&mut gp));
                         if want_grad {
                             last.j2.accumulate(gp.truncate(), &mut row[..n]);
                             Self::chain_altitude_grad(last, &[0.0, 0.0, gp.z], &mut row[..n]);

@@ -291,6 +291,41 @@ mod vertical {
         Arc::new(Airspace::new(volumes, Some(terrain), &core, &region, 100.0, 3_000.0).expect("covered"))
     }
 
+    #[test]
+    fn a_cost_to_go_chord_pays_for_the_ground_it_runs_through() {
+        use crate::objective::vertical::{CHORD_GROUND_WEIGHT, chord_ground_m};
+        let a = airspace();
+        // across the ridge (x + y = 14 km, some 1300 m high) at 800 m: through it
+        let (p, q) = (Vec3::new(4_000.0, 5_000.0, 800.0), Vec3::new(12_000.0, 9_000.0, 800.0));
+        let priced = chord_ground_m(&a, p, q, None);
+        // the same integral, w·∫ max(0, S − z) ds, by 1 m steps
+        let n = p.distance(q).ceil() as usize;
+        let fine: f64 = (0..n)
+            .map(|j| {
+                let x = p.lerp(q, (j as f64 + 0.5) / n as f64);
+                (a.lowest_safe_m(x.truncate()).0 - x.z).max(0.0)
+            })
+            .sum::<f64>()
+            * CHORD_GROUND_WEIGHT
+            * p.distance(q)
+            / n as f64;
+        assert!(fine > 5_000.0, "the chord runs deep through the ridge: {fine}");
+        assert!((priced - fine).abs() <= 0.15 * fine, "{priced} against {fine}");
+        // over everything: free
+        let lift = Vec3::new(0.0, 0.0, 1_700.0);
+        assert_eq!(chord_ground_m(&a, p + lift, q + lift, None), 0.0);
+        // the gradient in p against central differences, off the samples' kinks
+        let p = p + Vec3::new(1.23, -2.34, 0.456);
+        let mut g = Vec3::ZERO;
+        let value = chord_ground_m(&a, p, q, Some(&mut g));
+        assert!(value > 0.0);
+        for e in [Vec3::X, Vec3::Y, Vec3::Z] {
+            let h = 0.05;
+            let fd = (chord_ground_m(&a, p + h * e, q, None) - chord_ground_m(&a, p - h * e, q, None)) / (2.0 * h);
+            assert_relative_eq!(g.dot(e), fd, max_relative = 1e-3, epsilon = 1e-6);
+        }
+    }
+
     fn spec3() -> HorizonSpec {
         let mut s = spec(false);
         let a = airspace();
@@ -309,6 +344,7 @@ mod vertical {
                 points: vec![Vec3::new(16_000.0, 15_000.0, 1_100.0), Vec3::new(22_000.0, 21_000.0, 900.0)],
                 remaining_m: vec![25_000.0, 17_000.0],
                 direct: true,
+                ground_top_m: f64::INFINITY,
             },
             keep_out: vec![evade],
             airspace: a,

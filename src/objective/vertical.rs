@@ -51,19 +51,30 @@ pub struct Terminal3 {
     pub remaining_m: Vec<f64>,
     /// Whether flying straight into the arrival circle is a candidate.
     pub direct: bool,
+    /// The highest lowest safe altitude over a box holding every chord the cost-to-go can
+    /// draw (the horizon's reach and the points), m: a chord wholly at or above it runs
+    /// through no ground, and its ground is not sampled (`+∞`: always sampled).
+    pub ground_top_m: f64,
 }
 
 impl Terminal3 {
-    /// Cost-to-go from `p`; adds its gradient into `grad` when given.
-    pub fn eval(&self, cost: &VolumeCost, p: Vec3, grad: Option<&mut Vec3>) -> f64 {
+    /// Cost-to-go from `p`; adds its gradient into `grad` when given. A chord to a route
+    /// point is priced with the ground it runs through over `airspace`
+    /// ([`chord_ground_m`]).
+    pub fn eval(&self, cost: &VolumeCost, airspace: &Airspace, p: Vec3, grad: Option<&mut Vec3>) -> f64 {
         let mut g0 = Vec3::ZERO;
         let first = if self.direct { cost.to_goal(p, Some(&mut g0)) } else { f64::INFINITY };
         let (best, g) = cheapest_route_point(
             &self.remaining_m,
             |k| p.distance(self.points[k]),
             |k| {
+                let q = self.points[k];
                 let (mut g, mut unused) = (Vec3::ZERO, Vec3::ZERO);
-                (cost.chord(p, self.points[k], Some((&mut g, &mut unused))), g)
+                let mut c = cost.chord(p, q, Some((&mut g, &mut unused)));
+                if p.z.min(q.z) < self.ground_top_m {
+                    c += chord_ground_m(airspace, p, q, Some(&mut g));
+                }
+                (c, g)
             },
             (first, g0),
         );
@@ -72,6 +83,50 @@ impl Terminal3 {
         }
         best
     }
+}
+
+/// Samples of a cost-to-go chord in [`chord_ground_m`] (at the midpoints of equal pieces).
+const CHORD_GROUND_SAMPLES: usize = 48;
+/// Price of the ground a cost-to-go chord runs through, per m of chord and m of depth under
+/// the lowest safe altitude: a chord 300 m under a ridge for 1 km costs 15 km more.
+pub(super) const CHORD_GROUND_WEIGHT: f64 = 0.05;
+
+/// The ground the straight chord from `p` to `q` runs through, priced: `w·∫ max(0, S − z) ds`
+/// along it, `S` the lowest safe altitude (midpoint rule at fixed fractions, so the price is
+/// continuous in `p`); its gradient in `p` is added into `grad`. The cost-to-go flies
+/// straight to a route point: priced at its length alone, a chord through a ridge to a point
+/// beyond it is cheaper than the route through the pass, and it draws the horizon's end to
+/// the ridge, where no plan climbs over in time (the horizons' own ground rows keep the
+/// flight safe, but it then stops short of the goal). Unknown ground is not priced here.
+#[must_use]
+pub(super) fn chord_ground_m(airspace: &Airspace, p: Vec3, q: Vec3, grad: Option<&mut Vec3>) -> f64 {
+    let d = q - p;
+    let len = d.length();
+    if len <= 0.0 {
+        return 0.0;
+    }
+    let m = CHORD_GROUND_SAMPLES as f64;
+    let (mut area, mut g) = (0.0, Vec3::ZERO);
+    for j in 0..CHORD_GROUND_SAMPLES {
+        let s = (j as f64 + 0.5) / m;
+        let x = p + s * d;
+        let (safe, gs) = airspace.lowest_safe_m(x.truncate());
+        let deficit = safe - x.z;
+        if deficit > 0.0 && safe.is_finite() {
+            area += deficit;
+            // ∂x/∂p = (1 − s)·I
+            g += (1.0 - s) * Vec3::new(gs.x, gs.y, -1.0);
+        }
+    }
+    if area <= 0.0 {
+        return 0.0;
+    }
+    let k = CHORD_GROUND_WEIGHT / m;
+    if let Some(out) = grad {
+        // P = k·L·Σ deficit, ∂L/∂p = −d/L
+        *out += k * (len * g - area * d / len);
+    }
+    k * len * area
 }
 
 /// What a horizon needs where altitude is planned.

@@ -624,13 +624,18 @@ impl<'a> ThroughOut<'a> {
     /// arrival circle without a route).
     fn terminal3(&self, guide: Option<&Guidance>, p0: Vec2, z0: f64, len: f64) -> Terminal3 {
         let Some((g, z)) = guide.and_then(|g| g.z_m.as_ref().map(|z| (g, z))) else {
-            return Terminal3 { points: Vec::new(), remaining_m: Vec::new(), direct: true };
+            return Terminal3 {
+                points: Vec::new(),
+                remaining_m: Vec::new(),
+                direct: true,
+                ground_top_m: f64::INFINITY,
+            };
         };
         let _ = z0;
         let (window, direct) = self.window(g, p0, len);
         let points = window.iter().map(|&i| Vec3::new(g.points[i].x, g.points[i].y, z[i])).collect();
         let remaining_m = window.iter().map(|&i| g.remaining_m[i]).collect();
-        Terminal3 { points, remaining_m, direct }
+        Terminal3 { points, remaining_m, direct, ground_top_m: f64::INFINITY }
     }
 }
 
@@ -796,7 +801,11 @@ impl Pilot for ThroughOut<'_> {
         let (cost, terminal, keep_out, vertical) = match &self.altitude {
             None => (local_cost(&self.field, s, region), terminal, self.keep_out(p0, region, len), None),
             Some(alt) => {
-                let t3 = self.terminal3(self.guidance.as_ref(), p0, state.altitude_m, len);
+                let mut t3 = self.terminal3(self.guidance.as_ref(), p0, state.altitude_m, len);
+                // the cost-to-go's chords run from the horizon's end, within the region, to
+                // the route points
+                let chords = t3.points.iter().fold(region, |b, q| b.including(q.truncate()));
+                t3.ground_top_m = alt.highest_safe_m(&chords);
                 let mut window = vec![Vec3::new(p0.x, p0.y, state.altitude_m)];
                 window.extend(t3.points.iter().copied());
                 let spec = alt.spec(

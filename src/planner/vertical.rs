@@ -110,6 +110,12 @@ impl Altitude {
         VolumeCost::new(near, self.exposure_weight, self.cost.goal())
     }
 
+    /// The highest lowest safe altitude over `region`, m (`+∞` where it reaches unknown
+    /// ground or beyond the terrain envelope).
+    pub fn highest_safe_m(&self, region: &Aabb) -> f64 {
+        self.airspace.envelope().map_or(0.0, |e| e.max_in(region)) + self.airspace.clearance_m()
+    }
+
     /// Prisms near `region` to evade: those the UAV at `p0`, `z0` is not inside and the
     /// route's `window` (3-D) does not enter.
     pub fn keep_out(&self, p0: Vec2, z0: f64, region: &Aabb, window: &[Vec3]) -> Vec<Volume> {

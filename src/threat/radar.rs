@@ -274,21 +274,35 @@ impl Radar {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RadarMask {
     radar: Radar,
+    /// The radar as the planner counts it: its range and band widened by the margin.
+    planning: Radar,
     grid: Option<HeightGrid>,
 }
 
 /// Samples of a line of sight passed at once where the ground under them is surely below it.
 const SIGHT_STRETCH: usize = 16;
 
-/// Altitude the planner's surface keeps below the exact one, m: a margin for the rounding
-/// of a checker's own line-of-sight march.
+/// Altitude the planner's surface keeps below the exact one, m, and how far its range and
+/// altitude band reach beyond the exact ones: a plan that hugs a boundary of what the planner
+/// counts as seen (which costs it nothing) stays this far on the hidden side of the exact
+/// boundary, where a checker's own discretisation of the path cannot put it back across.
 const MASK_MARGIN_M: f64 = 2.0;
+
+/// `r` with its range and altitude band widened by [`MASK_MARGIN_M`].
+fn widened(r: Radar) -> Radar {
+    Radar {
+        range_m: r.range_m + MASK_MARGIN_M,
+        floor_m: r.floor_m - MASK_MARGIN_M,
+        ceiling_m: r.ceiling_m + MASK_MARGIN_M,
+        ..r
+    }
+}
 
 impl RadarMask {
     /// Over a sea-level Earth: the surface in closed form.
     #[must_use]
     pub fn sea_level(radar: Radar) -> Self {
-        Self { radar, grid: None }
+        Self { radar, planning: widened(radar), grid: None }
     }
 
     /// Over `terrain`, on a grid of `step_m` (coarser for long ranges: at most 800 nodes
@@ -369,13 +383,25 @@ impl RadarMask {
                 *out = sight.max(elevation) - MASK_MARGIN_M;
             }
         });
-        Self { radar, grid: Some(HeightGrid::new(origin, s, nx, ny, values, f64::NEG_INFINITY)) }
+        Self {
+            radar,
+            planning: widened(radar),
+            grid: Some(HeightGrid::new(origin, s, nx, ny, values, f64::NEG_INFINITY)),
+        }
     }
 
     /// The radar.
     #[must_use]
     pub fn radar(&self) -> &Radar {
         &self.radar
+    }
+
+    /// The radar as the planner counts it: its range and altitude band widened by the
+    /// surface's margin (2 m), so that, like the surface, what the planner counts as hidden
+    /// is hidden with room to spare.
+    #[must_use]
+    pub fn planning(&self) -> &Radar {
+        &self.planning
     }
 
     /// The surface `M` at `p`, m above sea level, and its gradient: below it the radar
@@ -398,7 +424,7 @@ impl RadarMask {
     /// above the surface.
     #[must_use]
     pub fn exposed(&self, p: Vec2, z_m: f64) -> bool {
-        let r = &self.radar;
+        let r = &self.planning;
         let d2 = p.distance_squared(r.center_m);
         let dz = z_m - r.antenna_m();
         d2 + dz * dz <= r.range_m * r.range_m
@@ -469,6 +495,27 @@ mod tests {
         assert!(mask.exposed(p(d_max), 500.0 - 0.9 * MASK_MARGIN_M));
         // the surface climbs 2(d − x*)/(2kR) ≈ 1.1 cm per m here: 500 m on, 5 m above 500
         assert!(!mask.exposed(p(d_max + 500.0), 500.0) && mask.exposed(p(d_max - 50.0), 500.0));
+    }
+
+    #[test]
+    fn the_planner_counts_a_margin_beyond_the_range_and_the_band_as_seen() {
+        // a plan flown along the edge of the range sphere (or the band) the planner counts
+        // must lie outside the exact one, or a checker's samples cross it back and forth
+        let r = Radar::new(Vec2::ZERO, 10.0, 0.0, 40_000.0, -0.5, 100.0, 5_000.0).expect("valid");
+        let mask = RadarMask::sea_level(r);
+        let at = |slant: f64, z: f64| Vec2::new((slant * slant - (z - 10.0).powi(2)).sqrt(), 0.0);
+        let z = 3_000.0;
+        for (beyond, planner) in [(-1.0, true), (1.0, true), (0.5 * MASK_MARGIN_M, true), (1.5 * MASK_MARGIN_M, false)]
+        {
+            let p = at(40_000.0 + beyond, z);
+            let exact = r.visibility(p, z, None, 20.0) == Visibility::Seen;
+            assert_eq!(exact, beyond < 0.0, "{beyond} m beyond the range");
+            assert_eq!(mask.exposed(p, z), planner, "{beyond} m beyond the range");
+        }
+        let p = Vec2::new(10_000.0, 0.0);
+        assert_eq!(r.visibility(p, 5_001.0, None, 20.0), Visibility::OutsideBand);
+        assert!(mask.exposed(p, 5_001.0) && !mask.exposed(p, 5_000.0 + 1.5 * MASK_MARGIN_M));
+        assert!(mask.exposed(p, 99.0) && !mask.exposed(p, 100.0 - 1.5 * MASK_MARGIN_M));
     }
 
     #[test]

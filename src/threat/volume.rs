@@ -56,7 +56,7 @@ impl Volume {
     pub fn footprint_box(&self) -> Aabb {
         match self {
             Volume::Prism { shape, .. } => shape.bounding_box(),
-            Volume::Radar(m) => Aabb::around(m.radar().center_m(), m.radar().range_m()),
+            Volume::Radar(m) => Aabb::around(m.planning().center_m(), m.planning().range_m()),
         }
     }
 
@@ -66,7 +66,7 @@ impl Volume {
         match self {
             Volume::Prism { floor_m, ceiling_m, .. } => (*floor_m, *ceiling_m),
             Volume::Radar(m) => {
-                let r = m.radar();
+                let r = m.planning();
                 let (f, c) = r.band_m();
                 (f, c.min(r.antenna_m() + r.range_m()))
             }
@@ -178,7 +178,7 @@ fn bisect(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
 }
 
 fn radar_inside(mask: &RadarMask, a: Vec3, b: Vec3, out: &mut Vec<Inside>) {
-    let r = mask.radar();
+    let r = mask.planning();
     let d = b - a;
     // slant range: |a + t·d − c|² ≤ R², c the antenna
     let c = Vec3::new(r.center_m().x, r.center_m().y, r.antenna_m());
