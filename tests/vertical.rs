@@ -378,6 +378,59 @@ fn plans_over_random_terrain_keep_their_clearance_and_vertical_limits() {
 }
 
 #[test]
+fn a_full_column_flight_into_the_ground_is_never_the_plan_flown() {
+    // A radar of 45 km range on low ground sees nearly everything; hills and a ridge stand
+    // across the way. The full-column comparison flew its plan into a hill (850 m under the
+    // ground) and arrived, and, arriving where the 3-D flight had stopped before the ground,
+    // was the plan flown. It is now cut before the ground like the 3-D flight.
+    use uavplan::geometry::Aabb;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let k = 15.0 * 1.37 + 0.5;
+    let hills: Vec<(f64, f64, f64, f64)> = (0..8)
+        .map(|i| {
+            let j = f64::from(i);
+            let h = 300.0 + 1400.0 * (0.5 + 0.5 * (1.7 * k + 2.3 * j).sin());
+            let x = 5_000.0 + 50_000.0 * (0.5 + 0.5 * (0.9 * k + 1.3 * j).cos());
+            let y = -15_000.0 + 30_000.0 * (0.5 + 0.5 * (2.1 * k + 0.7 * j).sin());
+            let w = 1_000.0 + 4_000.0 * (0.5 + 0.5 * (k + j).cos());
+            (x, y, h, w)
+        })
+        .collect();
+    let ridge_x = 25_000.0 + 10_000.0 * k.sin();
+    let height = move |p: Vec2| {
+        let ridge = 1_500.0
+            * (-((p.x - ridge_x) / 1_500.0).powi(2)).exp()
+            * (1.0 - (-((p.y - 8_000.0 * k.cos()) / 2_500.0).powi(2)).exp());
+        200.0
+            + ridge
+            + hills
+                .iter()
+                .map(|(x, y, h, w)| h * (-((p.x - x).powi(2) + (p.y - y).powi(2)) / (w * w)).exp())
+                .sum::<f64>()
+    };
+    let region = Aabb::from_corners(Vec2::new(-10_000.0, -25_000.0), Vec2::new(72_000.0, 25_000.0));
+    write_dem(dir.path(), "dem.tif", &region, height);
+    let text = format!(
+        r#"{{"name": "wide-radar", "origin": {{"lat_deg": 46.5, "lon_deg": 9.0}},
+        "terrain": {{"file": "dem.tif"}},
+        "area": {{"min_km": [-5, -20], "max_km": [65, 20]}},
+        "start": {{"position_km": [0, {sy}], "heading_deg": {hd}, "speed_kmh": 125}},
+        "goal": {{"center_km": [60, {gy}], "radius_km": 3}},
+        "vehicle": {{"speed_kmh": [100, 150], "accel_mps2": [-5, 5], "max_bank_deg": 30,
+                    "climb_mps": [-4, 4], "min_clearance_m": 120, "ceiling_m": 4000}},
+        "threats": [{{"kind": "radar", "center_km": [{rx}, -20], "antenna_agl_m": 25, "range_km": 45}},
+                    {{"kind": "circle", "center_km": [20, -8], "radius_km": 5, "floor_m": 0, "ceiling_m": 1300}}]}}"#,
+        sy = 5.0 * k.sin(),
+        hd = 20.0 * (1.3 * k).cos(),
+        gy = 6.0 * (0.7 * k).cos(),
+        rx = 35.0 + 3.0 * k.cos()
+    );
+    let s = scenario::from_str_in_dir(&text, scenario::Format::Json, dir.path()).expect("scene loads");
+    let p = plan(&s, Method::ThroughOut);
+    assert_flyable("wide-radar", &s, &p);
+}
+
+#[test]
 fn a_default_start_over_rising_ground_keeps_its_clearance() {
     use uavplan::geometry::Aabb;
     let dir = tempfile::tempdir().expect("temp dir");

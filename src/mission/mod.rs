@@ -319,6 +319,9 @@ fn no_worse_than_full_column(scenario: &Scenario, plan: Plan, options: &PlanOpti
     }
     let config = SimConfig::from_scenario(&column, options);
     let mut record = sim::run(&column, &mut pilot, &config, started);
+    // the full-column flight is cut before the ground as the 3-D one is: a flight into the
+    // hill that arrives must not beat one that stops before it
+    stop_before_ground(scenario, &mut record);
     record.planning_time = started.elapsed();
     let theirs = sim::metrics::evaluate(scenario, &record);
     let in_column = sim::metrics::evaluate(&column, &record);
