@@ -431,6 +431,39 @@ fn a_full_column_flight_into_the_ground_is_never_the_plan_flown() {
 }
 
 #[test]
+fn a_mission_that_starts_at_the_edge_of_its_dem_still_has_a_global_route() {
+    // The DEM covers the area and no more, and the start lies 200 m inside its edge (the
+    // loader asks only that the DEM cover the start and the arrival circle). The terrain
+    // envelope there reaches past the edge, so the route search saw the start walled in by
+    // unknown ground, found no route, and the horizons flew without one.
+    use uavplan::geometry::Aabb;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let height = |p: Vec2| {
+        300.0
+            + 500.0 * (-((p.x - 30_000.0).powi(2) + (p.y - 4_000.0).powi(2)) / 4e7).exp()
+            + 150.0 * (p.x / 7_000.0).sin() * (p.y / 5_000.0).cos()
+    };
+    let region = Aabb::from_corners(Vec2::new(-5_000.0, -20_000.0), Vec2::new(65_000.0, 20_000.0));
+    write_dem(dir.path(), "dem.tif", &region, height);
+    let text = r#"{"name": "edge-start", "origin": {"lat_deg": 46.5, "lon_deg": 9.0},
+        "terrain": {"file": "dem.tif"},
+        "area": {"min_km": [-5, -20], "max_km": [65, 20]},
+        "start": {"position_km": [-4.8, 2], "heading_deg": 0, "speed_kmh": 125},
+        "goal": {"center_km": [61, -3], "radius_km": 3},
+        "vehicle": {"speed_kmh": [100, 150], "accel_mps2": [-5, 5], "max_bank_deg": 30,
+                    "climb_mps": [-4, 4], "min_clearance_m": 120, "ceiling_m": 4000},
+        "threats": [{"kind": "circle", "center_km": [30, -2], "radius_km": 9, "floor_m": 0, "ceiling_m": 1400}]}"#;
+    let s = scenario::from_str_in_dir(text, scenario::Format::Json, dir.path()).expect("scene loads");
+    let p = plan(&s, Method::ThroughOut);
+    assert!(p.route.is_some(), "a global route from the start at the DEM's edge: {:?}", p.notes);
+    assert!(p.reached_goal(), "{:?}", p.record.reason);
+    assert_flyable("edge-start", &s, &p);
+    // over the threat's low ceiling, not round it: about the straight line's length
+    let m = metrics::evaluate(&s, &p.record);
+    assert!(m.exposure_m < 1.0 && m.length_m < 70_000.0, "E {:.0} m, L {:.0} m", m.exposure_m, m.length_m);
+}
+
+#[test]
 fn a_default_start_over_rising_ground_keeps_its_clearance() {
     use uavplan::geometry::Aabb;
     let dir = tempfile::tempdir().expect("temp dir");

@@ -94,7 +94,10 @@ impl<'a> RouteProblem<'a> {
     fn coverage_cost(&self, air: &Airspace, a: Vec2, b: Vec2) -> f64 {
         let len = a.distance(b);
         let n = ((len / (0.5 * air.coverage_step_m())).ceil() as usize).max(1);
-        let mean = air.mean_best_coverage(a, b, n);
+        let mut mean = air.mean_best_coverage(a, b, n);
+        if !mean.is_finite() && self.near_the_ends(a, b) {
+            mean = self.mean_coverage_near_the_ends(air, a, b, n);
+        }
         if !mean.is_finite() {
             return f64::INFINITY;
         }
@@ -105,12 +108,51 @@ impl<'a> RouteProblem<'a> {
         len + self.exposure_weight * exposure
     }
 
+    /// Whether `a`–`b` comes within [`END_ESCAPE_M`] of the start or the arrival circle.
+    fn near_the_ends(&self, a: Vec2, b: Vec2) -> bool {
+        let reach = |c: Vec2, r: f64| crate::geometry::point_segment_distance(c, a, b) <= r + END_ESCAPE_M;
+        reach(self.start_m, 0.0) || reach(self.goal.center_m, self.goal.radius_m)
+    }
+
+    /// [`Airspace::mean_best_coverage`], but counting as uncovered the points near the start
+    /// or the arrival circle whose own ground the DEM knows and whose envelope (the highest
+    /// ground within its radius) reaches past the DEM's edge: a mission may start or end at
+    /// the edge of its DEM (the loader asks only that the DEM cover them), and there the
+    /// envelope alone would wall the route in. Ground above the ceiling stays unflyable.
+    fn mean_coverage_near_the_ends(&self, air: &Airspace, a: Vec2, b: Vec2, n: usize) -> f64 {
+        let terrain = air.terrain();
+        let mut sum = 0.0;
+        for k in 0..n {
+            let x = a.lerp(b, (k as f64 + 0.5) / n as f64);
+            let mut c = air.best_coverage(x);
+            if !c.is_finite() {
+                let near = x.distance(self.start_m) <= END_ESCAPE_M
+                    || x.distance(self.goal.center_m) <= self.goal.radius_m + END_ESCAPE_M;
+                let known =
+                    terrain.and_then(|t| t.height_m(x)).is_some_and(|g| g + air.clearance_m() <= air.ceiling_m());
+                if near && known && !air.lowest_safe_m(x).0.is_finite() {
+                    c = 0.0;
+                }
+            }
+            if !c.is_finite() {
+                return f64::INFINITY;
+            }
+            sum += c;
+        }
+        sum / n as f64
+    }
+
     /// Exact cost of a polyline, m.
     #[must_use]
     pub fn polyline_cost(&self, points: &[Vec2]) -> f64 {
         points.windows(2).map(|w| self.edge_cost(w[0], w[1])).sum()
     }
 }
+
+/// How far from the start and the arrival circle the route may cross ground the DEM knows
+/// but whose envelope reaches past its edge, m (see
+/// [`RouteProblem::mean_coverage_near_the_ends`]).
+const END_ESCAPE_M: f64 = 1_500.0;
 
 /// A polyline route from the start to the arrival circle.
 #[derive(Debug, Clone, PartialEq)]
