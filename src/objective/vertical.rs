@@ -59,8 +59,9 @@ pub struct Terminal3 {
 
 impl Terminal3 {
     /// Cost-to-go from `p`; adds its gradient into `grad` when given. A chord to a route
-    /// point is priced with the ground it runs through over `airspace`
-    /// ([`chord_ground_m`]).
+    /// point also pays for the ground it runs through over `airspace`: 0.05 per m of chord
+    /// and m of depth under the lowest safe altitude (a chord through a ridge would otherwise
+    /// undercut the route through its pass).
     pub fn eval(&self, cost: &VolumeCost, airspace: &Airspace, p: Vec3, grad: Option<&mut Vec3>) -> f64 {
         let mut g0 = Vec3::ZERO;
         let first = if self.direct { cost.to_goal(p, Some(&mut g0)) } else { f64::INFINITY };
