@@ -464,13 +464,39 @@ fn a_mission_that_starts_at_the_edge_of_its_dem_still_has_a_global_route() {
 }
 
 #[test]
+fn a_default_start_is_planned_from_a_feasible_first_horizon() {
+    // A default start altitude at the clearance exactly lay inside the 20 m the horizons keep
+    // above it, and over level ground the first horizon met no plan: its infeasible solve had
+    // flown under the vehicle's least speed. The default keeps a margin above the clearance.
+    use uavplan::geometry::Aabb;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let height = |p: Vec2| 300.0 + 600.0 * (-((p.x - 20_000.0).powi(2) + p.y.powi(2)) / 2.5e7).exp();
+    let region = Aabb::from_corners(Vec2::new(-10_000.0, -20_000.0), Vec2::new(60_000.0, 20_000.0));
+    write_dem(dir.path(), "dem.tif", &region, height);
+    let text = r#"{"name": "default-start", "origin": {"lat_deg": 46.5, "lon_deg": 9.0},
+        "terrain": {"file": "dem.tif"},
+        "area": {"min_km": [-5, -15], "max_km": [50, 15]},
+        "start": {"position_km": [0, 0], "heading_deg": 0, "speed_kmh": 110},
+        "goal": {"center_km": [45, 0], "radius_km": 3},
+        "vehicle": {"speed_kmh": [100, 150], "accel_mps2": [-5, 5], "max_bank_deg": 30,
+                    "climb_mps": [-3, 6], "min_clearance_m": 120, "ceiling_m": 4000}}"#;
+    let s = scenario::from_str_in_dir(text, scenario::Format::Json, dir.path()).expect("scene loads");
+    let ground = ground_m(&s, s.start.position_m).expect("ground at the start");
+    assert!(s.start.altitude_m >= ground + 120.0 + 20.0, "default start {} m over {ground} m", s.start.altitude_m);
+    let p = plan(&s, Method::ThroughOut);
+    assert!(p.record.horizons[0].plan.feasible, "the first horizon meets every row");
+    assert!(p.reached_goal(), "{:?}", p.record.reason);
+    assert_flyable("default-start", &s, &p);
+}
+
+#[test]
 fn a_default_start_over_rising_ground_keeps_its_clearance() {
     use uavplan::geometry::Aabb;
     let dir = tempfile::tempdir().expect("temp dir");
     for (k, grade) in [0.01, 0.02, 0.04, 0.06].into_iter().enumerate() {
         // ground rising eastwards from the start, levelling off at 20 km; the start's
-        // altitude is left to its default: the clearance above the highest ground within
-        // 2 km of the start
+        // altitude is left to its default: the clearance and the start margin above the
+        // highest ground within 2 km of the start
         let height = move |p: Vec2| 400.0 + grade * p.x.clamp(0.0, 20_000.0);
         let region = Aabb::from_corners(Vec2::new(-10_000.0, -15_000.0), Vec2::new(50_000.0, 15_000.0));
         let file = format!("slope-{k}.tif");
@@ -487,7 +513,7 @@ fn a_default_start_over_rising_ground_keeps_its_clearance() {
         );
         let s = scenario::from_str_in_dir(&text, scenario::Format::Json, dir.path()).expect("scene loads");
         let ground0 = ground_m(&s, s.start.position_m).expect("ground at the start");
-        let want = ground0 + grade * 2_000.0 + 100.0;
+        let want = ground0 + grade * 2_000.0 + 100.0 + scenario::START_MARGIN_M;
         assert!((s.start.altitude_m - want).abs() < 1.0, "the default start altitude {} vs {want}", s.start.altitude_m);
         let p = plan(&s, Method::ThroughOut);
         assert!(p.reached_goal(), "slope-{k}: {:?}", p.record.reason);

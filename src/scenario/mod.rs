@@ -26,6 +26,7 @@ pub use limits::{
 };
 pub(crate) use load::from_file_in_plane;
 pub use load::{Format, from_file, from_path, from_str, from_str_in_dir, read_text, resolve};
+pub use vertical::START_MARGIN_M;
 
 use crate::airspace::Airspace;
 use crate::geo::{GeoPoint, LocalFrame, OriginSource};

@@ -41,6 +41,13 @@ pub const MIN_ALTITUDE_M: f64 = -1_000.0;
 pub const START_GROUND_REACH_M: f64 = 2_000.0;
 /// Spacing of the ground read within [`START_GROUND_REACH_M`] of the start, m.
 const START_GROUND_STEP_M: f64 = 100.0;
+/// Height a default start altitude keeps above the clearance over that ground, m: the
+/// horizons keep 20 m above the clearance (room for an autopilot's altitude loop), and their
+/// ground row, a soft minimum over a segment's samples, reads up to some 10 m under the
+/// least of them where they are alike (level flight over level ground). A default start
+/// lower than that would begin with a first horizon that no plan meets, and fly what an
+/// infeasible solve stopped at.
+pub const START_MARGIN_M: f64 = 30.0;
 
 /// Checks the vehicle's vertical limits.
 pub(super) fn check_limits(ck: &mut Check, file: &super::ScenarioFile, speed_min_mps: f64) -> VerticalLimits {
@@ -204,7 +211,11 @@ pub(crate) fn attach(s: &mut Scenario) -> Result<(), ScenarioError> {
         },
         None => 0.0,
     };
-    let altitude = s.file().start.altitude_m.unwrap_or_else(|| highest_ground_near_start_m(s, ground) + clearance);
+    let altitude = s.file().start.altitude_m.unwrap_or_else(|| {
+        // at the clearance at least, and the margin above it as far as the ceiling allows
+        let least = highest_ground_near_start_m(s, ground) + clearance;
+        if s.terrain.is_some() { (least + START_MARGIN_M).min(s.vertical.ceiling_m).max(least) } else { least }
+    });
     if altitude < ground + clearance - 1e-6 {
         let what = if s.terrain.is_some() { "the ground" } else { "sea level (no terrain)" };
         ck.fail(
