@@ -80,6 +80,37 @@ fn crossing_y_m(p: &Plan, x_m: f64) -> Option<f64> {
 
 /// Writes a synthetic DEM of `height` (m, over the plane of a scenario whose origin is 46.5° N
 /// 9° E) on a 200 m grid over `region` as the GeoTIFF `dir/file`.
+/// Gaussian hills placed by a seed: each range `(least, span)`, a hill's value at
+/// `least + span·(0.5 + 0.5·trig(seed, index))`.
+struct Hills {
+    height_m: (f64, f64),
+    x_m: (f64, f64),
+    y_m: (f64, f64),
+    width_m: (f64, f64),
+}
+
+impl Hills {
+    /// `count` hills for `k`: `(x, y, height, width)`, m.
+    fn place(&self, k: f64, count: u32) -> Vec<(f64, f64, f64, f64)> {
+        let at = |(least, span): (f64, f64), t: f64| least + span * (0.5 + 0.5 * t);
+        (0..count)
+            .map(|i| {
+                let j = f64::from(i);
+                let h = at(self.height_m, (1.7 * k + 2.3 * j).sin());
+                let x = at(self.x_m, (0.9 * k + 1.3 * j).cos());
+                let y = at(self.y_m, (2.1 * k + 0.7 * j).sin());
+                let w = at(self.width_m, (k + j).cos());
+                (x, y, h, w)
+            })
+            .collect()
+    }
+}
+
+/// The hills' height at `p`, m.
+fn hills_m(hills: &[(f64, f64, f64, f64)], p: Vec2) -> f64 {
+    hills.iter().map(|(x, y, h, w)| h * (-((p.x - x).powi(2) + (p.y - y).powi(2)) / (w * w)).exp()).sum::<f64>()
+}
+
 fn write_dem(dir: &std::path::Path, file: &str, region: &uavplan::geometry::Aabb, height: impl Fn(Vec2) -> f64) {
     let origin = uavplan::geo::GeoPoint::new(46.5, 9.0);
     let frame = uavplan::geo::LocalFrame::new(origin, uavplan::geo::OriginSource::Scenario);
@@ -328,23 +359,14 @@ fn plans_over_random_terrain_keep_their_clearance_and_vertical_limits() {
         // hills of random height and place over rolling ground: some steep, some higher
         // than a straight climb from the start can clear
         let k = f64::from(seed);
-        let hills: Vec<(f64, f64, f64, f64)> = (0..6)
-            .map(|i| {
-                let j = f64::from(i);
-                let h = 300.0 + 900.0 * (0.5 + 0.5 * (1.7 * k + 2.3 * j).sin());
-                let x = 8_000.0 + 45_000.0 * (0.5 + 0.5 * (0.9 * k + 1.3 * j).cos());
-                let y = -12_000.0 + 24_000.0 * (0.5 + 0.5 * (2.1 * k + 0.7 * j).sin());
-                let w = 1_500.0 + 3_000.0 * (0.5 + 0.5 * (k + j).cos());
-                (x, y, h, w)
-            })
-            .collect();
-        let height = move |p: Vec2| {
-            200.0
-                + hills
-                    .iter()
-                    .map(|(x, y, h, w)| h * (-((p.x - x).powi(2) + (p.y - y).powi(2)) / (w * w)).exp())
-                    .sum::<f64>()
-        };
+        let hills = Hills {
+            height_m: (300.0, 900.0),
+            x_m: (8_000.0, 45_000.0),
+            y_m: (-12_000.0, 24_000.0),
+            width_m: (1_500.0, 3_000.0),
+        }
+        .place(k, 6);
+        let height = move |p: Vec2| 200.0 + hills_m(&hills, p);
         let region = Aabb::from_corners(Vec2::new(-10_000.0, -25_000.0), Vec2::new(72_000.0, 25_000.0));
         let file = format!("dem-{seed}.tif");
         write_dem(dir.path(), &file, &region, height);
@@ -386,27 +408,19 @@ fn a_full_column_flight_into_the_ground_is_never_the_plan_flown() {
     use uavplan::geometry::Aabb;
     let dir = tempfile::tempdir().expect("temp dir");
     let k = 15.0 * 1.37 + 0.5;
-    let hills: Vec<(f64, f64, f64, f64)> = (0..8)
-        .map(|i| {
-            let j = f64::from(i);
-            let h = 300.0 + 1400.0 * (0.5 + 0.5 * (1.7 * k + 2.3 * j).sin());
-            let x = 5_000.0 + 50_000.0 * (0.5 + 0.5 * (0.9 * k + 1.3 * j).cos());
-            let y = -15_000.0 + 30_000.0 * (0.5 + 0.5 * (2.1 * k + 0.7 * j).sin());
-            let w = 1_000.0 + 4_000.0 * (0.5 + 0.5 * (k + j).cos());
-            (x, y, h, w)
-        })
-        .collect();
+    let hills = Hills {
+        height_m: (300.0, 1_400.0),
+        x_m: (5_000.0, 50_000.0),
+        y_m: (-15_000.0, 30_000.0),
+        width_m: (1_000.0, 4_000.0),
+    }
+    .place(k, 8);
     let ridge_x = 25_000.0 + 10_000.0 * k.sin();
     let height = move |p: Vec2| {
         let ridge = 1_500.0
             * (-((p.x - ridge_x) / 1_500.0).powi(2)).exp()
             * (1.0 - (-((p.y - 8_000.0 * k.cos()) / 2_500.0).powi(2)).exp());
-        200.0
-            + ridge
-            + hills
-                .iter()
-                .map(|(x, y, h, w)| h * (-((p.x - x).powi(2) + (p.y - y).powi(2)) / (w * w)).exp())
-                .sum::<f64>()
+        200.0 + ridge + hills_m(&hills, p)
     };
     let region = Aabb::from_corners(Vec2::new(-10_000.0, -25_000.0), Vec2::new(72_000.0, 25_000.0));
     write_dem(dir.path(), "dem.tif", &region, height);
