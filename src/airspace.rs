@@ -134,6 +134,16 @@ impl Airspace {
         }
     }
 
+    /// A bound of the slope of [`Airspace::lowest_safe_m`], m per m, over the disc of the
+    /// returned radius around `p` (see [`HeightGrid::slope_near`]): `(0, ∞)` with no terrain.
+    #[must_use]
+    pub fn safe_slope_near(&self, p: Vec2) -> (f64, f64) {
+        match &self.envelope {
+            Some(e) => (e.slope_near(p), e.slope_reach_m()),
+            None => (0.0, f64::INFINITY),
+        }
+    }
+
     /// How many volumes cover `p` at altitude `z_m`.
     #[must_use]
     pub fn coverage(&self, p: Vec2, z_m: f64) -> usize {

@@ -326,6 +326,43 @@ mod vertical {
         }
     }
 
+    #[test]
+    fn a_chord_s_ground_price_passes_only_samples_that_would_add_nothing() {
+        use crate::objective::vertical::{CHORD_GROUND_WEIGHT, chord_ground_m};
+        let a = airspace();
+        // the price as a plain midpoint sum over the same 48 samples, each read
+        let plain = |p: Vec3, q: Vec3| -> (f64, Vec3) {
+            let (d, m) = (q - p, 48.0);
+            let (mut area, mut g) = (0.0, Vec3::ZERO);
+            for j in 0..48 {
+                let s = (j as f64 + 0.5) / m;
+                let x = p + s * d;
+                let (safe, gs) = a.lowest_safe_m(x.truncate());
+                if safe - x.z > 0.0 && safe.is_finite() {
+                    area += safe - x.z;
+                    g += (1.0 - s) * Vec3::new(gs.x, gs.y, -1.0);
+                }
+            }
+            let (k, len) = (CHORD_GROUND_WEIGHT / m, d.length());
+            if area <= 0.0 { (0.0, Vec3::ZERO) } else { (k * len * area, k * (len * g - area * d / len)) }
+        };
+        let mut priced = 0;
+        for k in 0..400 {
+            let t = k as f64;
+            let p = Vec2::new(-4_000.0 + (t * 613.0) % 36_000.0, -4_000.0 + (t * 419.0) % 36_000.0);
+            let q = p + (500.0 + (t * 97.0) % 12_000.0) * Vec2::new((t * 2.4).cos(), (t * 2.4).sin());
+            // from well under the ground to grazing it and well over it
+            let z = |x: Vec2, j: f64| a.lowest_safe_m(x).0.min(3_000.0) + ((k as f64 * j) % 9.0 - 4.0) * 80.0;
+            let (p, q) = (Vec3::new(p.x, p.y, z(p, 1.0)), Vec3::new(q.x, q.y, z(q, 2.0)));
+            let mut g = Vec3::ZERO;
+            let value = chord_ground_m(&a, p, q, Some(&mut g));
+            let (want, want_g) = plain(p, q);
+            assert!(value == want && g == want_g, "chord {p} to {q}: {value} {g} against {want} {want_g}");
+            priced += usize::from(want > 0.0);
+        }
+        assert!((50..350).contains(&priced), "the chords both run through the ground and clear it: {priced}");
+    }
+
     fn spec3() -> HorizonSpec {
         let mut s = spec(false);
         let a = airspace();

@@ -107,16 +107,32 @@ pub(super) fn chord_ground_m(airspace: &Airspace, p: Vec3, q: Vec3, grad: Option
         return 0.0;
     }
     let m = CHORD_GROUND_SAMPLES as f64;
+    // the deficit changes by at most `slope·|d_xy|/m + |d_z|/m` from one sample to the next
+    // where the safe altitude's slope is bounded: samples it surely leaves clear (they add
+    // nothing) are passed, so the price is the plain sum's
+    let (step_xy_m, step_z_m) = (d.truncate().length() / m, d.z.abs() / m);
     let (mut area, mut g) = (0.0, Vec3::ZERO);
-    for j in 0..CHORD_GROUND_SAMPLES {
+    let mut j = 0;
+    while j < CHORD_GROUND_SAMPLES {
         let s = (j as f64 + 0.5) / m;
         let x = p + s * d;
         let (safe, gs) = airspace.lowest_safe_m(x.truncate());
         let deficit = safe - x.z;
+        j += 1;
         if deficit > 0.0 && safe.is_finite() {
             area += deficit;
             // ∂x/∂p = (1 − s)·I
             g += (1.0 - s) * Vec3::new(gs.x, gs.y, -1.0);
+        } else if deficit < 0.0 {
+            let (slope, reach_m) = airspace.safe_slope_near(x.truncate());
+            let per_step = slope * step_xy_m + step_z_m;
+            if per_step.is_finite() {
+                let by_sign = (-deficit * (1.0 - 1e-9) - 1e-6) / per_step;
+                let by_reach = reach_m / step_xy_m;
+                // NaN (0/0) and negatives pass none, ∞ saturates: a level chord over level
+                // ground stays clear
+                j = j.saturating_add(by_sign.min(by_reach).max(0.0) as usize);
+            }
         }
     }
     if area <= 0.0 {

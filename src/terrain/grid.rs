@@ -13,7 +13,13 @@ pub struct HeightGrid {
     ny: usize,
     values_m: Vec<f64>,
     outside_m: f64,
+    /// Blocks of [`SLOPE_BLOCK_CELLS`]² cells along x and y, and each block's slope bound.
+    blocks: (usize, usize),
+    block_slopes: Vec<f64>,
 }
+
+/// Cells per side of a block of the slope bounds read by [`HeightGrid::slope_near`].
+const SLOPE_BLOCK_CELLS: usize = 8;
 
 impl HeightGrid {
     /// A grid of `nx × ny` nodes (row-major along x), `outside_m` wherever it is read beyond
@@ -22,7 +28,63 @@ impl HeightGrid {
     pub fn new(origin_m: Vec2, step_m: f64, nx: usize, ny: usize, values_m: Vec<f64>, outside_m: f64) -> Self {
         debug_assert_eq!(values_m.len(), nx * ny);
         debug_assert!(nx >= 2 && ny >= 2 && step_m > 0.0);
-        Self { origin_m, step_m, nx, ny, values_m, outside_m }
+        let mut grid = Self { origin_m, step_m, nx, ny, values_m, outside_m, blocks: (0, 0), block_slopes: Vec::new() };
+        grid.bound_block_slopes();
+        grid
+    }
+
+    /// The slope bound of every whole block of cells: the largest over its cells of the
+    /// steepest slope of the cell's bilinear patch (`+∞` if a corner is not finite). A
+    /// patch's x-slope is linear in y between its bottom and top edges' slopes, and its
+    /// y-slope linear in x, so the larger of each pair bounds it.
+    fn bound_block_slopes(&mut self) {
+        let b = SLOPE_BLOCK_CELLS;
+        let (bw, bh) = ((self.nx - 1) / b, (self.ny - 1) / b);
+        let mut slopes = vec![0.0f64; bw * bh];
+        for j in 0..bh * b {
+            for i in 0..bw * b {
+                let (v00, v10, v01, v11) = (self.at(i, j), self.at(i + 1, j), self.at(i, j + 1), self.at(i + 1, j + 1));
+                let g = if [v00, v10, v01, v11].iter().all(|v| v.is_finite()) {
+                    let gx = (v10 - v00).abs().max((v11 - v01).abs());
+                    let gy = (v01 - v00).abs().max((v11 - v10).abs());
+                    gx.hypot(gy) / self.step_m
+                } else {
+                    f64::INFINITY
+                };
+                let slot = &mut slopes[(j / b) * bw + i / b];
+                *slot = slot.max(g);
+            }
+        }
+        self.blocks = (bw, bh);
+        self.block_slopes = slopes;
+    }
+
+    /// A bound of the bilinear surface's slope, m per m, over every point within
+    /// [`HeightGrid::slope_reach_m`] of `p`: `+∞` where that disc may leave the whole blocks
+    /// of cells or meet a value that is not finite. With it a march along a line can pass
+    /// samples whose sign the distance already decides.
+    #[must_use]
+    pub fn slope_near(&self, p: Vec2) -> f64 {
+        let q = (p - self.origin_m) / self.slope_reach_m();
+        let (bw, bh) = self.blocks;
+        // the block holding p and its eight neighbours hold the disc
+        if !(q.x >= 1.0 && q.y >= 1.0 && q.x < bw as f64 - 1.0 && q.y < bh as f64 - 1.0) {
+            return f64::INFINITY;
+        }
+        let (bx, by) = (q.x as usize, q.y as usize);
+        let mut m = 0.0f64;
+        for j in by - 1..=by + 1 {
+            for i in bx - 1..=bx + 1 {
+                m = m.max(self.block_slopes[j * bw + i]);
+            }
+        }
+        m
+    }
+
+    /// How far from its point [`HeightGrid::slope_near`]'s bound holds, m: a block's side.
+    #[must_use]
+    pub fn slope_reach_m(&self) -> f64 {
+        SLOPE_BLOCK_CELLS as f64 * self.step_m
     }
 
     /// The nodes covering `region` at `step_m`: `(origin, nx, ny)`.
@@ -181,5 +243,62 @@ mod tests {
         let region = Aabb::from_corners(Vec2::new(0.0, 60.0), Vec2::new(150.0, 140.0));
         // cells touching the region span x in [0, 200], y in [50, 150]
         assert!((g.max_in(&region) - f(Vec2::new(200.0, 50.0))).abs() < 1e-9);
+    }
+
+    /// A grid of ripples and spikes, each node's value from a hash of its index.
+    fn rough(nx: usize, ny: usize) -> HeightGrid {
+        let values = (0..nx * ny)
+            .map(|k| {
+                let h = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(17) % 1000;
+                200.0 * ((k % nx) as f64 * 0.3).sin() + h as f64 * if k % 37 == 0 { 1.5 } else { 0.1 }
+            })
+            .collect();
+        HeightGrid::new(Vec2::new(-500.0, 300.0), 30.0, nx, ny, values, f64::INFINITY)
+    }
+
+    #[test]
+    fn the_slope_bound_holds_between_any_two_points_within_its_reach() {
+        let g = rough(90, 70);
+        let reach = g.slope_reach_m();
+        assert!((reach - 240.0).abs() < 1e-12);
+        let mut known = 0;
+        for k in 0..2_000 {
+            let f =
+                |i: u64| ((k as u64 * 7 + i).wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
+            let p = Vec2::new(-500.0 + 2_670.0 * f(1), 300.0 + 2_070.0 * f(2));
+            let bound = g.slope_near(p);
+            if !bound.is_finite() {
+                continue;
+            }
+            known += 1;
+            // two points of the disc of the reach around p
+            let at = |r: f64, a: f64| p + reach * r.sqrt() * Vec2::new(a.cos(), a.sin());
+            let (u, v) = (at(f(3), std::f64::consts::TAU * f(4)), at(f(5), std::f64::consts::TAU * f(6)));
+            let rise = (g.value_m(u) - g.value_m(v)).abs();
+            assert!(
+                rise <= bound * u.distance(v) * (1.0 + 1e-9) + 1e-9,
+                "{rise} over {} with bound {bound}",
+                u.distance(v)
+            );
+            // and the bound is no looser than the steepest cell near p can make it
+            let (_, grad) = g.value_and_gradient(p);
+            assert!(grad.length() <= bound * (1.0 + 1e-9));
+        }
+        assert!(known > 1_000, "the bound is known over the interior: {known}");
+    }
+
+    #[test]
+    fn no_slope_is_bounded_at_the_edges_or_near_an_unknown_node() {
+        let mut values: Vec<f64> = (0..80 * 80).map(|k| (k % 80) as f64).collect();
+        values[40 * 80 + 40] = f64::NAN;
+        let g = HeightGrid::new(Vec2::ZERO, 10.0, 80, 80, values, f64::INFINITY);
+        // one block (80 m) from the edge the disc may leave the grid
+        assert_eq!(g.slope_near(Vec2::new(5.0, 400.0)), f64::INFINITY);
+        assert_eq!(g.slope_near(Vec2::new(400.0, 785.0)), f64::INFINITY);
+        // the unknown node's block and its neighbours
+        assert_eq!(g.slope_near(Vec2::new(400.0, 400.0)), f64::INFINITY);
+        assert_eq!(g.slope_near(Vec2::new(330.0, 470.0)), f64::INFINITY);
+        // elsewhere, the plane's slope, 1 m per 10 m
+        assert!((g.slope_near(Vec2::new(150.0, 150.0)) - 0.1).abs() < 1e-12);
     }
 }

@@ -420,6 +420,16 @@ impl RadarMask {
         }
     }
 
+    /// A bound of the slope of [`RadarMask::lowest_seen_m`], m per m, over the disc of the
+    /// returned radius around `p` (`+∞` where none is known, as over a sea-level Earth).
+    #[must_use]
+    pub fn slope_near(&self, p: Vec2) -> (f64, f64) {
+        match &self.grid {
+            Some(g) => (g.slope_near(p), g.slope_reach_m()),
+            None => (f64::INFINITY, 0.0),
+        }
+    }
+
     /// Whether the planner counts `(p, z_m)` as exposed: within range and band, and at or
     /// above the surface.
     #[must_use]

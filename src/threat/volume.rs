@@ -178,6 +178,12 @@ fn bisect(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
 }
 
 fn radar_inside(mask: &RadarMask, a: Vec3, b: Vec3, out: &mut Vec<Inside>) {
+    radar_inside_marched(mask, a, b, out, true);
+}
+
+/// [`radar_inside`], passing the samples a slope bound decides when `pass_bounded` (without
+/// it every sample is read: the march the tests hold the passing one to).
+fn radar_inside_marched(mask: &RadarMask, a: Vec3, b: Vec3, out: &mut Vec<Inside>, pass_bounded: bool) {
     let r = mask.planning();
     let d = b - a;
     // slant range: |a + t·d − c|² ≤ R², c the antenna
@@ -227,11 +233,34 @@ fn radar_inside(mask: &RadarMask, a: Vec3, b: Vec3, out: &mut Vec<Inside>) {
     let len = (hi - lo) * d.truncate().length();
     let steps = ((len / RADAR_STEP_M).ceil() as usize).clamp(1, 4096);
     let h = (hi - lo) / steps as f64;
+    let t_at = |k: usize| if k == steps { hi } else { lo + k as f64 * h };
+    // f changes by at most `slope·|d_xy|·h + |d_z|·h` a step where the surface's slope is
+    // bounded: samples whose sign that already decides are passed, and the roots found are
+    // those of the plain march (the same pairs of samples are bisected)
+    let (dxy, dz) = (d.truncate().length(), d.z.abs());
+    let passable = |t: f64, ft: f64| -> usize {
+        if !pass_bounded {
+            return 0;
+        }
+        let (slope, reach_m) = mask.slope_near((a + t * d).truncate());
+        let per_step = h * (slope * dxy + dz);
+        if !(per_step > 0.0 && per_step.is_finite() && ft.is_finite()) {
+            return 0;
+        }
+        let by_sign = (ft.abs() * (1.0 - 1e-9) - 1e-6) / per_step;
+        let by_reach = reach_m / (h * dxy).max(f64::MIN_POSITIVE);
+        // both at least 0 and finite here; truncation is the floor
+        by_sign.min(by_reach).max(0.0) as usize
+    };
     let mut t_prev = lo;
     let mut f_prev = f(lo);
     let mut open = (f_prev >= 0.0).then_some((lo, nlo));
-    for k in 1..=steps {
-        let t = if k == steps { hi } else { lo + k as f64 * h };
+    let mut k = 1 + passable(lo, f_prev);
+    if k > 1 {
+        t_prev = t_at(k - 1);
+    }
+    while k <= steps {
+        let t = t_at(k);
         let ft = f(t);
         if (ft >= 0.0) != (f_prev >= 0.0) {
             let root = bisect(&f, t_prev, t);
@@ -240,8 +269,10 @@ fn radar_inside(mask: &RadarMask, a: Vec3, b: Vec3, out: &mut Vec<Inside>) {
                 None => open = Some((root, surface_normal(root))),
             }
         }
-        t_prev = t;
         f_prev = ft;
+        let pass = passable(t, ft);
+        k += 1 + pass;
+        t_prev = t_at(k - 1);
     }
     if let Some((t0, n0)) = open {
         out.push(Inside { t0, t1: hi, n0, n1: nhi });
@@ -315,5 +346,46 @@ mod tests {
         let seen = RadarMask::sea_level(r).lowest_seen_m(Vec2::new(80_000.0, y)).0;
         assert!((z - seen).abs() < 1e-3, "{z} vs {seen}");
         assert!(climb[0].n0.z < 0.0);
+    }
+
+    #[test]
+    fn the_march_that_passes_bounded_samples_finds_the_plain_march_s_stretches() {
+        use crate::geo::{GeoPoint, LocalFrame, OriginSource};
+        use crate::geometry::Aabb;
+        use crate::terrain::{Terrain, synth};
+        // hills with ripples a few hundred metres long, and a knife-edge ridge
+        let hills = |p: Vec2| {
+            let (x, y) = (p.x / 1000.0, p.y / 1000.0);
+            let ridge = 700.0 * (1.0 - ((x - 6.0).abs() / 0.15)).max(0.0);
+            300.0 + 250.0 * (0.31 * x).sin() * (0.23 * y).cos() + 40.0 * (3.1 * x + 2.3 * y).sin() + ridge
+        };
+        let frame = LocalFrame::new(GeoPoint::new(57.0, -4.0), OriginSource::Scenario);
+        let region = Aabb::from_corners(Vec2::new(-16_000.0, -16_000.0), Vec2::new(16_000.0, 16_000.0));
+        let terrain = Terrain::new(synth::dem_from_fn(&frame, &region, 100.0, hills), frame, "hills");
+        let site = Vec2::new(-2_000.0, 1_000.0);
+        let r = Radar::new(site, 20.0, hills(site), 14_000.0, 0.0, -1e9, 1e9).expect("valid");
+        let r = r.with_site_ground_m(terrain.height_m(site).expect("covered"));
+        let mask = RadarMask::over_terrain(r, &terrain, 150.0);
+        let (mut crossings, mut fewer_reads) = (0, 0);
+        for k in 0..300 {
+            // chords of 1 to 12 km at the surface's heights, level, climbing and diving
+            let a_deg = k as f64 * 137.5;
+            let p = site + (1_000.0 + (k as f64 * 331.0) % 12_000.0) * Vec2::new(a_deg.cos(), a_deg.sin());
+            let dir = Vec2::new((a_deg * 0.7).cos(), (a_deg * 0.7).sin());
+            let q = p + (1_000.0 + (k as f64 * 577.0) % 11_000.0) * dir;
+            let z0 = mask.lowest_seen_m(p).0.min(3_000.0) + ((k % 7) as f64 - 3.0) * 60.0;
+            let z1 = z0 + ((k % 5) as f64 - 2.0) * 150.0;
+            let (a, b) = (Vec3::new(p.x, p.y, z0), Vec3::new(q.x, q.y, z1));
+            let (mut passing, mut plain) = (Vec::new(), Vec::new());
+            radar_inside_marched(&mask, a, b, &mut passing, true);
+            radar_inside_marched(&mask, a, b, &mut plain, false);
+            assert_eq!(passing, plain, "chord {a} to {b}");
+            crossings += plain.len();
+            let (bound, reach_m) = mask.slope_near(p);
+            fewer_reads += usize::from(bound.is_finite() && reach_m > 0.0);
+        }
+        // the chords do cross the surface, and the bound is known where they start
+        assert!(crossings > 100, "too few crossings to test: {crossings}");
+        assert!(fewer_reads > 150, "the slope bound is rarely known: {fewer_reads}");
     }
 }
