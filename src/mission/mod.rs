@@ -26,6 +26,7 @@ use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::{self, Plan, PlanOptions, SimConfig, metrics};
 use crate::threat::{MotionKind, MotionModel};
 use crate::verify::{self, Report, Unchecked, Violation};
+use std::sync::OnceLock;
 
 /// What a planning run is asked for besides the scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -226,13 +227,31 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
     let started = std::time::Instant::now();
     match method {
         Method::ThroughOut => {
-            let mut pilot =
-                planner::through_out::ThroughOut::with_deadline(scenario, planner::deadline(started, scenario));
-            let mut record = sim::run(scenario, &mut pilot, &config, started);
-            stop_before_ground(scenario, &mut record);
-            record.planning_time = started.elapsed();
-            let plan = Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes(), full_column: None };
-            no_worse_than_full_column(scenario, plan, options)
+            let fly = || {
+                let mut pilot =
+                    planner::through_out::ThroughOut::with_deadline(scenario, planner::deadline(started, scenario));
+                let mut record = sim::run(scenario, &mut pilot, &config, started);
+                stop_before_ground(scenario, &mut record);
+                record.planning_time = started.elapsed();
+                Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes(), full_column: None }
+            };
+            let Some(column) = full_column_of(scenario) else { return fly() };
+            // The full-column plan is flown beside the 3-D one, on another core when one is
+            // free, and given up at its next horizon once the 3-D plan turns out to need no
+            // comparison; on a busy pool it runs after the 3-D plan, as it would in turn.
+            let verdict = OnceLock::new();
+            let (plan, run) = rayon::join(
+                || {
+                    let plan = fly();
+                    let own = metrics::evaluate(scenario, &plan.record);
+                    let _ = verdict.set(Verdict { reached_goal: plan.record.reached_goal, cost_m: own.cost_m });
+                    (plan, own)
+                },
+                || fly_full_column(scenario, &column, options, &verdict),
+            );
+            let mut plan = no_worse_than_full_column(scenario, &column, plan, run);
+            plan.record.planning_time = started.elapsed();
+            plan
         }
         Method::GreedyVo => {
             let mut pilot = planner::greedy::GreedyVo::with_deadline(scenario, planner::deadline(started, scenario));
@@ -280,29 +299,116 @@ fn stop_before_ground(scenario: &Scenario, record: &mut sim::SimRecord) {
 /// it cannot be beaten by one.
 const COLUMN_ROUTE_SHARE: f64 = 0.98;
 
-/// A Through-out plan of a scenario with altitude planned, set against the plan of the same
-/// scenario with every threat a whole column (floors and ceilings dropped, radars as the
-/// disc of their range): whichever costs less in the true scenario is flown, and both are
-/// reported. The layered route and the 3-D horizons are local searches; this makes "never
-/// worse than ignoring the third dimension" a guarantee rather than a hope. Only where a
-/// threat has a vertical extent at all, and the full-column plan is flown only when its
-/// global route leaves it a chance.
-fn no_worse_than_full_column(scenario: &Scenario, plan: Plan, options: &PlanOptions) -> Plan {
+/// The scenario with every threat a whole column, where a Through-out plan of `scenario` is
+/// set against it (see [`no_worse_than_full_column`]): with altitude planned and a threat
+/// with a vertical extent.
+fn full_column_of(scenario: &Scenario) -> Option<Scenario> {
     let limited = scenario.threats.iter().any(|t| match t {
         crate::scenario::ThreatSpec::Static { floor_m, ceiling_m, .. } => floor_m.is_finite() || ceiling_m.is_finite(),
         crate::scenario::ThreatSpec::Radar { .. } => true,
         _ => false,
     });
     if !scenario.plans_altitude() || !limited {
-        return plan;
+        return None;
     }
-    let Ok(column) = scenario.as_full_column() else {
-        return plan;
-    };
+    scenario.as_full_column().ok()
+}
+
+/// What the 3-D plan came to, for the full-column flight to tell whether it is needed.
+#[derive(Debug, Clone, Copy)]
+struct Verdict {
+    reached_goal: bool,
+    /// Its cost `L + λE` in the scenario, m.
+    cost_m: f64,
+}
+
+impl Verdict {
+    /// Whether the full-column plan need not be flown: the 3-D plan arrived and costs
+    /// clearly less than the full-column route, the least a full-column plan can cost.
+    fn settles(&self, route_cost_km: Option<f64>) -> bool {
+        self.reached_goal && route_cost_km.is_some_and(|c| self.cost_m / 1000.0 <= COLUMN_ROUTE_SHARE * c)
+    }
+}
+
+/// The full-column scenario's route and, unless the 3-D plan's verdict settles the
+/// comparison first, its flight.
+struct ColumnRun {
+    route_cost_km: Option<f64>,
+    flown: Option<(sim::SimRecord, Option<Route>, Vec<String>)>,
+}
+
+/// Plans `column`, the full column of `scenario`, and flies it until `verdict` (set when the
+/// 3-D plan is done) says it is not needed; a flight not needed is given up at its next
+/// horizon.
+fn fly_full_column(
+    scenario: &Scenario,
+    column: &Scenario,
+    options: &PlanOptions,
+    verdict: &OnceLock<Verdict>,
+) -> ColumnRun {
     let started = std::time::Instant::now();
-    let mut pilot = planner::through_out::ThroughOut::with_deadline(&column, planner::deadline(started, &column));
-    let own = sim::metrics::evaluate(scenario, &plan.record);
+    let mut pilot = planner::through_out::ThroughOut::with_deadline(column, planner::deadline(started, column));
     let route_cost_km = pilot.route().map(|r| r.cost_m / 1000.0);
+    let settled = || verdict.get().is_some_and(|v| v.settles(route_cost_km));
+    if settled() {
+        return ColumnRun { route_cost_km, flown: None };
+    }
+    let config = SimConfig::from_scenario(column, options);
+    let mut until = UntilSettled { pilot: &mut pilot, settled, given_up: false };
+    let mut record = sim::run(column, &mut until, &config, started);
+    if until.given_up {
+        return ColumnRun { route_cost_km, flown: None };
+    }
+    // the full-column flight is cut before the ground as the 3-D one is: a flight into the
+    // hill that arrives must not beat one that stops before it
+    stop_before_ground(scenario, &mut record);
+    record.planning_time = started.elapsed();
+    ColumnRun { route_cost_km, flown: Some((record, pilot.route().cloned(), pilot.notes())) }
+}
+
+/// A pilot that plans no more once `settled` holds: its empty horizon ends the flight.
+struct UntilSettled<'p, 'a, F: Fn() -> bool> {
+    pilot: &'p mut planner::through_out::ThroughOut<'a>,
+    settled: F,
+    given_up: bool,
+}
+
+impl<F: Fn() -> bool> planner::Pilot for UntilSettled<'_, '_, F> {
+    fn plan(
+        &mut self,
+        state: crate::vehicle::VehicleState,
+        t_s: f64,
+        known: &[crate::threat::MovingState],
+        previous: &[crate::geometry::TimedBezier],
+    ) -> planner::HorizonPlan {
+        if (self.settled)() {
+            self.given_up = true;
+            return planner::HorizonPlan {
+                segments: Vec::new(),
+                evaluations: 0,
+                feasible: false,
+                fallback: true,
+                replan_after_s: None,
+            };
+        }
+        self.pilot.plan(state, t_s, known, previous)
+    }
+}
+
+/// A Through-out plan of a scenario with altitude planned, set against the plan of the same
+/// scenario with every threat a whole column (floors and ceilings dropped, radars as the
+/// disc of their range): whichever costs less in the true scenario is flown, and both are
+/// reported. The layered route and the 3-D horizons are local searches; this makes "never
+/// worse than ignoring the third dimension" a guarantee rather than a hope. Only where a
+/// threat has a vertical extent at all ([`full_column_of`]), and the full-column plan counts
+/// only when its global route leaves it a chance ([`Verdict::settles`]).
+fn no_worse_than_full_column(
+    scenario: &Scenario,
+    column: &Scenario,
+    (plan, own): (Plan, metrics::Metrics),
+    run: ColumnRun,
+) -> Plan {
+    let ColumnRun { route_cost_km, flown } = run;
     let mut full = sim::FullColumn {
         route_cost_km,
         cost_km: None,
@@ -311,20 +417,13 @@ fn no_worse_than_full_column(scenario: &Scenario, plan: Plan, options: &PlanOpti
         reached_goal: None,
         flown: false,
     };
-    if plan.record.reached_goal && route_cost_km.is_some_and(|c| own.cost_m / 1000.0 <= COLUMN_ROUTE_SHARE * c) {
-        let mut plan = plan;
-        plan.record.planning_time += started.elapsed();
-        plan.full_column = Some(full);
-        return plan;
-    }
-    let config = SimConfig::from_scenario(&column, options);
-    let mut record = sim::run(&column, &mut pilot, &config, started);
-    // the full-column flight is cut before the ground as the 3-D one is: a flight into the
-    // hill that arrives must not beat one that stops before it
-    stop_before_ground(scenario, &mut record);
-    record.planning_time = started.elapsed();
+    let verdict = Verdict { reached_goal: plan.record.reached_goal, cost_m: own.cost_m };
+    let flown = flown.filter(|_| !verdict.settles(route_cost_km));
+    let Some((record, route, mut notes)) = flown else {
+        return Plan { full_column: Some(full), ..plan };
+    };
     let theirs = sim::metrics::evaluate(scenario, &record);
-    let in_column = sim::metrics::evaluate(&column, &record);
+    let in_column = sim::metrics::evaluate(column, &record);
     // a plan that arrives beats one that does not; then the cost decides
     let better = (record.reached_goal && !plan.record.reached_goal)
         || (record.reached_goal == plan.record.reached_goal && theirs.cost_m < own.cost_m - 1e-6);
@@ -333,21 +432,15 @@ fn no_worse_than_full_column(scenario: &Scenario, plan: Plan, options: &PlanOpti
     full.length_km = Some(theirs.length_m / 1000.0);
     full.reached_goal = Some(record.reached_goal);
     full.flown = better;
-    let planning_time = plan.record.planning_time + record.planning_time;
     if better {
-        let mut notes = pilot.notes();
         notes.push(format!(
             "the plan with every threat as a whole column costs less here (C = {:.2} against {:.2} for the 3-D plan) and is flown",
             theirs.cost_m / 1000.0,
             own.cost_m / 1000.0
         ));
-        record.planning_time = planning_time;
-        Plan { method: plan.method, record, route: pilot.route().cloned(), notes, full_column: Some(full) }
+        Plan { method: plan.method, record, route, notes, full_column: Some(full) }
     } else {
-        let mut plan = plan;
-        plan.record.planning_time = planning_time;
-        plan.full_column = Some(full);
-        plan
+        Plan { full_column: Some(full), ..plan }
     }
 }
 
@@ -380,4 +473,47 @@ fn fly_baseline(
     let length_m = path.polyline_m.windows(2).map(|w| w[0].distance(w[1])).sum();
     let route = Some(Route { points: path.polyline_m, cost_m: length_m, length_m });
     Plan { method, record, route, notes: path.notes, full_column: None }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_full_column_flight_is_given_up_once_the_3d_plan_settles_the_comparison() {
+        let s = crate::scenario::resolve("low-ceiling").expect("preset");
+        let column = full_column_of(&s).expect("a threat with a ceiling");
+        let options = PlanOptions::default();
+        // a 3-D plan that arrived at no cost settles it before the flight begins
+        let settled = OnceLock::from(Verdict { reached_goal: true, cost_m: 0.0 });
+        let run = fly_full_column(&s, &column, &options, &settled);
+        assert!(run.route_cost_km.is_some_and(|c| c > 0.0) && run.flown.is_none());
+        // one that did not arrive does not, nor does one still flying: the column is flown
+        let short = OnceLock::from(Verdict { reached_goal: false, cost_m: 0.0 });
+        let flying = OnceLock::new();
+        for verdict in [&short, &flying] {
+            let run = fly_full_column(&s, &column, &options, verdict);
+            let (record, _, _) = run.flown.expect("flown");
+            assert!(record.reached_goal && record.horizons.len() > 3);
+        }
+        // settled after a few horizons: given up at the next
+        let late = OnceLock::new();
+        let mut pilot = planner::through_out::ThroughOut::with_deadline(&column, None);
+        let horizons = std::cell::Cell::new(0);
+        let mut until = UntilSettled {
+            pilot: &mut pilot,
+            settled: || {
+                horizons.set(horizons.get() + 1);
+                if horizons.get() > 4 {
+                    let _ = late.set(Verdict { reached_goal: true, cost_m: 0.0 });
+                }
+                late.get().is_some()
+            },
+            given_up: false,
+        };
+        let record =
+            sim::run(&column, &mut until, &SimConfig::from_scenario(&column, &options), std::time::Instant::now());
+        let planned = record.horizons.iter().filter(|h| !h.plan.segments.is_empty()).count();
+        assert!(until.given_up && !record.reached_goal && planned == 4, "{planned} horizons planned");
+    }
 }
