@@ -13,13 +13,16 @@ pub struct HeightGrid {
     ny: usize,
     values_m: Vec<f64>,
     outside_m: f64,
-    /// Blocks of [`SLOPE_BLOCK_CELLS`]² cells along x and y, and each block's slope bound.
+    /// Whole blocks of [`BLOCK_CELLS`]² cells along x and y, each block's slope bound and
+    /// the largest of its nodes' values.
     blocks: (usize, usize),
     block_slopes: Vec<f64>,
+    block_max: Vec<f64>,
 }
 
-/// Cells per side of a block of the slope bounds read by [`HeightGrid::slope_near`].
-const SLOPE_BLOCK_CELLS: usize = 8;
+/// Cells per side of a block of the bounds read by [`HeightGrid::slope_near`] and
+/// [`HeightGrid::max_in`].
+const BLOCK_CELLS: usize = 8;
 
 impl HeightGrid {
     /// A grid of `nx × ny` nodes (row-major along x), `outside_m` wherever it is read beyond
@@ -28,19 +31,40 @@ impl HeightGrid {
     pub fn new(origin_m: Vec2, step_m: f64, nx: usize, ny: usize, values_m: Vec<f64>, outside_m: f64) -> Self {
         debug_assert_eq!(values_m.len(), nx * ny);
         debug_assert!(nx >= 2 && ny >= 2 && step_m > 0.0);
-        let mut grid = Self { origin_m, step_m, nx, ny, values_m, outside_m, blocks: (0, 0), block_slopes: Vec::new() };
-        grid.bound_block_slopes();
+        let mut grid = Self {
+            origin_m,
+            step_m,
+            nx,
+            ny,
+            values_m,
+            outside_m,
+            blocks: (0, 0),
+            block_slopes: Vec::new(),
+            block_max: Vec::new(),
+        };
+        grid.bound_blocks();
         grid
     }
 
-    /// The slope bound of every whole block of cells: the largest over its cells of the
-    /// steepest slope of the cell's bilinear patch (`+∞` if a corner is not finite). A
-    /// patch's x-slope is linear in y between its bottom and top edges' slopes, and its
-    /// y-slope linear in x, so the larger of each pair bounds it.
-    fn bound_block_slopes(&mut self) {
-        let b = SLOPE_BLOCK_CELLS;
+    /// The bounds of every whole block of cells. Its slope bound: the largest over its
+    /// cells of the steepest slope of the cell's bilinear patch (`+∞` if a corner is not
+    /// finite); a patch's x-slope is linear in y between its bottom and top edges' slopes,
+    /// and its y-slope linear in x, so the larger of each pair bounds it. Its maximum: the
+    /// largest value of its nodes, edges included (`f64::max`'s, as [`HeightGrid::max_in`]
+    /// takes it).
+    fn bound_blocks(&mut self) {
+        let b = BLOCK_CELLS;
         let (bw, bh) = ((self.nx - 1) / b, (self.ny - 1) / b);
         let mut slopes = vec![0.0f64; bw * bh];
+        let mut maxima = vec![f64::NEG_INFINITY; bw * bh];
+        for (k, m) in maxima.iter_mut().enumerate() {
+            let (bi, bj) = (k % bw, k / bw);
+            for j in bj * b..=bj * b + b {
+                for i in bi * b..=bi * b + b {
+                    *m = m.max(self.at(i, j));
+                }
+            }
+        }
         for j in 0..bh * b {
             for i in 0..bw * b {
                 let (v00, v10, v01, v11) = (self.at(i, j), self.at(i + 1, j), self.at(i, j + 1), self.at(i + 1, j + 1));
@@ -57,6 +81,7 @@ impl HeightGrid {
         }
         self.blocks = (bw, bh);
         self.block_slopes = slopes;
+        self.block_max = maxima;
     }
 
     /// A bound of the bilinear surface's slope, m per m, over every point within
@@ -84,7 +109,7 @@ impl HeightGrid {
     /// How far from its point [`HeightGrid::slope_near`]'s bound holds, m: a block's side.
     #[must_use]
     pub fn slope_reach_m(&self) -> f64 {
-        SLOPE_BLOCK_CELLS as f64 * self.step_m
+        BLOCK_CELLS as f64 * self.step_m
     }
 
     /// The nodes covering `region` at `step_m`: `(origin, nx, ny)`.
@@ -165,13 +190,35 @@ impl HeightGrid {
         }
         let (i0, j0) = (lo.x.floor() as usize, lo.y.floor() as usize);
         let (i1, j1) = ((hi.x.ceil() as usize).min(self.nx - 1), (hi.y.ceil() as usize).min(self.ny - 1));
+        // nodes [is.start, is.end) × [js.start, js.end), one by one
+        let scan = |m: f64, is: std::ops::Range<usize>, js: std::ops::Range<usize>| {
+            js.flat_map(|j| is.clone().map(move |i| (i, j))).fold(m, |m, (i, j)| m.max(self.at(i, j)))
+        };
+        // the whole blocks whose nodes lie in the range are read by their maxima, the nodes
+        // around them one by one
+        let b = BLOCK_CELLS;
+        let blocks_in = |n0: usize, n1: usize, count: usize| {
+            // blocks k with k·b ≥ n0 and k·b + b ≤ n1
+            let first = n0.div_ceil(b);
+            let last = (n1.checked_sub(b)? / b).min(count.checked_sub(1)?);
+            (first <= last).then_some((first, last))
+        };
+        let (Some((bi0, bi1)), Some((bj0, bj1))) = (blocks_in(i0, i1, self.blocks.0), blocks_in(j0, j1, self.blocks.1))
+        else {
+            return scan(f64::NEG_INFINITY, i0..i1 + 1, j0..j1 + 1);
+        };
         let mut m = f64::NEG_INFINITY;
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                m = m.max(self.at(i, j));
+        for bj in bj0..=bj1 {
+            for bi in bi0..=bi1 {
+                m = m.max(self.block_max[bj * self.blocks.0 + bi]);
             }
         }
-        m
+        // the nodes the blocks cover: [ci0, ci1] × [rj0, rj1]
+        let (ci0, ci1, rj0, rj1) = (bi0 * b, bi1 * b + b, bj0 * b, bj1 * b + b);
+        m = scan(m, i0..i1 + 1, j0..rj0);
+        m = scan(m, i0..i1 + 1, rj1 + 1..j1 + 1);
+        m = scan(m, i0..ci0, rj0..rj1 + 1);
+        scan(m, ci1 + 1..i1 + 1, rj0..rj1 + 1)
     }
 }
 
@@ -300,5 +347,34 @@ mod tests {
         assert_eq!(g.slope_near(Vec2::new(330.0, 470.0)), f64::INFINITY);
         // elsewhere, the plane's slope, 1 m per 10 m
         assert!((g.slope_near(Vec2::new(150.0, 150.0)) - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_largest_value_in_a_region_reads_blocks_and_the_nodes_around_them() {
+        let g = rough(90, 70);
+        // every node of the range, one by one
+        let plain = |r: &Aabb| {
+            let lo = (r.min - g.origin_m) / g.step_m;
+            let hi = (r.max - g.origin_m) / g.step_m;
+            let (i1, j1) = ((hi.x.ceil() as usize).min(g.nx - 1), (hi.y.ceil() as usize).min(g.ny - 1));
+            let mut m = f64::NEG_INFINITY;
+            for j in lo.y.floor() as usize..=j1 {
+                for i in lo.x.floor() as usize..=i1 {
+                    m = m.max(g.at(i, j));
+                }
+            }
+            m
+        };
+        for k in 0..3_000u64 {
+            let f = |i: u64| ((k * 5 + i).wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
+            // corners anywhere in the grid, from a point to the whole of it
+            let a = Vec2::new(-500.0 + 2_670.0 * f(1), 300.0 + 2_070.0 * f(2));
+            let b = Vec2::new(-500.0 + 2_670.0 * f(3).powi(k as i32 % 3 + 1), 300.0 + 2_070.0 * f(4));
+            let r = Aabb::from_corners(a.min(b), a.max(b));
+            assert_eq!(g.max_in(&r), plain(&r), "{r:?}");
+        }
+        // beyond the nodes: the value outside
+        let r = Aabb::from_corners(Vec2::new(-600.0, 300.0), Vec2::new(0.0, 400.0));
+        assert_eq!(g.max_in(&r), f64::INFINITY);
     }
 }
