@@ -184,11 +184,23 @@ impl Airspace {
     /// segment, not once a point, since a route search prices tens of thousands of edges.
     #[must_use]
     pub fn mean_best_coverage(&self, a: Vec2, b: Vec2, n: usize) -> f64 {
+        self.mean_best_coverage_or(a, b, n, |_| f64::INFINITY)
+    }
+
+    /// [`Airspace::mean_best_coverage`], with `uncovered(p)` in place of an infinite best
+    /// coverage at a point `p` of the segment (the route search's exception near the start
+    /// and the arrival circle).
+    #[must_use]
+    pub fn mean_best_coverage_or(&self, a: Vec2, b: Vec2, n: usize, uncovered: impl Fn(Vec2) -> f64) -> f64 {
         let (qa, qb) = (self.coverage_coordinates(a), self.coverage_coordinates(b));
         let n = n.max(1);
         let mut sum = 0.0;
         for k in 0..n {
-            let c = self.coverage_at_node_nearest(qa.lerp(qb, (k as f64 + 0.5) / n as f64));
+            let s = (k as f64 + 0.5) / n as f64;
+            let mut c = self.coverage_at_node_nearest(qa.lerp(qb, s));
+            if !c.is_finite() {
+                c = uncovered(a.lerp(b, s));
+            }
             if !c.is_finite() {
                 return f64::INFINITY;
             }

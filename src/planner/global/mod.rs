@@ -121,25 +121,12 @@ impl<'a> RouteProblem<'a> {
     /// envelope alone would wall the route in. Ground above the ceiling stays unflyable.
     fn mean_coverage_near_the_ends(&self, air: &Airspace, a: Vec2, b: Vec2, n: usize) -> f64 {
         let terrain = air.terrain();
-        let mut sum = 0.0;
-        for k in 0..n {
-            let x = a.lerp(b, (k as f64 + 0.5) / n as f64);
-            let mut c = air.best_coverage(x);
-            if !c.is_finite() {
-                let near = x.distance(self.start_m) <= END_ESCAPE_M
-                    || x.distance(self.goal.center_m) <= self.goal.radius_m + END_ESCAPE_M;
-                let known =
-                    terrain.and_then(|t| t.height_m(x)).is_some_and(|g| g + air.clearance_m() <= air.ceiling_m());
-                if near && known && !air.lowest_safe_m(x).0.is_finite() {
-                    c = 0.0;
-                }
-            }
-            if !c.is_finite() {
-                return f64::INFINITY;
-            }
-            sum += c;
-        }
-        sum / n as f64
+        air.mean_best_coverage_or(a, b, n, |x| {
+            let near = x.distance(self.start_m) <= END_ESCAPE_M
+                || x.distance(self.goal.center_m) <= self.goal.radius_m + END_ESCAPE_M;
+            let known = terrain.and_then(|t| t.height_m(x)).is_some_and(|g| g + air.clearance_m() <= air.ceiling_m());
+            if near && known && !air.lowest_safe_m(x).0.is_finite() { 0.0 } else { f64::INFINITY }
+        })
     }
 
     /// Exact cost of a polyline, m.
