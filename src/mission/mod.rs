@@ -362,7 +362,6 @@ fn fly_full_column(
     // the full-column flight is cut before the ground as the 3-D one is: a flight into the
     // hill that arrives must not beat one that stops before it
     stop_before_ground(scenario, &mut record);
-    record.planning_time = started.elapsed();
     ColumnRun { route_cost_km, flown: Some((record, pilot.route().cloned(), pilot.notes())) }
 }
 

@@ -25,6 +25,7 @@ use super::volume_cost::{VolumeCost, point3};
 use super::{FAR_M, HorizonProblem, SOFTMIN_CUTOFF, SOFTMIN_M, cheapest_route_point};
 use crate::airspace::{Airspace, ENVELOPE_RADIUS_M};
 use crate::geometry::{Aabb, QuadBezier, Vec2, Vec3};
+use crate::terrain::samples_keeping_sign;
 use crate::threat::{BoundaryPiece, Volume};
 use std::sync::Arc;
 
@@ -125,14 +126,7 @@ pub(super) fn chord_ground_m(airspace: &Airspace, p: Vec3, q: Vec3, grad: Option
             g += (1.0 - s) * Vec3::new(gs.x, gs.y, -1.0);
         } else if deficit < 0.0 {
             let (slope, reach_m) = airspace.safe_slope_near(x.truncate());
-            let per_step = slope * step_xy_m + step_z_m;
-            if per_step.is_finite() {
-                let by_sign = (-deficit * (1.0 - 1e-9) - 1e-6) / per_step;
-                let by_reach = reach_m / step_xy_m;
-                // NaN (0/0) and negatives pass none, ∞ saturates: a level chord over level
-                // ground stays clear
-                j = j.saturating_add(by_sign.min(by_reach).max(0.0) as usize);
-            }
+            j = j.saturating_add(samples_keeping_sign(-deficit, slope, reach_m, step_xy_m, step_z_m));
         }
     }
     if area <= 0.0 {

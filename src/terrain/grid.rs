@@ -222,6 +222,26 @@ impl HeightGrid {
     }
 }
 
+/// How many samples after one a march along a line may pass unread: `margin_m` is how far
+/// the sample's value is from changing sign, and each step moves `step_xy_m` in the plane
+/// and `step_z_m` in altitude over a surface whose slope is at most `slope` within
+/// `reach_m` of the sample ([`HeightGrid::slope_near`]). The value then changes by at most
+/// `slope·step_xy_m + step_z_m` a step, so the samples passed keep the sign (with room for
+/// rounding); none where the bound is unknown.
+#[must_use]
+pub fn samples_keeping_sign(margin_m: f64, slope: f64, reach_m: f64, step_xy_m: f64, step_z_m: f64) -> usize {
+    let per_step = slope * step_xy_m + step_z_m;
+    let room = margin_m * (1.0 - 1e-9) - 1e-6;
+    if !(per_step >= 0.0 && per_step.is_finite() && room > 0.0 && room.is_finite()) {
+        return 0;
+    }
+    // a level line over level ground keeps its sign as far as the bound holds; an ∞ (a
+    // line straight up) or a large count saturates
+    let by_sign = room / per_step;
+    let by_reach = reach_m / step_xy_m;
+    by_sign.min(by_reach) as usize
+}
+
 /// Running maximum over `[i − w, i + w]` of a strided sequence, in place, in O(n) whatever
 /// the window (van Herk / Gil–Werman: block-wise prefix and suffix maxima). Values beyond
 /// the ends count as `edge`. Hand-written: a 1-D running maximum is a few lines, and the

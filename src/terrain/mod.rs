@@ -27,7 +27,7 @@ mod io;
 pub mod synth;
 
 pub use dem::{Crs, Dem, MAX_FILE_BYTES, MAX_POSTS, PixelTransform};
-pub use grid::HeightGrid;
+pub use grid::{HeightGrid, samples_keeping_sign};
 
 use crate::geo::{GeoPoint, LocalFrame};
 use crate::geometry::{Aabb, Vec2};

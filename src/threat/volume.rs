@@ -9,6 +9,7 @@
 
 use super::{Intervals, RadarMask, Shape};
 use crate::geometry::{Aabb, Vec2, Vec3};
+use crate::terrain::samples_keeping_sign;
 
 /// A parameter interval of a chord inside a volume, with the outward normals of the
 /// boundary at its ends (zero at `t = 0` or `1`, where the chord starts or ends inside).
@@ -243,19 +244,12 @@ fn radar_inside_marched(mask: &RadarMask, a: Vec3, b: Vec3, out: &mut Vec<Inside
             return 0;
         }
         let (slope, reach_m) = mask.slope_near((a + t * d).truncate());
-        let per_step = h * (slope * dxy + dz);
-        if !(per_step > 0.0 && per_step.is_finite() && ft.is_finite()) {
-            return 0;
-        }
-        let by_sign = (ft.abs() * (1.0 - 1e-9) - 1e-6) / per_step;
-        let by_reach = reach_m / (h * dxy).max(f64::MIN_POSITIVE);
-        // both at least 0 and finite here; truncation is the floor
-        by_sign.min(by_reach).max(0.0) as usize
+        samples_keeping_sign(ft.abs(), slope, reach_m, h * dxy, h * dz)
     };
     let mut t_prev = lo;
     let mut f_prev = f(lo);
     let mut open = (f_prev >= 0.0).then_some((lo, nlo));
-    let mut k = 1 + passable(lo, f_prev);
+    let mut k = passable(lo, f_prev).saturating_add(1);
     if k > 1 {
         t_prev = t_at(k - 1);
     }
@@ -270,8 +264,7 @@ fn radar_inside_marched(mask: &RadarMask, a: Vec3, b: Vec3, out: &mut Vec<Inside
             }
         }
         f_prev = ft;
-        let pass = passable(t, ft);
-        k += 1 + pass;
+        k = k.saturating_add(passable(t, ft)).saturating_add(1);
         t_prev = t_at(k - 1);
     }
     if let Some((t0, n0)) = open {
