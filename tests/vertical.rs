@@ -22,8 +22,12 @@ fn plan(s: &Scenario, method: Method) -> Plan {
     mission::plan(s, method, &PlanOptions::default())
 }
 
+/// The DEM's height at `p` (sea level in a scenario without terrain), m; `None` off the DEM.
 fn ground_m(s: &Scenario, p: Vec2) -> Option<f64> {
-    s.airspace()?.terrain()?.height_m(p)
+    match s.airspace().and_then(|a| a.terrain()) {
+        Some(t) => t.height_m(p),
+        None => Some(0.0),
+    }
 }
 
 /// Points of the flown segments every ~20 m: `(plane point, altitude)`.
@@ -532,6 +536,76 @@ fn a_default_start_over_rising_ground_keeps_its_clearance() {
         let p = plan(&s, Method::ThroughOut);
         assert!(p.reached_goal(), "slope-{k}: {:?}", p.record.reason);
         assert_flyable(&format!("slope-{k} ({grade})"), &s, &p);
+    }
+}
+
+#[test]
+fn a_start_given_at_the_clearance_itself_climbs_out_over_rising_ground() {
+    // A start given at exactly the clearance over ground rising ahead is valid, but it lies
+    // under the 20 m the horizons keep above the clearance, and a quadratic segment from
+    // level flight cannot rise at once: no plan of the first horizon's program exists, and
+    // the flight had stopped within its first second. It now climbs out straight on and
+    // hands back to the horizons once above their margin.
+    use uavplan::geometry::Aabb;
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (k, (grade, heading_deg)) in
+        [(0.0, 0.0), (0.02, 0.0), (0.05, 0.0), (0.04, 30.0), (0.03, -45.0)].into_iter().enumerate()
+    {
+        let hill = move |p: Vec2| 250.0 * (-((p.x - 12_000.0).powi(2) + (p.y - 3_000.0).powi(2)) / 1.6e7).exp();
+        let height = move |p: Vec2| 400.0 + grade * p.x.clamp(0.0, 20_000.0) + hill(p);
+        let region = Aabb::from_corners(Vec2::new(-10_000.0, -15_000.0), Vec2::new(50_000.0, 15_000.0));
+        let file = format!("rising-{k}.tif");
+        write_dem(dir.path(), &file, &region, height);
+        let scene = |altitude: &str| {
+            format!(
+                r#"{{"name": "rising-{k}", "origin": {{"lat_deg": 46.5, "lon_deg": 9.0}},
+                "terrain": {{"file": "{file}"}},
+                "area": {{"min_km": [-5, -10], "max_km": [45, 10]}},
+                "start": {{"position_km": [0, 0], "heading_deg": {heading_deg}, "speed_kmh": 125{altitude}}},
+                "goal": {{"center_km": [40, 0], "radius_km": 3}},
+                "vehicle": {{"speed_kmh": [100, 150], "accel_mps2": [-5, 5], "max_bank_deg": 30,
+                            "climb_mps": [-5, 5], "min_clearance_m": 100, "ceiling_m": 4000}},
+                "threats": [{{"kind": "circle", "center_km": [25, -2], "radius_km": 6, "floor_m": 0, "ceiling_m": 1200}}]}}"#
+            )
+        };
+        let probe = scenario::from_str_in_dir(&scene(""), scenario::Format::Json, dir.path()).expect("scene loads");
+        let ground = ground_m(&probe, probe.start.position_m).expect("ground at the start");
+        let text = scene(&format!(r#", "altitude_m": {}"#, ground + 100.0 + 1e-3));
+        let s = scenario::from_str_in_dir(&text, scenario::Format::Json, dir.path())
+            .expect("a start at the clearance is valid");
+        let p = plan(&s, Method::ThroughOut);
+        let name = format!("rising-{k} (grade {grade}, heading {heading_deg}°)");
+        assert!(p.reached_goal(), "{name}: {:?}", p.record.reason);
+        assert_flyable(&name, &s, &p);
+        // the climb-out is the first horizon's plan, and it hands the next one a start from
+        // which its program has a plan
+        let h = &p.record.horizons;
+        assert!(
+            h[0].plan.feasible && h[0].plan.segments.iter().all(|sg| sg.duration_s <= 2.0 + 1e-9),
+            "{name}: the first horizon climbs out"
+        );
+        assert!(h.len() > 1 && h[1].plan.feasible, "{name}: the horizon after the climb-out is feasible");
+    }
+}
+
+#[test]
+fn a_start_low_under_the_radar_horizon_stays_low() {
+    // radar-horizon started 2 m above its clearance over the sea: the first horizon had no
+    // plan, and what its infeasible solve stopped at climbed to 450 m, into the radar's sight
+    // (C = 97 against 57 from a start at the clearance). The climb-out hands the horizons a
+    // start above their margin, and the plan stays under the horizon.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let text = std::fs::read_to_string(path.join("radar-horizon.toml")).expect("the preset's file");
+    assert!(text.contains("altitude_m = 600.0"), "setup: the preset starts at 600 m");
+    for altitude in [100.0, 102.0, 110.0] {
+        let low = text.replace("altitude_m = 600.0", &format!("altitude_m = {altitude}"));
+        let s = scenario::from_str_in_dir(&low, scenario::Format::Toml, &path).expect("scene loads");
+        let p = plan(&s, Method::ThroughOut);
+        assert!(p.reached_goal(), "from {altitude} m: {:?}", p.record.reason);
+        assert_flyable("radar-horizon", &s, &p);
+        let m = metrics::evaluate(&s, &p.record);
+        assert!(m.exposure_m < 100.0, "from {altitude} m: seen for {:.0} m", m.exposure_m);
+        assert!(m.length_m < 58_000.0, "from {altitude} m: L {:.0} m", m.length_m);
     }
 }
 

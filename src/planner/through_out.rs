@@ -957,6 +957,12 @@ impl Pilot for ThroughOut<'_> {
             starts.truncate(1);
         }
         let mut solved = horizon::solve_until(spec, &starts, fallback, &settings, self.deadline);
+        if !solved.feasible {
+            if let Some(mut out) = self.altitude.as_ref().and_then(|a| a.climb_out(s, &state, t_s, known)) {
+                out.evaluations = solved.evaluations;
+                return out;
+            }
+        }
         // the tracker rounds corners inside them: it must not cut into a threat to evade
         let tracked = tracked.filter(|track| {
             track.iter().all(|sg| {

@@ -11,12 +11,14 @@
 
 use super::global::Route;
 use super::global::profile::{self, ProfileLimits};
+use super::pilot::HorizonPlan;
 use crate::airspace::{Airspace, ENVELOPE_RADIUS_M};
-use crate::geometry::{Aabb, Vec2, Vec3};
+use crate::geometry::{Aabb, QuadBezier, TimedBezier, Vec2, Vec3};
 use crate::objective::chain::{ChainFrame, VerticalFrame};
 use crate::objective::volume_cost::VolumeCost;
 use crate::objective::{Terminal3, VerticalSpec};
 use crate::scenario::Scenario;
+use crate::threat::MovingState;
 use crate::threat::{Intervals, Volume};
 use crate::trajectory::altitude::CEILING_MARGIN_M;
 use crate::vehicle::{VehicleState, VerticalLimits};
@@ -204,6 +206,95 @@ impl Altitude {
             prev = zi;
         }
         frame.encode3(&ends, &z, &durs)
+    }
+}
+
+/// Longest a climb-out flies straight on, s.
+const CLIMB_OUT_S: f64 = 60.0;
+/// Height over the horizons' margin at which a climb-out hands back to them, m: above the
+/// few metres their ground row's soft minimum reads under its samples.
+const CLIMB_OUT_DONE_M: f64 = 15.0;
+/// Largest vertical acceleration of a climb-out, m/s² (a fifth of g, a load factor of 1.2):
+/// from level flight at the clearance over ground rising at 5 % at 35 m/s, the horizons' tenth
+/// of g leaves the UAV 1.5 m under the clearance before it climbs away; this, 0.8 m.
+pub const CLIMB_OUT_ACCEL_MPS2: f64 = 2.0;
+/// Pieces of a climb-out, s: each is one constant vertical acceleration, and from level flight
+/// a piece of `t` reaches its climb rate by its end at no more than `climb/t`.
+const CLIMB_OUT_PIECE_S: f64 = 2.0;
+/// Vertical speed under which a climb-out is levelling off, m/s.
+const CLIMB_OUT_LEVEL_MPS: f64 = 1.5;
+/// Spacing in time of the checks of a climb-out against the moving threats and the fence, s.
+const CLIMB_OUT_CHECK_S: f64 = 1.0;
+
+impl Altitude {
+    /// A climb-out from `state` at `t_s`, for a horizon none of whose solves meets its rows:
+    /// from a start under the horizons' margin over the ground (a start given at the
+    /// clearance itself, over rising ground), a quadratic segment from level flight cannot
+    /// rise above the margin at once, and no plan of the horizon's program exists. Flown
+    /// straight on, climbing as the vertical limits allow, until the margin is reached (at
+    /// most [`CLIMB_OUT_S`]); `None` unless the UAV is under the margin and the climb-out
+    /// keeps the clearance over the DEM itself, the fence, and every moving threat's radius
+    /// and safety margin. The plan replans where it hands back.
+    pub fn climb_out(
+        &self,
+        scenario: &Scenario,
+        state: &VehicleState,
+        t_s: f64,
+        known: &[MovingState],
+    ) -> Option<HorizonPlan> {
+        use crate::trajectory::altitude::{ProfileLimits as Limits, fly_profile_unbuffered};
+        let p0 = state.position_m;
+        let wanted = |p: Vec2| self.airspace.lowest_safe_m(p).0 + TERRAIN_MARGIN_M + CLIMB_OUT_DONE_M;
+        if state.altitude_m >= wanted(p0) {
+            return None;
+        }
+        let v0 = state.velocity_mps;
+        let pieces = (CLIMB_OUT_S / CLIMB_OUT_PIECE_S).round() as usize;
+        let line: Vec<TimedBezier> = (0..pieces)
+            .map(|k| {
+                let (t0, t1) = (k as f64 * CLIMB_OUT_PIECE_S, (k + 1) as f64 * CLIMB_OUT_PIECE_S);
+                let (a, b) = (p0 + t0 * v0, p0 + t1 * v0);
+                TimedBezier::new(QuadBezier::new(a, 0.5 * (a + b), b), t_s + t0, CLIMB_OUT_PIECE_S)
+            })
+            .collect();
+        let limits = Limits {
+            climb_mps: self.limits.climb_max_mps,
+            descent_mps: self.limits.descent_max_mps,
+            vertical_accel_mps2: CLIMB_OUT_ACCEL_MPS2,
+            ceiling_m: self.limits.ceiling_m,
+            spacing_m: ENVELOPE_RADIUS_M,
+        };
+        let segments = fly_profile_unbuffered(&line, state.altitude_m, state.climb_mps, &limits, wanted).segments;
+        // hand back at the first piece's end over the margin and levelling off (a horizon from
+        // a fast climb low over the ground seldom finds its way down), at the end if none is
+        let last = segments.last().map_or(t_s, TimedBezier::t1_s);
+        let done_s = segments
+            .iter()
+            .find(|sg| {
+                sg.altitude_m(1.0) >= wanted(sg.curve.point(1.0)) - CLIMB_OUT_DONE_M / 2.0
+                    && sg.climb_rate_mps(1.0) <= CLIMB_OUT_LEVEL_MPS
+            })
+            .map_or(last, TimedBezier::t1_s);
+        let mut segments = segments;
+        segments.retain(|sg| sg.t0_s < done_s);
+        if segments.is_empty() || first_below_ground(scenario, &segments).is_some() {
+            return None;
+        }
+        let margin_m = scenario.planner.safety_margin_m;
+        let steps = ((done_s - t_s) / CLIMB_OUT_CHECK_S).ceil() as usize;
+        let clear = (0..=steps).all(|k| {
+            let t = (t_s + k as f64 * CLIMB_OUT_CHECK_S).min(done_s);
+            let p = segments.iter().find(|sg| t <= sg.t1_s()).map_or(p0, |sg| sg.position_at(t));
+            scenario.fence.as_ref().is_none_or(|f| f.contains(p))
+                && known.iter().all(|m| (m.position_m + (t - t_s) * m.velocity_mps).distance(p) > m.radius_m + margin_m)
+        });
+        clear.then_some(HorizonPlan {
+            segments,
+            evaluations: 0,
+            feasible: true,
+            fallback: false,
+            replan_after_s: Some(done_s),
+        })
     }
 }
 

@@ -76,6 +76,31 @@ pub fn fly_profile(
     limits: &ProfileLimits,
     lowest_m: impl Fn(Vec2) -> f64,
 ) -> Profiled {
+    profile_with(chain, z0_m, vz0_mps, limits, lowest_m, true)
+}
+
+/// [`fly_profile`] tracking the lowest profile itself, with no buffer grown over it: where
+/// the start lies under its need (a climb-out), no buffer makes the flown altitudes meet
+/// every need, and growing one would only climb higher.
+#[must_use]
+pub fn fly_profile_unbuffered(
+    chain: &[TimedBezier],
+    z0_m: f64,
+    vz0_mps: f64,
+    limits: &ProfileLimits,
+    lowest_m: impl Fn(Vec2) -> f64,
+) -> Profiled {
+    profile_with(chain, z0_m, vz0_mps, limits, lowest_m, false)
+}
+
+fn profile_with(
+    chain: &[TimedBezier],
+    z0_m: f64,
+    vz0_mps: f64,
+    limits: &ProfileLimits,
+    lowest_m: impl Fn(Vec2) -> f64,
+    buffered: bool,
+) -> Profiled {
     let ps = pieces(chain, PIECE_S);
     if ps.is_empty() {
         return Profiled { segments: Vec::new(), shortfall_m: f64::NEG_INFINITY };
@@ -114,7 +139,7 @@ pub fn fly_profile(
         let hi = target[k - 1] + limits.climb_mps * dt;
         target[k] = target[k].max(lo).min(hi).min(top_m);
     }
-    let mut buffer = 10.0;
+    let mut buffer = if buffered { 10.0 } else { 0.0 };
     loop {
         let mut out = Vec::with_capacity(n);
         let (mut z, mut vz) = (z0_m, vz0_mps);
@@ -144,7 +169,7 @@ pub fn fly_profile(
             z = z2;
             vz += a * t;
         }
-        if shortfall <= 0.0 || buffer > 400.0 {
+        if shortfall <= 0.0 || buffer > 400.0 || !buffered {
             return Profiled { segments: out, shortfall_m: shortfall };
         }
         buffer += shortfall.max(10.0) + 10.0;
@@ -191,6 +216,31 @@ mod tests {
         }
         // and comes back down after it
         assert!(out.segments.last().expect("pieces").altitude_m(1.0) < 700.0);
+    }
+
+    #[test]
+    fn from_under_its_need_the_unbuffered_profile_climbs_at_the_limits_and_levels_off_at_it() {
+        // a start 60 m under a level need: the buffered profile, whose start always falls
+        // short, grows its buffer and climbs hundreds of metres over the need; unbuffered, it
+        // climbs at the limits and settles on the need
+        let floor = |_: Vec2| 560.0;
+        let chain = straight(2_100.0, 35.0);
+        let buffered = fly_profile(&chain, 500.0, 0.0, &limits(), floor);
+        let out = fly_profile_unbuffered(&chain, 500.0, 0.0, &limits(), floor);
+        let top = |segs: &[TimedBezier]| segs.iter().map(|s| s.altitude_m(1.0)).fold(f64::NEG_INFINITY, f64::max);
+        assert!(top(&buffered.segments) > 700.0, "setup: the buffer grows ({:.0} m)", top(&buffered.segments));
+        assert!(top(&out.segments) < 575.0, "overshoot to {:.0} m", top(&out.segments));
+        let end = out.segments.last().expect("pieces");
+        assert!(
+            (end.altitude_m(1.0) - 560.0).abs() < 5.0 && end.climb_rate_mps(1.0).abs() < 0.5,
+            "{:.1} m",
+            end.altitude_m(1.0)
+        );
+        // the first 8 s piece climbs as fast as the climb rate allows by its end (5 m/s over 8 s)
+        assert!((out.segments[0].climb_rate_mps(1.0) - 5.0).abs() < 1e-9);
+        for s in &out.segments {
+            assert!(s.climb_rate_mps(1.0) <= 5.0 + 1e-9 && s.vertical_accel_mps2().abs() <= 1.0 + 1e-9);
+        }
     }
 
     #[test]

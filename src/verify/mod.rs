@@ -429,9 +429,9 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
     // altitude along a chord, linear between its samples (level where samples give none)
     let bands: Vec<(f64, f64)> = statics.iter().map(|(i, _)| vertical::band_of(&scenario.threats[*i])).collect();
     let altitude = |s: &crate::report::result::SampleOut| s.altitude_m.filter(|z| z.is_finite());
-    // the chord's altitude error: a vertical acceleration of 1 m/s² over the sample gap, and
-    // a band for the faces the samples pass near
-    let band_z_m = 1.0 * MAX_SAMPLE_GAP_S.powi(2) / 8.0;
+    // the chord's altitude error: a vertical acceleration of 2 m/s² over the sample gap (the
+    // most a plan asks for, in a climb-out), and a band for the faces the samples pass near
+    let band_z_m = 2.0 * MAX_SAMPLE_GAP_S.powi(2) / 8.0;
     let a_bound_mps2 = amin.abs().max(amax).hypot(lat_max);
     // a gap beyond the bound is a violation already; the band stays the bound's
     let dt_max_s = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).fold(0.0, f64::max).min(MAX_SAMPLE_GAP_S);
