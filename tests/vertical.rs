@@ -549,7 +549,7 @@ fn a_start_given_at_the_clearance_itself_climbs_out_over_rising_ground() {
     use uavplan::geometry::Aabb;
     let dir = tempfile::tempdir().expect("temp dir");
     for (k, (grade, heading_deg)) in
-        [(0.0, 0.0), (0.02, 0.0), (0.05, 0.0), (0.04, 30.0), (0.03, -45.0)].into_iter().enumerate()
+        [(0.0, 0.0), (0.02, 0.0), (0.05, 0.0), (0.08, 0.0), (0.04, 30.0), (0.03, -45.0)].into_iter().enumerate()
     {
         let hill = move |p: Vec2| 250.0 * (-((p.x - 12_000.0).powi(2) + (p.y - 3_000.0).powi(2)) / 1.6e7).exp();
         let height = move |p: Vec2| 400.0 + grade * p.x.clamp(0.0, 20_000.0) + hill(p);

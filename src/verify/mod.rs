@@ -48,6 +48,9 @@ use shapes::{Area, area_of};
 
 /// Slack on speed limits, km/h.
 pub const SPEED_SLACK_KMH: f64 = 0.5;
+/// Largest vertical acceleration a plan is taken to fly, m/s²: half of g, what a climb-out
+/// may ask for (the horizons ask for a tenth).
+const VERTICAL_ACCEL_BOUND_MPS2: f64 = 0.5 * crate::units::G_MPS2;
 /// Slack on acceleration limits, m/s².
 pub const ACCEL_SLACK_MPS2: f64 = 0.05;
 /// Relative slack on the turn-rate limit.
@@ -429,9 +432,6 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
     // altitude along a chord, linear between its samples (level where samples give none)
     let bands: Vec<(f64, f64)> = statics.iter().map(|(i, _)| vertical::band_of(&scenario.threats[*i])).collect();
     let altitude = |s: &crate::report::result::SampleOut| s.altitude_m.filter(|z| z.is_finite());
-    // the chord's altitude error: a vertical acceleration of 2 m/s² over the sample gap (the
-    // most a plan asks for, in a climb-out), and a band for the faces the samples pass near
-    let band_z_m = 2.0 * MAX_SAMPLE_GAP_S.powi(2) / 8.0;
     let a_bound_mps2 = amin.abs().max(amax).hypot(lat_max);
     // a gap beyond the bound is a violation already; the band stays the bound's
     let dt_max_s = samples.windows(2).map(|w| w[1].t_s - w[0].t_s).fold(0.0, f64::max).min(MAX_SAMPLE_GAP_S);
@@ -468,6 +468,10 @@ pub fn check(scenario: &ScenarioFile, result: &PlanResult) -> Result<Report, Unc
         // finely as the longest possible one, so that the work stays bounded by the flight
         let n = ((len.min(reach_km) / DENSIFY_KM).ceil() as usize).max(1);
         let (za, zb) = (altitude(a), altitude(b));
+        // the chord's altitude error over its gap, for the most vertical acceleration a plan
+        // asks for (half of g, in a climb-out): a band for the faces the samples pass near
+        let gap_s = (b.t_s - a.t_s).clamp(0.0, MAX_SAMPLE_GAP_S);
+        let band_z_m = VERTICAL_ACCEL_BOUND_MPS2 * gap_s * gap_s / 8.0;
         let len3 = match (za, zb) {
             (Some(za), Some(zb)) => len.hypot((zb - za) / 1000.0),
             _ => len,
