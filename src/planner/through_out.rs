@@ -42,6 +42,18 @@ const BLOCKED_EXTENSION: f64 = 0.3;
 /// there saves 12 % of all evaluations, and the single start 5 % more; on the static presets
 /// no solve beyond that budget, or from another start, ever beat the tracked route.
 const TRACKING_EVALUATIONS: usize = 60;
+
+/// Stopping tolerances of a horizon where altitude is planned: a relative change of the
+/// objective, and a change of every scaled variable (0.5 m in the plane, 8 cm in altitude and
+/// 15 ms in time at a nominal segment of 150 s). At the plane's tolerances (`1e-7`, `1e-5`),
+/// a 3-D solve resting on an active row (a volume's floor, a moving threat's clearance, the
+/// ground) crept on to its budget in steps far finer than the next replanning resolves: in
+/// one `uavplan bench` run, `terrain-movers` 93 → 44 ms whole and 62.7 → 26.0 evaluations a
+/// horizon, `radar-exposed` 92 → 44 ms, at the same or lower cost on five of the seven 3-D
+/// presets (see `docs/performance.md`).
+const FTOL_REL_3D: f64 = 1e-5;
+/// See [`FTOL_REL_3D`].
+const XTOL_ABS_3D: f64 = 1e-4;
 /// Extra clearance that covers the dip of the path between clearance samples, m.
 const SAMPLING_ALLOWANCE_M: f64 = 30.0;
 /// Clearance kept from static threats the route does not cross, m.
@@ -951,6 +963,10 @@ impl Pilot for ThroughOut<'_> {
         // the other starts, there to find a better basin than the previous plan's, would only
         // be compared with the tracked route again
         let mut settings = self.solver;
+        if self.altitude.is_some() {
+            settings.ftol_rel = FTOL_REL_3D;
+            settings.xtol_abs = XTOL_ABS_3D;
+        }
         if self.tracked_last && tracked.is_some() {
             settings.max_evaluations = settings.max_evaluations.min(TRACKING_EVALUATIONS);
             // the first start is the tracked route, sampled at nominal segment times
