@@ -124,6 +124,7 @@ impl Airspace {
     /// The lowest safe altitude at `p` and its gradient: the envelope plus the clearance
     /// (`+∞` where the ground is unknown), or the clearance above sea level.
     #[must_use]
+    #[inline]
     pub fn lowest_safe_m(&self, p: Vec2) -> (f64, Vec2) {
         match &self.envelope {
             Some(e) => {

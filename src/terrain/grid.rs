@@ -159,6 +159,7 @@ impl HeightGrid {
 
     /// Bilinear value at `p` and its gradient (m per m), `outside_m` and zero beyond the nodes.
     #[must_use]
+    #[inline]
     pub fn value_and_gradient(&self, p: Vec2) -> (f64, Vec2) {
         let q = (p - self.origin_m) / self.step_m;
         let (w, h) = ((self.nx - 1) as f64, (self.ny - 1) as f64);
@@ -169,7 +170,10 @@ impl HeightGrid {
         let i = (q.x as usize).min(self.nx - 2);
         let j = (q.y as usize).min(self.ny - 2);
         let (fx, fy) = (q.x - i as f64, q.y - j as f64);
-        let (v00, v10, v01, v11) = (self.at(i, j), self.at(i + 1, j), self.at(i, j + 1), self.at(i + 1, j + 1));
+        // the two rows of the cell, one bounds check each
+        let k = j * self.nx + i;
+        let (r0, r1) = (&self.values_m[k..k + 2], &self.values_m[k + self.nx..k + self.nx + 2]);
+        let (v00, v10, v01, v11) = (r0[0], r0[1], r1[0], r1[1]);
         let value = (1.0 - fy) * ((1.0 - fx) * v00 + fx * v10) + fy * ((1.0 - fx) * v01 + fx * v11);
         let gx = (1.0 - fy) * (v10 - v00) + fy * (v11 - v01);
         let gy = (1.0 - fx) * (v01 - v00) + fx * (v11 - v10);
