@@ -43,14 +43,15 @@ const BLOCKED_EXTENSION: f64 = 0.3;
 /// no solve beyond that budget, or from another start, ever beat the tracked route.
 const TRACKING_EVALUATIONS: usize = 60;
 
-/// Stopping tolerances of a horizon where altitude is planned: a relative change of the
-/// objective, and a change of every scaled variable (0.5 m in the plane, 8 cm in altitude and
-/// 15 ms in time at a nominal segment of 150 s). At the plane's tolerances (`1e-7`, `1e-5`),
-/// a 3-D solve resting on an active row (a volume's floor, a moving threat's clearance, the
-/// ground) crept on to its budget in steps far finer than the next replanning resolves: in
-/// one `uavplan bench` run, `terrain-movers` 93 → 44 ms whole and 62.7 → 26.0 evaluations a
-/// horizon, `radar-exposed` 92 → 44 ms, at the same or lower cost on five of the seven 3-D
-/// presets (see `docs/performance.md`).
+/// Stopping tolerances of a horizon where altitude is planned and no moving threat is known:
+/// a relative change of the objective, and a change of every scaled variable (0.5 m in the
+/// plane, 8 cm in altitude and 15 ms in time at a nominal segment of 150 s). At the plane's
+/// tolerances (`1e-7`, `1e-5`), a 3-D solve resting on an active row (a volume's floor, the
+/// ground) crept on to its budget in steps far finer than the next replanning resolves (the
+/// `slsqp` crate stops on its tolerances only at a point meeting every row exactly). Among
+/// moving threats the plane's tolerances stay: with these, over 64 random-manoeuvre runs of
+/// `terrain-movers`, loops rose from 1 to 5 and the 90th percentile of the avoidance's extra
+/// length from 8.2 to 9.2 km (see `docs/performance.md`).
 const FTOL_REL_3D: f64 = 1e-5;
 /// See [`FTOL_REL_3D`].
 const XTOL_ABS_3D: f64 = 1e-4;
@@ -963,7 +964,7 @@ impl Pilot for ThroughOut<'_> {
         // the other starts, there to find a better basin than the previous plan's, would only
         // be compared with the tracked route again
         let mut settings = self.solver;
-        if self.altitude.is_some() {
+        if self.altitude.is_some() && known.is_empty() {
             settings.ftol_rel = FTOL_REL_3D;
             settings.xtol_abs = XTOL_ABS_3D;
         }
