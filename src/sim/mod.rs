@@ -547,10 +547,13 @@ pub fn run(scenario: &Scenario, pilot: &mut dyn Pilot, config: &SimConfig, start
             trigger = Some(Trigger::SegmentEnd);
         }
         // the budget is also checked between horizons, in case one horizon is flown for many
-        // ticks: every WALL_CHECK_TICKS ticks, and at every tick with moving threats, whose
-        // ticks cost work per threat (a clock reading is nothing beside 10 000 of them)
+        // ticks: every WALL_CHECK_TICKS ticks, and with moving threats, whose ticks cost work
+        // per threat, as many times more often as there are threats (every tick from
+        // WALL_CHECK_TICKS of them: a clock reading is nothing beside their work, but beside
+        // three threats' a third of a tick, 1 % of `terrain-movers`)
         let out_of_time = |started: Instant| started.elapsed().as_secs_f64() > config.max_wall_s;
-        let check_wall = k % WALL_CHECK_TICKS == 0 || !tracks.is_empty();
+        let every = (WALL_CHECK_TICKS / tracks.len().max(1) as u64).max(1);
+        let check_wall = k % every == 0;
         if trigger.is_none() && check_wall && out_of_time(started) {
             if let Some(first) = plan.first() {
                 commit(&mut record.trajectory, &plan, first.t0_s, t);

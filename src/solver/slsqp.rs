@@ -33,6 +33,8 @@ use std::cell::{Cell, RefCell};
 /// Constraint value (constraints are scaled to order one) up to which a point counts as
 /// feasible.
 pub const FEASIBILITY_TOL: f64 = 1e-7;
+/// Evaluations between two reads of the clock against a solve's deadline.
+const CLOCK_EVERY: usize = 8;
 
 /// A constraint callback as `slsqp` takes it.
 type ConstraintFn<'a> = Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + 'a>;
@@ -138,9 +140,12 @@ pub fn solve_until(
     let evaluations = Cell::new(0usize);
     // past the deadline: every value served is the largest finite objective, at no cost
     let expired = Cell::new(false);
+    // the clock is read every few evaluations: a deadline is a share of a planning budget of
+    // seconds, an evaluation some tens of microseconds, and each read took 1.5 % of a 3-D plan
     let past = || {
         expired.get() || {
-            let now_past = deadline.is_some_and(|d| std::time::Instant::now() >= d);
+            let now_past =
+                evaluations.get() % CLOCK_EVERY == 1 && deadline.is_some_and(|d| std::time::Instant::now() >= d);
             expired.set(now_past);
             now_past
         }
