@@ -214,11 +214,11 @@ const CLIMB_OUT_S: f64 = 60.0;
 /// Height over the horizons' margin at which a climb-out hands back to them, m: above the
 /// few metres their ground row's soft minimum reads under its samples.
 const CLIMB_OUT_DONE_M: f64 = 15.0;
-/// Most vertical acceleration a climb-out asks for, m/s² (half of g, a load factor of 1.5, within
-/// the lift margin of a fixed wing flown well above its stall speed), if the vehicle's
-/// acceleration bound allows it: the horizons' tenth of g, from level flight at the clearance
-/// over ground rising at 5 % at 35 m/s, leaves the UAV 1.5 m under the clearance before it
-/// climbs away, over 10 % 6 m; half of g, 0.3 m and 1.2 m.
+/// Most vertical acceleration a climb-out asks for, m/s² (half of g, a load factor of 1.5,
+/// within the lift margin of a fixed wing flown well above its stall speed), if the
+/// vehicle's acceleration bound allows it: the horizons' tenth of g, from level flight at the
+/// clearance over ground rising at 5 % at 35 m/s, leaves the UAV 1.5 m under the clearance
+/// before it climbs away, over 10 % 6 m; half of g, 0.3 m and 1.2 m.
 pub const CLIMB_OUT_ACCEL_MAX_MPS2: f64 = 0.5 * crate::units::G_MPS2;
 /// Pieces of a climb-out, s: each is one constant vertical acceleration, and from level flight
 /// a piece of `t` reaches its climb rate by its end at no more than `climb/t`.
@@ -233,10 +233,11 @@ impl Altitude {
     /// from a start under the horizons' margin over the ground (a start given at the
     /// clearance itself, over rising ground), a quadratic segment from level flight cannot
     /// rise above the margin at once, and no plan of the horizon's program exists. Flown
-    /// straight on, climbing as the climb rate and the vehicle's acceleration allow, until the margin is reached (at
-    /// most [`CLIMB_OUT_S`]); `None` unless the UAV is under the margin and the climb-out
-    /// keeps the clearance over the DEM itself, the fence, and every moving threat's radius
-    /// and safety margin. The plan replans where it hands back.
+    /// straight on, climbing as the climb rate and the vehicle's acceleration allow, until
+    /// it levels off over the margin (at most [`CLIMB_OUT_S`]); `None` unless the UAV is
+    /// under the margin and the climb-out keeps the clearance over the DEM itself, the
+    /// fence, and every moving threat's radius and safety margin. The plan replans where it
+    /// hands back.
     pub fn climb_out(
         &self,
         scenario: &Scenario,
