@@ -49,9 +49,9 @@ const TRACKING_EVALUATIONS: usize = 60;
 /// tolerances (`1e-7`, `1e-5`), a 3-D solve resting on an active row (a volume's floor, the
 /// ground) crept on to its budget in steps far finer than the next replanning resolves (the
 /// `slsqp` crate stops on its tolerances only at a point meeting every row exactly). Among
-/// moving threats the plane's tolerances stay: with these, over 64 random-manoeuvre runs of
-/// `terrain-movers`, loops rose from 1 to 5 and the 90th percentile of the avoidance's extra
-/// length from 8.2 to 9.2 km (see `docs/performance.md`).
+/// moving threats the plane's tolerances stay: with these there too, over 64 random-manoeuvre
+/// runs of `terrain-movers`, loops rose from 1 to 5 and the 90th percentile of the
+/// avoidance's extra length from 7.4 to 9.2 km (see `docs/performance.md`).
 const FTOL_REL_3D: f64 = 1e-5;
 /// See [`FTOL_REL_3D`].
 const XTOL_ABS_3D: f64 = 1e-4;
