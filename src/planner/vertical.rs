@@ -245,7 +245,7 @@ impl Altitude {
         t_s: f64,
         known: &[MovingState],
     ) -> Option<HorizonPlan> {
-        use crate::trajectory::altitude::{ProfileLimits as Limits, fly_profile_unbuffered};
+        use crate::trajectory::altitude::fly_profile_unbuffered;
         let p0 = state.position_m;
         let wanted = |p: Vec2| self.airspace.lowest_safe_m(p).0 + TERRAIN_MARGIN_M + CLIMB_OUT_DONE_M;
         if state.altitude_m >= wanted(p0) {
@@ -260,13 +260,10 @@ impl Altitude {
                 TimedBezier::new(QuadBezier::new(a, 0.5 * (a + b), b), t_s + t0, CLIMB_OUT_PIECE_S)
             })
             .collect();
-        let limits = Limits {
-            climb_mps: self.limits.climb_max_mps,
-            descent_mps: self.limits.descent_max_mps,
-            vertical_accel_mps2: CLIMB_OUT_ACCEL_MAX_MPS2.min(scenario.vehicle.accel_magnitude_max_mps2()),
-            ceiling_m: self.limits.ceiling_m,
-            spacing_m: ENVELOPE_RADIUS_M,
-        };
+        let limits = flown_profile_limits(
+            &self.limits,
+            CLIMB_OUT_ACCEL_MAX_MPS2.min(scenario.vehicle.accel_magnitude_max_mps2()),
+        );
         let segments = fly_profile_unbuffered(&line, state.altitude_m, state.climb_mps, &limits, wanted).segments;
         // hand back at the first piece's end over the margin and levelling off (a horizon from
         // a fast climb low over the ground seldom finds its way down), at the end if none is
@@ -289,7 +286,7 @@ impl Altitude {
             let t = (t_s + k as f64 * CLIMB_OUT_CHECK_S).min(done_s);
             let p = segments.iter().find(|sg| t <= sg.t1_s()).map_or(p0, |sg| sg.position_at(t));
             scenario.fence.as_ref().is_none_or(|f| f.contains(p))
-                && known.iter().all(|m| (m.position_m + (t - t_s) * m.velocity_mps).distance(p) > m.radius_m + margin_m)
+                && known.iter().all(|m| m.predict(t - t_s).distance(p) > m.radius_m + margin_m)
         });
         clear.then_some(HorizonPlan {
             segments,
@@ -298,6 +295,19 @@ impl Altitude {
             fallback: false,
             replan_after_s: Some(done_s),
         })
+    }
+}
+
+/// The limits of a profile flown over a planned path ([`crate::trajectory::altitude`]): the
+/// vehicle's climb and descent rates and ceiling, `vertical_accel_mps2`, the ground read at
+/// the envelope's radius.
+fn flown_profile_limits(v: &VerticalLimits, vertical_accel_mps2: f64) -> crate::trajectory::altitude::ProfileLimits {
+    crate::trajectory::altitude::ProfileLimits {
+        climb_mps: v.climb_max_mps,
+        descent_mps: v.descent_max_mps,
+        vertical_accel_mps2,
+        ceiling_m: v.ceiling_m,
+        spacing_m: ENVELOPE_RADIUS_M,
     }
 }
 
@@ -311,17 +321,11 @@ pub(super) fn give_altitude(
     z0_m: f64,
     vz0_mps: f64,
 ) -> (Vec<crate::geometry::TimedBezier>, Option<String>) {
-    use crate::trajectory::altitude::{ProfileLimits as Limits, fly_profile};
+    use crate::trajectory::altitude::fly_profile;
     let Some(air) = scenario.airspace() else {
         return (chain.into_iter().map(|s| s.level_at(z0_m)).collect(), None);
     };
-    let limits = Limits {
-        climb_mps: scenario.vertical.climb_max_mps,
-        descent_mps: scenario.vertical.descent_max_mps,
-        vertical_accel_mps2: VERTICAL_ACCEL_MPS2,
-        ceiling_m: scenario.vertical.ceiling_m,
-        spacing_m: ENVELOPE_RADIUS_M,
-    };
+    let limits = flown_profile_limits(&scenario.vertical, VERTICAL_ACCEL_MPS2);
     let lowest = |p: Vec2| air.lowest_safe_m(p).0 + TERRAIN_MARGIN_M;
     let out = fly_profile(&chain, z0_m, vz0_mps, &limits, lowest);
     if out.shortfall_m <= 0.0 {
