@@ -80,3 +80,28 @@ fn a_threat_at_rest_across_the_way_costs_at_least_the_way_around_it() {
     assert!(a.extra_length_km >= least_km - 0.02, "extra {} km < {least_km} km", a.extra_length_km);
     assert!(a.extra_length_km <= most_km, "extra {} km > {most_km} km", a.extra_length_km);
 }
+
+#[test]
+fn a_threat_seen_holding_its_velocity_is_passed_at_the_safety_margin_not_kilometres_off() {
+    // a 5 km threat comes head-on at 8 m/s along y = 1 km; it never turns, so once the
+    // horizons have seen it hold its velocity its prediction is trusted: no allowance for a
+    // manoeuvre it does not make (which had kept the UAV 2 km from its edge)
+    let s = common::paper_scene(
+        [100.0, 0.0],
+        10.0,
+        0.0,
+        10.0,
+        "safety_margin_km = 0.5\n[[threats]]\nkind = \"moving_circle\"\ncenter_km = [75.0, 1.0]\nradius_km = 5.0\nvelocity_mps = [-8.0, 0.0]\n",
+    );
+    let checked = mission::plan_checked(&s, &Request::default()).expect("planned");
+    assert!(checked.passed(), "{:?}", checked.failure());
+    let m = &checked.result.metrics;
+    assert_eq!(m.collisions, 0);
+    let sep = m.min_separation_km.expect("a moving threat");
+    // the margin is kept to a metre (the clearance rows sample the path)...
+    assert!(sep >= 0.5 - 1e-3, "least separation {sep} km under the 0.5 km margin");
+    // ...and not exceeded by much
+    assert!(sep <= 0.8, "least separation {sep} km: the threat was given a wide berth");
+    let a = m.avoidance.expect("the avoidance cost is reported");
+    assert!(a.extra_length_km < 1.0, "extra {} km", a.extra_length_km);
+}

@@ -21,6 +21,7 @@ use crate::solver::SolverSettings;
 use crate::threat::velocity_obstacle::{AbsoluteCone, closest_approach, risk};
 use crate::threat::{MovingState, ThreatField};
 use crate::vehicle::VehicleState;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// Chords per segment for the exact cost.
@@ -64,6 +65,12 @@ const KEEP_OUT_CLEARANCE_M: f64 = 30.0;
 const CLEARANCE_GROWTH_MPS: f64 = 1.0;
 /// Largest such allowance, m.
 const CLEARANCE_GROWTH_CAP_M: f64 = 1_500.0;
+/// A moving threat whose velocity the horizons have seen unchanged (within
+/// [`STEADY_TOLERANCE_MPS`]) for this long is predicted without the manoeuvre allowance, s.
+const STEADY_AFTER_S: f64 = 10.0;
+/// Change of a moving threat's velocity between two observations under which it counts as
+/// held, m/s.
+const STEADY_TOLERANCE_MPS: f64 = 0.05;
 /// Weight of time lost against the cruise speed while moving threats are known (a second lost
 /// costs a second of cruise). Without moving threats time does not enter the mission cost and
 /// the planner cruises.
@@ -73,6 +80,12 @@ const SLOWDOWN_WEIGHT: f64 = 1.0;
 const ESCAPE_BAND_M: f64 = 300.0;
 /// Slack on the clearance left when escaping, m.
 const ESCAPE_SLACK_M: f64 = 100.0;
+/// How far inside a moving threat's clearance the plan being flown may come, as the threat
+/// is predicted now, before the horizon counts it as escaping, m (rounding and the plan's
+/// sampling).
+const KEPT_TOLERANCE_M: f64 = 1.0;
+/// Time step of [`least_distance_along`], s.
+const KEPT_STEP_S: f64 = 1.0;
 /// Most moving threats a horizon's program keeps clear of by constraint: those that can come
 /// nearest soonest (the least time the gap to each can close in at the highest closing
 /// speed). Each costs one row per segment, and SQP's subproblem grows with the rows: with
@@ -233,6 +246,23 @@ fn positions_along(plan: &[TimedBezier], t_s: f64, step_s: f64, count: usize) ->
         .collect()
 }
 
+/// The least distance, m, between the plan `plan` flown from `t_s` on and the centre of the
+/// moving threat `m` predicted at constant velocity, at steps of [`KEPT_STEP_S`] (between
+/// steps the distance can dip by well under a metre at the threats' sizes); `None` when
+/// the plan ends before `t_s`.
+fn least_distance_along(plan: &[TimedBezier], t_s: f64, m: &MovingState) -> Option<f64> {
+    let end_s = plan.last()?.t1_s();
+    if end_s < t_s {
+        return None;
+    }
+    let steps = ((end_s - t_s) / KEPT_STEP_S).ceil() as usize;
+    let least = (0..=steps)
+        .map(|k| (t_s + k as f64 * KEPT_STEP_S).min(end_s))
+        .filter_map(|t| plan.iter().find(|sg| t <= sg.t1_s()).map(|sg| sg.position_at(t).distance(m.predict(t - t_s))))
+        .fold(f64::INFINITY, f64::min);
+    least.is_finite().then_some(least)
+}
+
 /// `count` points spaced `step_m` apart along a polyline from its first point (the last
 /// point repeats past the end).
 fn along_polyline(points: &[Vec2], step_m: f64, count: usize) -> Vec<Vec2> {
@@ -312,6 +342,32 @@ pub struct ThroughOut<'a> {
     /// found: the first horizon finds it, so that a pilot built for its route's cost alone
     /// (as the full-column comparison builds one) never pays for it.
     profile_from_m: Option<f64>,
+    /// What the horizons have seen of each moving threat, by its id.
+    sightings: BTreeMap<usize, Sighting>,
+}
+
+/// What the horizons have seen of one moving threat: the velocity it has held, and since
+/// when.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sighting {
+    /// The velocity first seen in the present stretch, m/s.
+    velocity_mps: Vec2,
+    /// When the present stretch began, s.
+    since_s: f64,
+    /// When the threat was first seen, s.
+    first_s: f64,
+}
+
+impl Sighting {
+    /// Takes in the threat's velocity seen at `t_s`, and returns how long it has held its
+    /// velocity, s. Each sighting is compared with the first of the stretch, not the last one,
+    /// so that a slow turn seen at replans seconds apart still ends the stretch.
+    fn observe(&mut self, velocity_mps: Vec2, t_s: f64) -> f64 {
+        if self.velocity_mps.distance(velocity_mps) > STEADY_TOLERANCE_MPS {
+            *self = Sighting { velocity_mps, since_s: t_s, ..*self };
+        }
+        t_s - self.since_s
+    }
 }
 
 impl<'a> ThroughOut<'a> {
@@ -356,6 +412,7 @@ impl<'a> ThroughOut<'a> {
             tracked_last: false,
             altitude,
             profile_from_m: None,
+            sightings: BTreeMap::new(),
         };
         // from inside the arrival circle there is nothing to plan (and no route to search)
         if scenario.goal.contains(scenario.start.position_m) {
@@ -858,6 +915,7 @@ impl Pilot for ThroughOut<'_> {
         let mut movers = Vec::new();
         let mut escapes: Vec<Vec<f64>> = Vec::new();
         let mut risky = false;
+        let mut look_again_s = f64::INFINITY;
         // the rows go to the threats that can come nearest soonest (see MAX_MOVER_ROWS)
         let soonest_s = |m: &MovingState| {
             let gap = m.position_m.distance(p0) - (m.radius_m + p.safety_margin_m + SAMPLING_ALLOWANCE_M);
@@ -875,16 +933,37 @@ impl Pilot for ThroughOut<'_> {
             vec![true; known.len()]
         };
         for (m, rows) in known.iter().zip(rows_for) {
+            let sighting = self.sightings.entry(m.id).or_insert(Sighting {
+                velocity_mps: m.velocity_mps,
+                since_s: t_s,
+                first_s: t_s,
+            });
+            let held_s = sighting.observe(m.velocity_mps, t_s);
+            let first_s = sighting.first_s;
             let r = m.radius_m + p.safety_margin_m;
             let reach_m = horizon_s * (l.speed_max_mps + m.velocity_mps.length()) + r + CLEARANCE_GROWTH_CAP_M;
             let d0 = m.position_m.distance(p0);
             if rows && d0 <= reach_m {
                 let wanted = r + SAMPLING_ALLOWANCE_M;
-                // Already inside the wanted clearance (a threat manoeuvred onto the UAV): ask
-                // for no less than is left now, so the program stays feasible and its solution
-                // is a way out rather than whatever an infeasible solve stops at.
+                // What the plan being flown keeps from the threat as it is now predicted (it
+                // keeps `r` between its samples when the prediction held), or, with no plan,
+                // what is left now.
+                let steady = held_s >= STEADY_AFTER_S;
+                let left = if steady { least_distance_along(previous, t_s, m).map_or(d0, |c| c.min(d0)) } else { d0 };
+                // Near the threat the allowance goes. Where the threat has come nearer than
+                // the plan allowed for (it manoeuvred onto the UAV), ask for no less than is
+                // left, so the program stays feasible and its solution is a way out rather
+                // than whatever an infeasible solve stops at. A threat that has held its
+                // velocity cannot have: while the plan being flown still keeps `r` from it,
+                // the whole clearance is asked for, so that a pass at the edge of the
+                // clearance does not wear it down replan by replan.
                 let (clearance_m, growth_mps) = if d0 < wanted + ESCAPE_BAND_M {
-                    (wanted.min(d0 - ESCAPE_SLACK_M).max(m.radius_m + ESCAPE_SLACK_M), 0.0)
+                    let c =
+                        if steady && left >= r - KEPT_TOLERANCE_M { wanted } else { wanted.min(left - ESCAPE_SLACK_M) };
+                    (c.max(m.radius_m + ESCAPE_SLACK_M), 0.0)
+                } else if steady {
+                    // it has flown straight at one speed for a while: trust the prediction
+                    (wanted, 0.0)
                 } else {
                     // a threat may turn: allow for it to stray from its straight line by up to
                     // its own speed times the prediction time, within the cap
@@ -898,6 +977,11 @@ impl Pilot for ThroughOut<'_> {
                     growth_cap_m: CLEARANCE_GROWTH_CAP_M,
                     t_ref_s: t_s,
                 });
+                if growth_mps > 0.0 && t_s < first_s + STEADY_AFTER_S {
+                    // a threat just seen: look again soon, so that a plan bent wide for a
+                    // manoeuvre it may not make is flown no longer than need be
+                    look_again_s = look_again_s.min(first_s + STEADY_AFTER_S);
+                }
                 if d0 < wanted + ESCAPE_BAND_M + 3_000.0 && escapes.is_empty() {
                     // escape starts: flyable turns of 45° to 180° either way, then straight on,
                     // so that the solver starts from manoeuvres the vehicle can fly
@@ -1005,6 +1089,8 @@ impl Pilot for ThroughOut<'_> {
         self.tracked_last = false;
         if known.is_empty() {
             solved.replan_after_s = hold_until(&solved.segments, t_s, t_nom);
+        } else if look_again_s.is_finite() {
+            solved.replan_after_s = Some(solved.replan_time_s().map_or(look_again_s, |at| at.min(look_again_s)));
         }
         if self.altitude.is_none() {
             // planned in the plane: flown level at the present altitude
@@ -1019,7 +1105,7 @@ impl Pilot for ThroughOut<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::QuadBezier;
+    use crate::geometry::{QuadBezier, rotate};
 
     /// Issue 18, item 18: the route was densified at half a segment whatever the segment,
     /// and a vehicle at 1e-9 km/h asked for points 1e-8 m apart. The points are bounded by
@@ -1078,5 +1164,49 @@ mod tests {
         }
         // 200 s past the turn's end, at its final velocity (0, 20) m/s
         assert!(at[3].distance(Vec2::new(11_000.0, 1_000.0 + 200.0 * 20.0)) < 1e-9, "{}", at[3]);
+    }
+
+    #[test]
+    fn a_threat_counts_as_steady_only_while_it_holds_its_first_velocity() {
+        let v = Vec2::new(10.0, 0.0);
+        let mut seen = Sighting { velocity_mps: v, since_s: 0.0, first_s: 0.0 };
+        assert_eq!(seen.observe(v, 0.0), 0.0);
+        assert_eq!(seen.observe(v, 25.0), 25.0);
+        // a change within the tolerance keeps the stretch
+        assert_eq!(seen.observe(v + Vec2::new(0.0, 0.04), 30.0), 30.0);
+        // a slow turn, seen a second apart: each step is under the tolerance, but against
+        // the first velocity of the stretch it is not, so the stretch ends
+        let mut t = 30.0;
+        let mut ended = false;
+        for k in 1..=10 {
+            t += 1.0;
+            let turned = rotate(Vec2::new(10.0, 0.0), 0.001 * f64::from(k));
+            if seen.observe(turned, t) == 0.0 {
+                ended = true;
+                break;
+            }
+        }
+        assert!(ended, "a turn of 0.01 rad (0.1 m/s at 10 m/s) ends the stretch");
+        assert_eq!(seen.first_s, 0.0, "the first sighting stays");
+        assert!(seen.since_s > 30.0);
+    }
+
+    #[test]
+    fn the_plan_being_flown_is_measured_against_the_threat_as_predicted_now() {
+        // the plan: 10 m/s east from the origin for 1000 s, from t = 100 s
+        let plan = [TimedBezier::new(QuadBezier::line(Vec2::ZERO, Vec2::new(10_000.0, 0.0)), 100.0, 1_000.0)];
+        // seen at t = 300 s (the UAV at x = 2 km): 3 km north of x = 6 km, coming south at
+        // 5 m/s; the distance² (10t − 7000)² + (4500 − 5t)² is least at t = 740 s, where the
+        // UAV is at x = 6.4 km and the threat 0.8 km north of x = 6 km: 400·√5 m
+        let m = MovingState {
+            id: 0,
+            position_m: Vec2::new(6_000.0, 3_000.0),
+            velocity_mps: Vec2::new(0.0, -5.0),
+            radius_m: 100.0,
+        };
+        let d = least_distance_along(&plan, 300.0, &m).expect("the plan runs on");
+        assert!((d - 400.0 * 5f64.sqrt()).abs() < 1e-6, "{d}");
+        // a plan that ended before now says nothing
+        assert_eq!(least_distance_along(&plan, 1_200.0, &m), None);
     }
 }
