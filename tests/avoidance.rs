@@ -105,3 +105,29 @@ fn a_threat_seen_holding_its_velocity_is_passed_at_the_safety_margin_not_kilomet
     let a = m.avoidance.expect("the avoidance cost is reported");
     assert!(a.extra_length_km < 1.0, "extra {} km", a.extra_length_km);
 }
+
+#[test]
+fn a_crossing_threat_that_flies_straight_is_let_by_with_speed_alone() {
+    // the UAV flies east at 125 km/h to a 10 km circle around (100, 0) km; a 5 km threat
+    // crosses x = 50 km northwards at 10 m/s from y = −11 km. At the cruise speed the UAV
+    // is there at 1440 s, with the threat's centre at y = 3.4 km (it needs 5.5 km); at the
+    // top speed at 1200 s (y = 1 km); at the slowest, 1800 s, the threat is at y = 7 km and
+    // clear. A mission pays for distance, so slowing down costs no length: the way is the
+    // straight one, a little later
+    let s = common::paper_scene(
+        [100.0, 0.0],
+        10.0,
+        0.0,
+        10.0,
+        "safety_margin_km = 0.5\n[[threats]]\nkind = \"moving_circle\"\ncenter_km = [50.0, -11.0]\nradius_km = 5.0\nvelocity_mps = [0.0, 10.0]\n",
+    );
+    let checked = mission::plan_checked(&s, &Request::default()).expect("planned");
+    assert!(checked.passed(), "{:?}", checked.failure());
+    let m = &checked.result.metrics;
+    assert_eq!(m.collisions, 0);
+    assert!(m.min_separation_km.expect("a moving threat") >= 0.5 - 1e-3);
+    let a = m.avoidance.expect("the avoidance cost is reported");
+    assert!(a.extra_length_km < 0.05, "extra {} km: the UAV went round", a.extra_length_km);
+    // it waited: the threat needs 2.1 km more of its way (210 s) than at the cruise speed
+    assert!(a.extra_time_s > 100.0, "extra {} s", a.extra_time_s);
+}

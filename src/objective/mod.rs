@@ -8,8 +8,11 @@
 //!   cost (default) or the straight distance to the arrival circle (the paper's `d_last-f`);
 //! - weak preferences for the cruise speed and the nominal segment duration, which only break
 //!   ties along directions the mission cost does not see, and a cost on time lost against the
-//!   cruise speed (slowing down is not free: without it a planner dodges a crossing threat by
-//!   waiting, which keeps the path short but the flight long);
+//!   cruise speed where the planner asks for one (`HorizonSettings::slowdown_weight`: without
+//!   it a planner dodges a crossing threat by waiting, which keeps the path short but the
+//!   flight long);
+//! - with moving threats whose predictions the planner trusts, their charge on the
+//!   cost-to-go's chord ([`ahead`]);
 //! - while a moving threat is a risk, the paper's eq. 16 avoidance costs: `β·|sin Δη|` (RMS
 //!   heading change from the horizon's start) and `γ·|Δv|/(v_max − v_min)` (speed changes),
 //!   scaled by the area diagonal as the paper normalises its distance term.
@@ -31,6 +34,7 @@
 //! penetration, a wall that SQP handles poorly, while a distance constraint is smooth and
 //! linearises well.
 
+pub mod ahead;
 pub mod chain;
 mod rows;
 pub mod terms;
@@ -44,6 +48,7 @@ use crate::scenario::Fence;
 use crate::solver::NlpProblem;
 use crate::threat::{BoundaryPiece, Shape};
 use crate::vehicle::VehicleLimits;
+use ahead::Ahead;
 use chain::{ChainFrame, ChainSegment, MAX_VARS};
 use std::cell::RefCell;
 use terms::ChordCost;
@@ -75,6 +80,14 @@ pub enum Terminal {
 impl Terminal {
     /// Cost-to-go from `p`; adds its gradient into `grad` when given.
     pub fn eval(&self, cost: &ChordCost, p: Vec2, grad: Option<&mut Vec2>) -> f64 {
+        let mut unused = 0.0;
+        self.eval_ahead(cost, &Ahead::NONE, p, grad.map(|g| (g, &mut unused)))
+    }
+
+    /// [`Terminal::eval`] with the chords to route points also charged for the moving threats
+    /// they run into ([`Ahead`]); adds the gradient in `p` and in the horizon's end time into
+    /// `grad` when given.
+    pub fn eval_ahead(&self, cost: &ChordCost, ahead: &Ahead<'_>, p: Vec2, grad: Option<(&mut Vec2, &mut f64)>) -> f64 {
         match self {
             Terminal::GoalDistance { center_m, radius_m } => {
                 let d = p - *center_m;
@@ -82,26 +95,38 @@ impl Terminal {
                 if len <= *radius_m {
                     return 0.0;
                 }
-                if let Some(g) = grad {
+                if let Some((g, _)) = grad {
                     *g += d / len;
                 }
                 len - radius_m
             }
             Terminal::Route { points, remaining_m, direct } => {
                 let mut best_grad = Vec2::ZERO;
-                let first = if *direct { cost.to_goal(p, Some(&mut best_grad)) } else { f64::INFINITY };
-                let (best, g) = cheapest_route_point(
+                let mut first_t = 0.0;
+                let first = if *direct {
+                    let (a, ga, gt) = ahead.to_circle(p, cost.goal());
+                    first_t = gt;
+                    let c = cost.to_goal(p, Some(&mut best_grad)) + a;
+                    best_grad += ga;
+                    c
+                } else {
+                    f64::INFINITY
+                };
+                let (best, (g, gt)) = cheapest_route_point(
                     remaining_m,
                     |k| p.distance(points[k]),
                     |k| {
                         let mut g = Vec2::ZERO;
                         let mut unused = Vec2::ZERO;
-                        (cost.chord(p, points[k], Some((&mut g, &mut unused))), g)
+                        let c = cost.chord(p, points[k], Some((&mut g, &mut unused)));
+                        let (a, ga, gt) = ahead.chord(p, points[k]);
+                        (c + a, (g + ga, gt))
                     },
-                    (first, best_grad),
+                    (first, (best_grad, first_t)),
                 );
-                if let Some(out) = grad {
+                if let Some((out, out_t)) = grad {
                     *out += g;
+                    *out_t += gt;
                 }
                 best
             }
@@ -216,6 +241,9 @@ pub struct HorizonSettings {
     /// Weight of time lost against the cruise speed, per metre of lost distance (1: a second
     /// lost costs as much as flying a second at cruise speed).
     pub slowdown_weight: f64,
+    /// Whether the cost-to-go's chords are charged for the moving threats they run into as
+    /// predicted ([`ahead::Ahead`]): only when the predictions can be trusted that far.
+    pub look_ahead: bool,
     /// Weight of the nominal-duration preference, m per unit squared relative deviation.
     pub duration_preference_m: f64,
     /// Shortest and longest segment duration, s.
@@ -515,10 +543,17 @@ impl NlpProblem for HorizonProblem {
                 arrived = sc.arrived;
             }
             if let (Some(last), false) = (chain.last(), arrived) {
+                let ahead = Ahead {
+                    movers: if set.look_ahead { &s.movers } else { &[] },
+                    t_end_s: last.t0_s + last.duration_s,
+                    speed_mps: set.cruise_speed_mps,
+                };
+                let mut gt = 0.0;
                 match &s.vertical {
                     None => {
                         let mut gp = Vec2::ZERO;
-                        total += s.terminal.eval(&s.cost, last.p2, want_grad.then_some(&mut gp));
+                        total +=
+                            s.terminal.eval_ahead(&s.cost, &ahead, last.p2, want_grad.then_some((&mut gp, &mut gt)));
                         if want_grad {
                             last.j2.accumulate(gp, &mut row[..n]);
                         }
@@ -526,11 +561,18 @@ impl NlpProblem for HorizonProblem {
                     Some(v) => {
                         let mut gp = Vec3::ZERO;
                         let end = Vec3::new(last.p2.x, last.p2.y, last.z[2]);
-                        total += v.terminal.eval(&v.cost, &v.airspace, end, want_grad.then_some(&mut gp));
+                        let g = want_grad.then_some((&mut gp, &mut gt));
+                        total += v.terminal.eval_ahead(&v.cost, &v.airspace, &ahead, end, g);
                         if want_grad {
                             last.j2.accumulate(gp.truncate(), &mut row[..n]);
                             Self::chain_altitude_grad(last, &[0.0, 0.0, gp.z], &mut row[..n]);
                         }
+                    }
+                }
+                if want_grad && gt != 0.0 {
+                    // the end time is the start's plus every duration
+                    for i in 0..chain.len() {
+                        row[ChainFrame::var(i) + 2] += gt * s.frame.time_scale_s;
                     }
                 }
             }

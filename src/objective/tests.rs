@@ -66,6 +66,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
             cruise_speed_mps: 34.7,
             speed_preference_m: 50.0,
             slowdown_weight: 1.0,
+            look_ahead: false,
             duration_preference_m: 20.0,
             duration_bounds_s: (10.0, 300.0),
         },
@@ -77,10 +78,36 @@ fn x0() -> Vec<f64> {
     vec![1.0, 0.5, 1.05, 1.8, 1.4, 0.9, 2.6, 2.3, 1.2]
 }
 
+/// [`spec`] with a second moving threat ahead of the chain's end, in the way of the
+/// cost-to-go's chords, and the look-ahead on.
+fn spec_looking_ahead() -> HorizonSpec {
+    let mut s = spec(false);
+    s.movers.push(PredictedMover {
+        position_m: Vec2::new(16_500.0, 12_500.0),
+        velocity_mps: Vec2::new(-3.0, 2.0),
+        clearance_m: 2_500.0,
+        growth_mps: 0.0,
+        growth_cap_m: 0.0,
+        t_ref_s: 40.0,
+    });
+    s.settings.look_ahead = true;
+    s
+}
+
+#[test]
+fn the_look_ahead_charges_the_cost_to_go_for_a_moving_threat_in_its_way() {
+    let ahead = spec_looking_ahead();
+    let mut blind = ahead.clone();
+    blind.settings.look_ahead = false;
+    let (with, without) =
+        (HorizonProblem::new(ahead).objective(&x0(), None), HorizonProblem::new(blind).objective(&x0(), None));
+    assert!(with > without + 1e-3, "{with} vs {without}");
+}
+
 #[test]
 fn objective_gradient_matches_finite_differences() {
-    for avoid in [false, true] {
-        let p = HorizonProblem::new(spec(avoid));
+    for (avoid, look) in [(false, false), (true, false), (false, true)] {
+        let p = HorizonProblem::new(if look { spec_looking_ahead() } else { spec(avoid) });
         let x = x0();
         let mut g = vec![0.0; p.dimension()];
         p.objective(&x, Some(&mut g));

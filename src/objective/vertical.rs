@@ -19,6 +19,7 @@
 //! larger of the horizontal and the vertical one) over the samples and each segment's
 //! closest approaches to the footprint's corners, arcs and edges, above the clearance.
 
+use super::ahead::Ahead;
 use super::chain::{self, ChainSegment};
 use super::rows::Rows;
 use super::volume_cost::{VolumeCost, point3};
@@ -64,9 +65,33 @@ impl Terminal3 {
     /// and m of depth under the lowest safe altitude (a chord through a ridge would otherwise
     /// undercut the route through its pass).
     pub fn eval(&self, cost: &VolumeCost, airspace: &Airspace, p: Vec3, grad: Option<&mut Vec3>) -> f64 {
+        let mut unused = 0.0;
+        self.eval_ahead(cost, airspace, &Ahead::NONE, p, grad.map(|g| (g, &mut unused)))
+    }
+
+    /// [`Terminal3::eval`] with the chords to route points also charged for the moving threats
+    /// they run into in the plane ([`Ahead`]); adds the gradient in `p` and in the horizon's
+    /// end time into `grad` when given.
+    pub fn eval_ahead(
+        &self,
+        cost: &VolumeCost,
+        airspace: &Airspace,
+        ahead: &Ahead<'_>,
+        p: Vec3,
+        grad: Option<(&mut Vec3, &mut f64)>,
+    ) -> f64 {
         let mut g0 = Vec3::ZERO;
-        let first = if self.direct { cost.to_goal(p, Some(&mut g0)) } else { f64::INFINITY };
-        let (best, g) = cheapest_route_point(
+        let mut first_t = 0.0;
+        let first = if self.direct {
+            let (a, ga, gt) = ahead.to_circle(p.truncate(), cost.goal());
+            first_t = gt;
+            let c = cost.to_goal(p, Some(&mut g0)) + a;
+            g0 += ga.extend(0.0);
+            c
+        } else {
+            f64::INFINITY
+        };
+        let (best, (g, gt)) = cheapest_route_point(
             &self.remaining_m,
             |k| p.distance(self.points[k]),
             |k| {
@@ -76,12 +101,14 @@ impl Terminal3 {
                 if p.z.min(q.z) < self.ground_top_m {
                     c += chord_ground_m(airspace, p, q, Some(&mut g));
                 }
-                (c, g)
+                let (a, ga, gt) = ahead.chord(p.truncate(), q.truncate());
+                (c + a, (g + ga.extend(0.0), gt))
             },
-            (first, g0),
+            (first, (g0, first_t)),
         );
-        if let Some(out) = grad {
+        if let Some((out, out_t)) = grad {
             *out += g;
+            *out_t += gt;
         }
         best
     }

@@ -336,6 +336,7 @@ mod tests {
                 cruise_speed_mps: 34.7,
                 speed_preference_m: 200.0,
                 slowdown_weight: 1.0,
+                look_ahead: false,
                 duration_preference_m: 50.0,
                 duration_bounds_s: (7.5, 300.0),
             },

@@ -71,10 +71,15 @@ const STEADY_AFTER_S: f64 = 10.0;
 /// Change of a moving threat's velocity between two observations under which it counts as
 /// held, m/s.
 const STEADY_TOLERANCE_MPS: f64 = 0.05;
-/// Weight of time lost against the cruise speed while moving threats are known (a second lost
-/// costs a second of cruise). Without moving threats time does not enter the mission cost and
-/// the planner cruises.
+/// Weight of time lost against the cruise speed while a known moving threat may manoeuvre, or
+/// the flight is over [`WAIT_BUDGET_S`] late (a second lost costs a second of cruise). Without
+/// moving threats time does not enter the mission cost and the planner cruises.
 const SLOWDOWN_WEIGHT: f64 = 1.0;
+/// Time the flight may lose against its route at the cruise speed for free while every known
+/// moving threat holds its velocity, s: within it, waiting for a threat to pass costs
+/// nothing (distance is what a mission pays); beyond it, time lost costs as
+/// [`SLOWDOWN_WEIGHT`] says, so that a UAV boxed in by converging threats does not loiter.
+const WAIT_BUDGET_S: f64 = 300.0;
 /// Below this much more than the wanted clearance, a threat counts as on top of the UAV: the
 /// requirement shrinks to what is left and escape starts are added, m.
 const ESCAPE_BAND_M: f64 = 300.0;
@@ -344,6 +349,36 @@ pub struct ThroughOut<'a> {
     profile_from_m: Option<f64>,
     /// What the horizons have seen of each moving threat, by its id.
     sightings: BTreeMap<usize, Sighting>,
+    /// How late the flight is against the cruise speed along its routes, s.
+    delay: Delay,
+}
+
+/// How late the flight is against flying its global route at the cruise speed: the time
+/// between two horizons less the route progress made, at the cruise speed, summed (a new
+/// route starts a new stretch; the time up to it counts as no progress lost).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Delay {
+    /// Seconds lost so far.
+    lost_s: f64,
+    /// The last horizon's time, route serial and position along that route (s, m).
+    last: Option<(f64, u32, f64)>,
+    /// Serial of the present route (each reroute counts one up).
+    route_serial: u32,
+}
+
+impl Delay {
+    /// Takes in a horizon at `t_s`, `s_m` along the present route, and returns the seconds lost.
+    fn update(&mut self, t_s: f64, s_m: Option<f64>, cruise_mps: f64) -> f64 {
+        if let Some(s_m) = s_m {
+            if let Some((t0, serial, s0)) = self.last {
+                if serial == self.route_serial {
+                    self.lost_s += (t_s - t0) - (s_m - s0) / cruise_mps;
+                }
+            }
+            self.last = Some((t_s, self.route_serial, s_m));
+        }
+        self.lost_s.max(0.0)
+    }
 }
 
 /// What the horizons have seen of one moving threat: the velocity it has held, and since
@@ -413,6 +448,7 @@ impl<'a> ThroughOut<'a> {
             altitude,
             profile_from_m: None,
             sightings: BTreeMap::new(),
+            delay: Delay::default(),
         };
         // from inside the arrival circle there is nothing to plan (and no route to search)
         if scenario.goal.contains(scenario.start.position_m) {
@@ -626,6 +662,7 @@ impl<'a> ThroughOut<'a> {
                 );
                 self.guidance = Some(g);
                 self.progress_s = 0.0;
+                self.delay.route_serial += 1;
                 self.profile_from_m = None;
                 if profile_now {
                     self.attach_profile(from_altitude_m);
@@ -844,6 +881,7 @@ impl Pilot for ThroughOut<'_> {
         // the route's position at the UAV is found once for all of them
         let h = HorizonShape { frame: &frame, t_nom, len, dur_bounds };
         let s_now = self.guidance.as_ref().map(|g| g.route.project(p0, (self.progress_s - len).max(0.0)));
+        let late_s = self.delay.update(t_s, s_now, p.cruise_speed_mps);
         let mut starts: Vec<Vec<f64>> = Vec::new();
         starts.extend(self.previous_start(&h, &state, t_s, previous));
         starts.extend(self.route_starts(&h, s_now));
@@ -916,6 +954,7 @@ impl Pilot for ThroughOut<'_> {
         let mut escapes: Vec<Vec<f64>> = Vec::new();
         let mut risky = false;
         let mut look_again_s = f64::INFINITY;
+        let mut all_steady = true;
         // the rows go to the threats that can come nearest soonest (see MAX_MOVER_ROWS)
         let soonest_s = |m: &MovingState| {
             let gap = m.position_m.distance(p0) - (m.radius_m + p.safety_margin_m + SAMPLING_ALLOWANCE_M);
@@ -949,6 +988,7 @@ impl Pilot for ThroughOut<'_> {
                 // keeps `r` between its samples when the prediction held), or, with no plan,
                 // what is left now.
                 let steady = held_s >= STEADY_AFTER_S;
+                all_steady &= steady;
                 let left = if steady { least_distance_along(previous, t_s, m).map_or(d0, |c| c.min(d0)) } else { d0 };
                 // Near the threat the allowance goes. Where the threat has come nearer than
                 // the plan allowed for (it manoeuvred onto the UAV), ask for no less than is
@@ -1024,7 +1064,12 @@ impl Pilot for ThroughOut<'_> {
                 mover_samples: MOVER_SAMPLES,
                 cruise_speed_mps: p.cruise_speed_mps,
                 speed_preference_m: 0.04 * len,
-                slowdown_weight: if known.is_empty() { 0.0 } else { SLOWDOWN_WEIGHT },
+                slowdown_weight: if known.is_empty() || (all_steady && late_s < WAIT_BUDGET_S) {
+                    0.0
+                } else {
+                    SLOWDOWN_WEIGHT
+                },
+                look_ahead: all_steady,
                 duration_preference_m: 0.01 * len,
                 duration_bounds_s: dur_bounds,
             },
@@ -1208,5 +1253,22 @@ mod tests {
         assert!((d - 400.0 * 5f64.sqrt()).abs() < 1e-6, "{d}");
         // a plan that ended before now says nothing
         assert_eq!(least_distance_along(&plan, 1_200.0, &m), None);
+    }
+
+    #[test]
+    fn the_delay_counts_time_lost_against_the_route_at_the_cruise_speed() {
+        let mut d = Delay::default();
+        // 100 s for 3 km at 30 m/s: on time; then 100 s for 2.4 km: 20 s lost
+        assert_eq!(d.update(0.0, Some(0.0), 30.0), 0.0);
+        assert!(d.update(100.0, Some(3_000.0), 30.0).abs() < 1e-9);
+        assert!((d.update(200.0, Some(5_400.0), 30.0) - 20.0).abs() < 1e-9);
+        // ahead of time takes it back, but never below nothing
+        assert!((d.update(300.0, Some(9_000.0), 30.0) - 0.0).abs() < 1e-9);
+        // a new route starts a new stretch: the time up to it is not counted as lost
+        d.route_serial += 1;
+        assert!((d.update(400.0, Some(0.0), 30.0) - 0.0).abs() < 1e-9);
+        assert!((d.update(500.0, Some(1_500.0), 30.0) - 50.0).abs() < 1e-9);
+        // without a route nothing changes
+        assert!((d.update(600.0, None, 30.0) - 50.0).abs() < 1e-9);
     }
 }
