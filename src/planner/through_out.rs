@@ -44,15 +44,16 @@ const BLOCKED_EXTENSION: f64 = 0.3;
 /// no solve beyond that budget, or from another start, ever beat the tracked route.
 const TRACKING_EVALUATIONS: usize = 60;
 
-/// Stopping tolerances of a horizon where altitude is planned and no moving threat is known:
-/// a relative change of the objective, and a change of every scaled variable (0.5 m in the
-/// plane, 8 cm in altitude and 15 ms in time at a nominal segment of 150 s). At the plane's
-/// tolerances (`1e-7`, `1e-5`), a 3-D solve resting on an active row (a volume's floor, the
-/// ground) crept on to its budget in steps far finer than the next replanning resolves (the
-/// `slsqp` crate stops on its tolerances only at a point meeting every row exactly). Among
-/// moving threats the plane's tolerances stay: with these there too, over 64 random-manoeuvre
-/// runs of `terrain-movers`, loops rose from 1 to 5 and the 90th percentile of the
-/// avoidance's extra length from 7.4 to 9.2 km (see `docs/performance.md`).
+/// Stopping tolerances of a horizon where altitude is planned and no moving threat is known,
+/// or where every known moving threat holds its velocity: a relative change of the
+/// objective, and a change of every scaled variable (0.5 m in the plane, 8 cm in altitude and
+/// 15 ms in time at a nominal segment of 150 s). At the plane's tolerances (`1e-7`, `1e-5`),
+/// a solve resting on an active row (a volume's floor, the ground, the edge of a moving
+/// threat's clearance) crept on to its budget in steps far finer than the next replanning
+/// resolves (the `slsqp` crate stops on its tolerances only at a point meeting every row
+/// exactly). Among threats that manoeuvre the plane's tolerances stay: with these there too,
+/// over 64 random-manoeuvre runs of `terrain-movers`, loops rose from 1 to 5 and the 90th
+/// percentile of the avoidance's extra length from 7.4 to 9.2 km (see `docs/performance.md`).
 const FTOL_REL_3D: f64 = 1e-5;
 /// See [`FTOL_REL_3D`].
 const XTOL_ABS_3D: f64 = 1e-4;
@@ -68,6 +69,9 @@ const CLEARANCE_GROWTH_CAP_M: f64 = 1_500.0;
 /// A moving threat whose velocity the horizons have seen unchanged (within
 /// [`STEADY_TOLERANCE_MPS`]) for this long is predicted without the manoeuvre allowance, s.
 const STEADY_AFTER_S: f64 = 10.0;
+/// How long past [`STEADY_AFTER_S`] a threat just sighted is looked at again, s: the loop
+/// replans at the tick before a requested time, which must already see the threat steady.
+const LOOK_AGAIN_MARGIN_S: f64 = 0.5;
 /// Change of a moving threat's velocity between two observations under which it counts as
 /// held, m/s.
 const STEADY_TOLERANCE_MPS: f64 = 0.05;
@@ -1020,7 +1024,7 @@ impl Pilot for ThroughOut<'_> {
                 if growth_mps > 0.0 && t_s < first_s + STEADY_AFTER_S {
                     // a threat just seen: look again soon, so that a plan bent wide for a
                     // manoeuvre it may not make is flown no longer than need be
-                    look_again_s = look_again_s.min(first_s + STEADY_AFTER_S);
+                    look_again_s = look_again_s.min(first_s + STEADY_AFTER_S + LOOK_AGAIN_MARGIN_S);
                 }
                 if d0 < wanted + ESCAPE_BAND_M + 3_000.0 && escapes.is_empty() {
                     // escape starts: flyable turns of 45° to 180° either way, then straight on,
@@ -1093,7 +1097,7 @@ impl Pilot for ThroughOut<'_> {
         // the other starts, there to find a better basin than the previous plan's, would only
         // be compared with the tracked route again
         let mut settings = self.solver;
-        if self.altitude.is_some() && known.is_empty() {
+        if (self.altitude.is_some() && known.is_empty()) || (!known.is_empty() && all_steady) {
             settings.ftol_rel = FTOL_REL_3D;
             settings.xtol_abs = XTOL_ABS_3D;
         }
