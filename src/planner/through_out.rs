@@ -93,6 +93,11 @@ const ESCAPE_SLACK_M: f64 = 100.0;
 /// is predicted now, before the horizon counts it as escaping, m (rounding and the plan's
 /// sampling).
 const KEPT_TOLERANCE_M: f64 = 1.0;
+/// How far off its route the UAV may be while moving threats are known, in a flat scene
+/// without static threats, before a new route is searched from where it is, m: the cost-to-go's
+/// window reaches a few segments ahead, so the old route draws the UAV back to itself there,
+/// where flying on to the arrival circle from where a dodge left it is shorter.
+const OFF_ROUTE_DODGING_M: f64 = 2_000.0;
 /// Time step of [`least_distance_along`], s.
 const KEPT_STEP_S: f64 = 1.0;
 /// Most moving threats a horizon's program keeps clear of by constraint: those that can come
@@ -627,12 +632,13 @@ impl<'a> ThroughOut<'a> {
 
     /// Progress along the global route from `state`, for a horizon whose segments are `len`
     /// long; a new route when the UAV is far off it.
-    fn follow_route(&mut self, state: &VehicleState, len: f64) {
+    fn follow_route(&mut self, state: &VehicleState, len: f64, dodging: bool) {
         let p0 = state.position_m;
         if let Some(g) = &self.guidance {
             let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
             let off = g.route.point_at(s_now).distance(p0);
-            if off > (2.0 * len).max(3_000.0) {
+            let far_m = if dodging { OFF_ROUTE_DODGING_M } else { (2.0 * len).max(3_000.0) };
+            if off > far_m {
                 self.reroute(p0, state.altitude_m, true);
             } else {
                 self.progress_s = self.progress_s.max(s_now);
@@ -869,7 +875,11 @@ impl Pilot for ThroughOut<'_> {
         let p0 = state.position_m;
         let t_nom = self.segment_time_s(&state, known);
         let len = p.cruise_speed_mps * t_nom;
-        self.follow_route(&state, len);
+        // in a flat scene without static threats the route is the straight way to the arrival
+        // circle, and a new one from where a dodge left the UAV costs next to nothing (over
+        // terrain a route comes with its altitude profile, which costs tens of milliseconds)
+        let dodging = !known.is_empty() && self.field.is_empty() && self.altitude.is_none();
+        self.follow_route(&state, len, dodging);
         let frame = ChainFrame {
             p0_m: p0,
             v0_mps: state.velocity_mps,
