@@ -5,6 +5,7 @@
 mod common;
 
 use uavplan::mission::{self, Request};
+use uavplan::report::result::MetricsOut;
 use uavplan::scenario;
 
 #[test]
@@ -52,21 +53,27 @@ fn way_around_m(c_x: f64, r: f64, goal_x: f64, goal_r: f64) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Plans the paper's vehicle east from (0, 0) km to a 10 km circle around (100, 0) km past
+/// one 5 km moving threat at `center_km` flying at `velocity_mps` (a 0.5 km safety margin),
+/// checks that the result holds by the tool's own check and enters no threat, and returns
+/// its metrics.
+fn past_one_threat(center_km: [f64; 2], velocity_mps: [f64; 2]) -> MetricsOut {
+    let threat = format!(
+        "safety_margin_km = 0.5\n[[threats]]\nkind = \"moving_circle\"\ncenter_km = [{:?}, {:?}]\nradius_km = 5.0\nvelocity_mps = [{:?}, {:?}]\n",
+        center_km[0], center_km[1], velocity_mps[0], velocity_mps[1]
+    );
+    let s = common::paper_scene([100.0, 0.0], 10.0, 0.0, 10.0, &threat);
+    let checked = mission::plan_checked(&s, &Request::default()).expect("planned");
+    assert!(checked.passed(), "{:?}", checked.failure());
+    assert_eq!(checked.result.metrics.collisions, 0);
+    checked.result.metrics
+}
+
 #[test]
 fn a_threat_at_rest_across_the_way_costs_at_least_the_way_around_it() {
     // the paper's vehicle flies east from (0, 0) to a 10 km circle around (100, 0); a 5 km
     // "moving" threat stands still at (50, 0), across the straight way
-    let s = common::paper_scene(
-        [100.0, 0.0],
-        10.0,
-        0.0,
-        10.0,
-        "safety_margin_km = 0.5\n[[threats]]\nkind = \"moving_circle\"\ncenter_km = [50.0, 0.0]\nradius_km = 5.0\nvelocity_mps = [0.0, 0.0]\n",
-    );
-    let checked = mission::plan_checked(&s, &Request::default()).expect("planned");
-    assert!(checked.passed(), "{:?}", checked.failure());
-    let m = &checked.result.metrics;
-    assert_eq!(m.collisions, 0);
+    let m = &past_one_threat([50.0, 0.0], [0.0, 0.0]);
     let a = m.avoidance.expect("the avoidance cost is reported");
     // the reference flight, with nothing in the way, flies 90 km into the circle
     assert!((a.reference_length_km - 90.0).abs() < 0.05, "reference {} km", a.reference_length_km);
@@ -86,17 +93,7 @@ fn a_threat_seen_holding_its_velocity_is_passed_at_the_safety_margin_not_kilomet
     // a 5 km threat comes head-on at 8 m/s along y = 1 km; it never turns, so once the
     // horizons have seen it hold its velocity its prediction is trusted: no allowance for a
     // manoeuvre it does not make (which had kept the UAV 2 km from its edge)
-    let s = common::paper_scene(
-        [100.0, 0.0],
-        10.0,
-        0.0,
-        10.0,
-        "safety_margin_km = 0.5\n[[threats]]\nkind = \"moving_circle\"\ncenter_km = [75.0, 1.0]\nradius_km = 5.0\nvelocity_mps = [-8.0, 0.0]\n",
-    );
-    let checked = mission::plan_checked(&s, &Request::default()).expect("planned");
-    assert!(checked.passed(), "{:?}", checked.failure());
-    let m = &checked.result.metrics;
-    assert_eq!(m.collisions, 0);
+    let m = &past_one_threat([75.0, 1.0], [-8.0, 0.0]);
     let sep = m.min_separation_km.expect("a moving threat");
     // the margin is kept to a metre (the clearance rows sample the path)...
     assert!(sep >= 0.5 - 1e-3, "least separation {sep} km under the 0.5 km margin");
@@ -114,17 +111,7 @@ fn a_crossing_threat_that_flies_straight_is_let_by_with_speed_alone() {
     // top speed at 1200 s (y = 1 km); at the slowest, 1800 s, the threat is at y = 7 km and
     // clear. A mission pays for distance, so slowing down costs no length: the way is the
     // straight one, a little later
-    let s = common::paper_scene(
-        [100.0, 0.0],
-        10.0,
-        0.0,
-        10.0,
-        "safety_margin_km = 0.5\n[[threats]]\nkind = \"moving_circle\"\ncenter_km = [50.0, -11.0]\nradius_km = 5.0\nvelocity_mps = [0.0, 10.0]\n",
-    );
-    let checked = mission::plan_checked(&s, &Request::default()).expect("planned");
-    assert!(checked.passed(), "{:?}", checked.failure());
-    let m = &checked.result.metrics;
-    assert_eq!(m.collisions, 0);
+    let m = &past_one_threat([50.0, -11.0], [0.0, 10.0]);
     assert!(m.min_separation_km.expect("a moving threat") >= 0.5 - 1e-3);
     let a = m.avoidance.expect("the avoidance cost is reported");
     assert!(a.extra_length_km < 0.05, "extra {} km: the UAV went round", a.extra_length_km);

@@ -75,8 +75,8 @@ const LOOK_AGAIN_MARGIN_S: f64 = 0.5;
 /// Change of a moving threat's velocity between two observations under which it counts as
 /// held, m/s.
 const STEADY_TOLERANCE_MPS: f64 = 0.05;
-/// Weight of time lost against the cruise speed while a known moving threat may manoeuvre, or
-/// the flight is over [`WAIT_BUDGET_S`] late (a second lost costs a second of cruise). Without
+/// Weight of time lost against the cruise speed while a known moving threat within the
+/// horizon's reach may manoeuvre, or the flight is over [`WAIT_BUDGET_S`] late (a second lost costs a second of cruise). Without
 /// moving threats time does not enter the mission cost and the planner cruises.
 const SLOWDOWN_WEIGHT: f64 = 1.0;
 /// Time the flight may lose against its route at the cruise speed for free while every known
@@ -998,12 +998,8 @@ impl Pilot for ThroughOut<'_> {
             let d0 = m.position_m.distance(p0);
             if rows && d0 <= reach_m {
                 let wanted = r + SAMPLING_ALLOWANCE_M;
-                // What the plan being flown keeps from the threat as it is now predicted (it
-                // keeps `r` between its samples when the prediction held), or, with no plan,
-                // what is left now.
                 let steady = held_s >= STEADY_AFTER_S;
                 all_steady &= steady;
-                let left = if steady { least_distance_along(previous, t_s, m).map_or(d0, |c| c.min(d0)) } else { d0 };
                 // Near the threat the allowance goes. Where the threat has come nearer than
                 // the plan allowed for (it manoeuvred onto the UAV), ask for no less than is
                 // left, so the program stays feasible and its solution is a way out rather
@@ -1012,6 +1008,11 @@ impl Pilot for ThroughOut<'_> {
                 // the whole clearance is asked for, so that a pass at the edge of the
                 // clearance does not wear it down replan by replan.
                 let (clearance_m, growth_mps) = if d0 < wanted + ESCAPE_BAND_M {
+                    // what the plan being flown keeps from the threat as it is now predicted
+                    // (it keeps `r` between its samples when the prediction held), or, with
+                    // no plan or a threat that may have turned, what is left now
+                    let left =
+                        if steady { least_distance_along(previous, t_s, m).map_or(d0, |c| c.min(d0)) } else { d0 };
                     let c =
                         if steady && left >= r - KEPT_TOLERANCE_M { wanted } else { wanted.min(left - ESCAPE_SLACK_M) };
                     (c.max(m.radius_m + ESCAPE_SLACK_M), 0.0)
