@@ -118,3 +118,20 @@ fn a_crossing_threat_that_flies_straight_is_let_by_with_speed_alone() {
     // it waited: the threat needs 2.1 km more of its way (210 s) than at the cruise speed
     assert!(a.extra_time_s > 100.0, "extra {} s", a.extra_time_s);
 }
+
+/// `mixed-1` among threats on random manoeuvres, at seeds where the build before the
+/// side-keeping rule (`objective::side`) flew a loop each: it turned back from one side of a
+/// manoeuvring threat to pass it on the other. Kept to one side, none loops.
+#[test]
+fn a_manoeuvring_threat_is_passed_on_one_side_without_turning_back_to_the_other() {
+    use uavplan::threat::MotionKind;
+    let s = scenario::resolve("mixed-1").expect("preset");
+    for seed in [32, 40, 127, 181] {
+        let request = Request { seed, threat_motion: MotionKind::RandomManoeuvre, ..Request::default() };
+        let checked = mission::plan_checked(&s, &request).expect("planned");
+        let m = &checked.result.metrics;
+        assert!(checked.result.reached_goal, "seed {seed}: did not arrive");
+        assert_eq!(m.collisions, 0, "seed {seed}");
+        assert_eq!(m.loops, 0, "seed {seed}: {:?}", checked.result.explanation);
+    }
+}

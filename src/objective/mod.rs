@@ -37,6 +37,7 @@
 pub mod ahead;
 pub mod chain;
 mod rows;
+pub mod side;
 pub mod terms;
 mod vertical;
 pub mod volume_cost;
@@ -280,6 +281,9 @@ pub struct HorizonSpec {
     /// Where altitude is planned: the 3-D cost, cost-to-go and rows. The plane's `cost`
     /// then only gives the arrival circle, and its `terminal` and `keep_out` are unused.
     pub vertical: Option<VerticalSpec>,
+    /// Sides to keep past moving threats: among plans that meet every constraint, one that
+    /// passes each of these threats this way is preferred ([`HorizonProblem::keeps_sides`]).
+    pub sides: Vec<side::KeepSide>,
 }
 
 /// Route points of the cost-to-go window tried in the order of their lower bounds.
@@ -678,6 +682,32 @@ impl HorizonProblem {
             *slot = slot.max(worst);
         }
         out
+    }
+
+    /// Whether the plan `x` passes every threat of [`HorizonSpec::sides`] the way it asks
+    /// ([`side::pass_sense`], flown on straight past its end; a plan that makes no pass of
+    /// one does not keep its side).
+    #[must_use]
+    pub fn keeps_sides(&self, x: &[f64]) -> bool {
+        if self.spec.sides.is_empty() {
+            return true;
+        }
+        let chain = self.segments(x);
+        let Some(last) = chain.last() else { return false };
+        let t0 = self.spec.frame.t0_s;
+        let t_end = last.t0_s + last.duration_s;
+        let v_end = 2.0 * (last.p2 - last.p1) / last.duration_s;
+        let count = ((t_end - t0 + side::SIDE_EXTENSION_S) / side::SIDE_STEP_S).ceil() as usize + 1;
+        let positions = side::sample(t0, side::SIDE_STEP_S, count, |t| {
+            match chain.iter().find(|sg| t <= sg.t0_s + sg.duration_s) {
+                Some(sg) => QuadBezier::new(sg.p0, sg.p1, sg.p2).point(((t - sg.t0_s) / sg.duration_s).clamp(0.0, 1.0)),
+                None => last.p2 + (t - t_end) * v_end,
+            }
+        });
+        self.spec
+            .sides
+            .iter()
+            .all(|k| side::pass_sense(&self.spec.movers[k.mover], t0, side::SIDE_STEP_S, &positions) == Some(k.sense))
     }
 
     /// Eq. 16 avoidance costs with gradient.

@@ -71,6 +71,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
             duration_bounds_s: (10.0, 300.0),
         },
         vertical: None,
+        sides: Vec::new(),
     }
 }
 

@@ -13,6 +13,8 @@ use crate::solver::{self, NlpProblem, SolverSettings};
 
 /// Most extra solves from starts that beat the first solution as they are.
 const EXTRA_SOLVES: usize = 2;
+/// Most extra solves from starts that keep the sides taken past moving threats.
+const KEEPING_SOLVES: usize = 2;
 
 /// Violation of the static keep-out rows (in horizon length scales, a few kilometres) up to
 /// which a plan counts as clear of them: a few centimetres against their clearance of tens
@@ -31,6 +33,9 @@ struct Candidate {
     /// turns (which grows with the prediction time), in the rows' units: how near the plan
     /// comes to a threat as predicted.
     near: f64,
+    /// Whether it passes the moving threats the way the plan being flown does
+    /// ([`HorizonProblem::keeps_sides`]).
+    sides_kept: bool,
 }
 
 impl Candidate {
@@ -74,6 +79,10 @@ impl Candidate {
         let (a, b) = (key(self), key(other));
         if a != b {
             return a > b;
+        }
+        // of two plans that meet every constraint, the one that keeps to the sides taken
+        if a == (true, true, true) && self.sides_kept != other.sides_kept {
+            return self.sides_kept;
         }
         // neither can be flown: the one within the vehicle's limits (a plan over them is
         // one the aircraft cannot fly, while one short of the ground clearance is flown only
@@ -132,6 +141,7 @@ pub fn solve_until(
     let candidate = |x: Vec<f64>, objective: f64| Candidate {
         violations: problem.violations(&x),
         near: as_predicted.as_ref().map_or(f64::NEG_INFINITY, |p| p.violations(&x).clearance),
+        sides_kept: problem.keeps_sides(&x),
         x,
         objective,
     };
@@ -182,6 +192,29 @@ pub fn solve_until(
             if past() {
                 break;
             }
+            solved[k] = true;
+            let out = run(&problem, &starts[k]);
+            evaluations += out.evaluations;
+            consider(&mut best, out.x, out.objective);
+        }
+    }
+    // The best plan turns the other way past a moving threat than the plan being flown: a
+    // switch of sides that, made at one replan after another, makes the UAV dither and loop.
+    // Solve from the starts that keep the sides as they are too, and keep to the sides when
+    // one of them meets every constraint.
+    if best.as_ref().is_some_and(|b| b.feasible() && !b.sides_kept) {
+        let mut keeping: Vec<(f64, usize)> = starts
+            .iter()
+            .enumerate()
+            .filter(|(k, x)| !solved[*k] && problem.keeps_sides(x))
+            .map(|(k, x)| (problem.objective(x, None), k))
+            .collect();
+        keeping.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &(_, k) in keeping.iter().take(KEEPING_SOLVES) {
+            if past() || best.as_ref().is_some_and(|b| b.sides_kept) {
+                break;
+            }
+            solved[k] = true;
             let out = run(&problem, &starts[k]);
             evaluations += out.evaluations;
             consider(&mut best, out.x, out.objective);
@@ -341,6 +374,7 @@ mod tests {
                 duration_bounds_s: (7.5, 300.0),
             },
             vertical: None,
+            sides: Vec::new(),
         };
         let straight = frame.encode(
             &[Vec2::new(5_200.0, 0.0), Vec2::new(10_400.0, 0.0), Vec2::new(15_600.0, 0.0)],
@@ -362,5 +396,97 @@ mod tests {
             })
             .fold(f64::INFINITY, f64::min);
         assert!(closest >= threat.clearance_m - 50.0, "closest approach {closest:.0} m");
+    }
+
+    /// A threat 10 km ahead, 400 m north of the UAV's line: passing south of it is the
+    /// shorter way (sense +1, [`crate::objective::side`]). Asked to keep the north side (the
+    /// side the plan being flown takes), the horizon keeps it although it costs more; asked
+    /// for nothing, it goes south.
+    #[test]
+    fn a_side_to_keep_past_a_moving_threat_is_kept_where_a_plan_on_it_meets_every_constraint() {
+        use crate::objective::side::{self, KeepSide};
+        let frame = ChainFrame {
+            p0_m: Vec2::ZERO,
+            v0_mps: Vec2::new(34.7, 0.0),
+            t0_s: 0.0,
+            segments: 3,
+            length_scale_m: 5_200.0,
+            time_scale_s: 150.0,
+            vertical: None,
+        };
+        let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 3_000.0 };
+        let threat = PredictedMover {
+            position_m: Vec2::new(10_000.0, 400.0),
+            velocity_mps: Vec2::new(-1.0, 0.0),
+            clearance_m: 2_000.0,
+            growth_mps: 0.0,
+            growth_cap_m: 0.0,
+            t_ref_s: 0.0,
+        };
+        let spec = |sides: Vec<KeepSide>| HorizonSpec {
+            frame,
+            limits: VehicleLimits {
+                speed_min_mps: kmh_to_mps(100.0),
+                speed_max_mps: kmh_to_mps(150.0),
+                accel_min_mps2: -5.0,
+                accel_max_mps2: 5.0,
+                max_bank_rad: 30f64.to_radians(),
+            },
+            cost: ChordCost::new(Vec::new(), 10.0, goal),
+            terminal: Terminal::GoalDistance { center_m: goal.center_m, radius_m: goal.radius_m },
+            movers: vec![threat],
+            fence: None,
+            keep_out: Vec::new(),
+            keep_out_clearance_m: 30.0,
+            avoidance: None,
+            min_total_s: None,
+            settings: HorizonSettings {
+                chords: 16,
+                keep_out_samples: 16,
+                mover_samples: 32,
+                cruise_speed_mps: 34.7,
+                speed_preference_m: 200.0,
+                slowdown_weight: 1.0,
+                look_ahead: false,
+                duration_preference_m: 50.0,
+                duration_bounds_s: (7.5, 300.0),
+            },
+            vertical: None,
+            sides,
+        };
+        let start = |y_m: f64| {
+            frame.encode(
+                &[Vec2::new(4_000.0, 0.4 * y_m), Vec2::new(10_000.0, y_m), Vec2::new(16_000.0, y_m)],
+                &[120.0, 175.0, 175.0],
+            )
+        };
+        let straight = frame.encode(
+            &[Vec2::new(5_200.0, 0.0), Vec2::new(10_400.0, 0.0), Vec2::new(15_600.0, 0.0)],
+            &[150.0, 150.0, 150.0],
+        );
+        // straight on first (into the threat), then the south and north ways as starts
+        let starts = [straight.clone(), start(-2_500.0), start(3_300.0)];
+        let sense_of = |plan: &HorizonPlan| {
+            assert!(plan.feasible);
+            let end = plan.segments.last().map_or(0.0, TimedBezier::t1_s);
+            let last = plan.segments.last().copied().expect("a plan");
+            let at = |t: f64| match plan.segments.iter().find(|sg| t <= sg.t1_s()) {
+                Some(sg) => sg.position_at(t),
+                None => last.curve.p2 + (t - end) * last.velocity(1.0),
+            };
+            let count = ((end + side::SIDE_EXTENSION_S) / side::SIDE_STEP_S) as usize;
+            side::pass_sense(&threat, 0.0, side::SIDE_STEP_S, &side::sample(0.0, side::SIDE_STEP_S, count, at))
+        };
+        let free = solve(spec(Vec::new()), &starts, straight.clone(), &SolverSettings::default());
+        assert_eq!(sense_of(&free), Some(1.0), "setup: south of the threat is the shorter way");
+        let kept = solve(spec(vec![KeepSide { mover: 0, sense: -1.0 }]), &starts, straight, &SolverSettings::default());
+        assert_eq!(sense_of(&kept), Some(-1.0));
+        // and it is the longer way (length flown plus the distance left to the circle): the
+        // rule, not the objective, chose it
+        let way = |plan: &HorizonPlan| {
+            let flown: f64 = plan.segments.iter().map(|sg| sg.curve.arc_length()).sum();
+            flown + plan.segments.last().map_or(0.0, |sg| sg.curve.p2.distance(goal.center_m))
+        };
+        assert!(way(&kept) > way(&free) + 10.0, "kept {:.0} m, free {:.0} m", way(&kept), way(&free));
     }
 }

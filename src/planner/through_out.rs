@@ -14,7 +14,7 @@ use super::vertical::Altitude;
 use crate::geometry::{Aabb, TimedBezier, Vec2, Vec3};
 use crate::objective::chain::ChainFrame;
 use crate::objective::terms::ChordCost;
-use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3};
+use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3, side};
 use crate::planner::{HorizonPlan, Pilot};
 use crate::scenario::Scenario;
 use crate::solver::SolverSettings;
@@ -249,15 +249,16 @@ const TRACK_PREFERENCE_RATIO: f64 = 0.0;
 /// Where `plan` (non-empty) puts the UAV `k·step_s` after `t_s`, for `k = 1..=count`; past
 /// its end, straight on at its final velocity.
 fn positions_along(plan: &[TimedBezier], t_s: f64, step_s: f64, count: usize) -> Vec<Vec2> {
-    (1..=count)
-        .map(|k| {
-            let t = t_s + k as f64 * step_s;
-            match plan.iter().find(|sg| t <= sg.t1_s()) {
-                Some(sg) => sg.position_at(t),
-                None => plan.last().map_or(Vec2::ZERO, |sg| sg.curve.p2 + (t - sg.t1_s()) * sg.velocity(1.0)),
-            }
-        })
-        .collect()
+    (1..=count).map(|k| position_on(plan, t_s + k as f64 * step_s)).collect()
+}
+
+/// Where `plan` (non-empty) puts the UAV at `t_s`; past its end, straight on at its final
+/// velocity.
+fn position_on(plan: &[TimedBezier], t_s: f64) -> Vec2 {
+    match plan.iter().find(|sg| t_s <= sg.t1_s()) {
+        Some(sg) => sg.position_at(t_s),
+        None => plan.last().map_or(Vec2::ZERO, |sg| sg.curve.p2 + (t_s - sg.t1_s()) * sg.velocity(1.0)),
+    }
 }
 
 /// The least distance, m, between the plan `plan` flown from `t_s` on and the centre of the
@@ -965,6 +966,9 @@ impl Pilot for ThroughOut<'_> {
         // moving threats: clearance constraints for those that can come near, eq. 16 when risky
         let horizon_s = n as f64 * dur_bounds.1;
         let mut movers = Vec::new();
+        // per entry of `movers`: whether the threat has been seen changing its velocity and
+        // not holding the new one since
+        let mut manoeuvring = Vec::new();
         let mut escapes: Vec<Vec<f64>> = Vec::new();
         let mut risky = false;
         let mut look_again_s = f64::INFINITY;
@@ -993,6 +997,7 @@ impl Pilot for ThroughOut<'_> {
             });
             let held_s = sighting.observe(m.velocity_mps, t_s);
             let first_s = sighting.first_s;
+            let sighting_changed = sighting.since_s > first_s;
             let r = m.radius_m + p.safety_margin_m;
             let reach_m = horizon_s * (l.speed_max_mps + m.velocity_mps.length()) + r + CLEARANCE_GROWTH_CAP_M;
             let d0 = m.position_m.distance(p0);
@@ -1024,6 +1029,7 @@ impl Pilot for ThroughOut<'_> {
                     // its own speed times the prediction time, within the cap
                     (wanted, CLEARANCE_GROWTH_MPS.max(m.velocity_mps.length()))
                 };
+                manoeuvring.push(!steady && sighting_changed);
                 movers.push(PredictedMover {
                     position_m: m.position_m,
                     velocity_mps: m.velocity_mps,
@@ -1055,6 +1061,27 @@ impl Pilot for ThroughOut<'_> {
                 risky = true;
             }
         }
+        // The sides the plan being flown takes past the moving threats that manoeuvre: a
+        // replan keeps them when it can (see `objective::side`). Past a threat that holds its
+        // velocity the prediction holds too, and a replan that turns the other way has found
+        // the better way past, not dodged a turn of the threat (over 5 x 200 scenes of such
+        // threats, keeping their sides too made every figure worse). In three dimensions the
+        // rule is off: its extra solves doubled the planning time of `terrain-movers` among
+        // manoeuvring threats, where no run looped without it.
+        let flown = previous.last().filter(|last| !movers.is_empty() && self.altitude.is_none() && last.t1_s() > t_s);
+        let flown = flown.map(|last| {
+            let count = ((last.t1_s() - t_s + side::SIDE_EXTENSION_S) / side::SIDE_STEP_S).ceil() as usize + 1;
+            side::sample(t_s, side::SIDE_STEP_S, count, |t| position_on(previous, t))
+        });
+        let sides: Vec<side::KeepSide> = flown
+            .map(|flown| {
+                let kept = |(i, mv): (usize, &PredictedMover)| {
+                    let sense = side::pass_sense(mv, t_s, side::SIDE_STEP_S, &flown)?;
+                    manoeuvring[i].then_some(side::KeepSide { mover: i, sense })
+                };
+                movers.iter().enumerate().filter_map(kept).collect()
+            })
+            .unwrap_or_default();
         let avoidance = risky.then(|| Avoidance {
             heading_weight: p.heading_change_weight,
             speed_weight: p.speed_change_weight,
@@ -1089,6 +1116,7 @@ impl Pilot for ThroughOut<'_> {
                 duration_bounds_s: dur_bounds,
             },
             vertical,
+            sides,
         };
         match &self.altitude {
             Some(alt) => starts.extend(escapes.iter().map(|x| alt.with_altitudes(&frame, x, &state, route_altitude))),
