@@ -313,6 +313,7 @@ pub fn solve_until(
 mod tests {
     use super::*;
     use crate::objective::chain::ChainFrame;
+    use crate::objective::side::KeepSide;
     use crate::objective::terms::ChordCost;
     use crate::objective::{HorizonSettings, PredictedMover, Terminal};
     use crate::scenario::Goal;
@@ -320,110 +321,9 @@ mod tests {
     use crate::vehicle::VehicleLimits;
     use glam::DVec2 as Vec2;
 
-    #[test]
-    fn a_threat_out_of_reach_with_its_turn_allowance_is_still_kept_clear_as_predicted() {
-        // The UAV flies east at 125 km/h towards a 5 km threat 7 km ahead coming west at
-        // 14 m/s; the goal lies beyond it. The allowance for the threat's turns grows at
-        // 100 m/s, faster than the UAV can open the gap, so no plan meets the clearances with
-        // it. Turning back keeps the clearance from the threat as predicted; running on into
-        // it would not.
-        let frame = ChainFrame {
-            p0_m: Vec2::ZERO,
-            v0_mps: Vec2::new(34.7, 0.0),
-            t0_s: 0.0,
-            segments: 3,
-            length_scale_m: 5_200.0,
-            time_scale_s: 150.0,
-            vertical: None,
-        };
-        let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 5_000.0 };
-        let threat = PredictedMover {
-            position_m: Vec2::new(7_000.0, 0.0),
-            velocity_mps: Vec2::new(-14.0, 0.0),
-            clearance_m: 5_500.0,
-            growth_mps: 100.0,
-            growth_cap_m: 50_000.0,
-            t_ref_s: 0.0,
-        };
-        let spec = HorizonSpec {
-            frame,
-            limits: VehicleLimits {
-                speed_min_mps: kmh_to_mps(100.0),
-                speed_max_mps: kmh_to_mps(150.0),
-                accel_min_mps2: -5.0,
-                accel_max_mps2: 5.0,
-                max_bank_rad: 30f64.to_radians(),
-            },
-            cost: ChordCost::new(Vec::new(), 10.0, goal),
-            terminal: Terminal::GoalDistance { center_m: goal.center_m, radius_m: goal.radius_m },
-            movers: vec![threat],
-            fence: None,
-            keep_out: Vec::new(),
-            keep_out_clearance_m: 30.0,
-            avoidance: None,
-            min_total_s: None,
-            settings: HorizonSettings {
-                chords: 16,
-                keep_out_samples: 16,
-                mover_samples: 32,
-                cruise_speed_mps: 34.7,
-                speed_preference_m: 200.0,
-                slowdown_weight: 1.0,
-                look_ahead: false,
-                duration_preference_m: 50.0,
-                duration_bounds_s: (7.5, 300.0),
-            },
-            vertical: None,
-            sides: Vec::new(),
-        };
-        let straight = frame.encode(
-            &[Vec2::new(5_200.0, 0.0), Vec2::new(10_400.0, 0.0), Vec2::new(15_600.0, 0.0)],
-            &[150.0, 150.0, 150.0],
-        );
-        let back = frame.encode(
-            &[Vec2::new(0.0, -700.0), Vec2::new(-5_000.0, -700.0), Vec2::new(-10_000.0, -700.0)],
-            &[40.0, 150.0, 150.0],
-        );
-        let plan = solve(spec, &[straight.clone(), back], straight, &SolverSettings::default());
-        assert!(!plan.feasible, "setup: the turn allowance is out of reach");
-        // independently: the closest approach to the threat's predicted centre, densely
-        let end = plan.segments.last().map_or(0.0, |s| s.t1_s());
-        let closest = (0..=4_000)
-            .map(|k| end * k as f64 / 4_000.0)
-            .map(|t| {
-                let p = plan.segments.iter().find(|s| t <= s.t1_s() + 1e-9).map(|s| s.position_at(t));
-                p.map_or(f64::INFINITY, |p| p.distance(threat.position_m + t * threat.velocity_mps))
-            })
-            .fold(f64::INFINITY, f64::min);
-        assert!(closest >= threat.clearance_m - 50.0, "closest approach {closest:.0} m");
-    }
-
-    /// A threat 10 km ahead, 400 m north of the UAV's line: passing south of it is the
-    /// shorter way (sense +1, [`crate::objective::side`]). Asked to keep the north side (the
-    /// side the plan being flown takes), the horizon keeps it although it costs more; asked
-    /// for nothing, it goes south.
-    #[test]
-    fn a_side_to_keep_past_a_moving_threat_is_kept_where_a_plan_on_it_meets_every_constraint() {
-        use crate::objective::side::{self, KeepSide};
-        let frame = ChainFrame {
-            p0_m: Vec2::ZERO,
-            v0_mps: Vec2::new(34.7, 0.0),
-            t0_s: 0.0,
-            segments: 3,
-            length_scale_m: 5_200.0,
-            time_scale_s: 150.0,
-            vertical: None,
-        };
-        let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 3_000.0 };
-        let threat = PredictedMover {
-            position_m: Vec2::new(10_000.0, 400.0),
-            velocity_mps: Vec2::new(-1.0, 0.0),
-            clearance_m: 2_000.0,
-            growth_mps: 0.0,
-            growth_cap_m: 0.0,
-            t_ref_s: 0.0,
-        };
-        let spec = |sides: Vec<KeepSide>| HorizonSpec {
+    /// The paper's vehicle in the plane, to a goal by its distance, past one moving threat.
+    fn one_mover_spec(frame: ChainFrame, goal: Goal, threat: PredictedMover, sides: Vec<KeepSide>) -> HorizonSpec {
+        HorizonSpec {
             frame,
             limits: VehicleLimits {
                 speed_min_mps: kmh_to_mps(100.0),
@@ -453,7 +353,83 @@ mod tests {
             },
             vertical: None,
             sides,
+        }
+    }
+
+    #[test]
+    fn a_threat_out_of_reach_with_its_turn_allowance_is_still_kept_clear_as_predicted() {
+        // The UAV flies east at 125 km/h towards a 5 km threat 7 km ahead coming west at
+        // 14 m/s; the goal lies beyond it. The allowance for the threat's turns grows at
+        // 100 m/s, faster than the UAV can open the gap, so no plan meets the clearances with
+        // it. Turning back keeps the clearance from the threat as predicted; running on into
+        // it would not.
+        let frame = ChainFrame {
+            p0_m: Vec2::ZERO,
+            v0_mps: Vec2::new(34.7, 0.0),
+            t0_s: 0.0,
+            segments: 3,
+            length_scale_m: 5_200.0,
+            time_scale_s: 150.0,
+            vertical: None,
         };
+        let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 5_000.0 };
+        let threat = PredictedMover {
+            position_m: Vec2::new(7_000.0, 0.0),
+            velocity_mps: Vec2::new(-14.0, 0.0),
+            clearance_m: 5_500.0,
+            growth_mps: 100.0,
+            growth_cap_m: 50_000.0,
+            t_ref_s: 0.0,
+        };
+        let spec = one_mover_spec(frame, goal, threat, Vec::new());
+        let straight = frame.encode(
+            &[Vec2::new(5_200.0, 0.0), Vec2::new(10_400.0, 0.0), Vec2::new(15_600.0, 0.0)],
+            &[150.0, 150.0, 150.0],
+        );
+        let back = frame.encode(
+            &[Vec2::new(0.0, -700.0), Vec2::new(-5_000.0, -700.0), Vec2::new(-10_000.0, -700.0)],
+            &[40.0, 150.0, 150.0],
+        );
+        let plan = solve(spec, &[straight.clone(), back], straight, &SolverSettings::default());
+        assert!(!plan.feasible, "setup: the turn allowance is out of reach");
+        // independently: the closest approach to the threat's predicted centre, densely
+        let end = plan.segments.last().map_or(0.0, |s| s.t1_s());
+        let closest = (0..=4_000)
+            .map(|k| end * k as f64 / 4_000.0)
+            .map(|t| {
+                let p = plan.segments.iter().find(|s| t <= s.t1_s() + 1e-9).map(|s| s.position_at(t));
+                p.map_or(f64::INFINITY, |p| p.distance(threat.position_m + t * threat.velocity_mps))
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(closest >= threat.clearance_m - 50.0, "closest approach {closest:.0} m");
+    }
+
+    /// A threat 10 km ahead, 400 m north of the UAV's line: passing south of it is the
+    /// shorter way (sense +1, [`crate::objective::side`]). Asked to keep the north side (the
+    /// side the plan being flown takes), the horizon keeps it although it costs more; asked
+    /// for nothing, it goes south.
+    #[test]
+    fn a_side_to_keep_past_a_moving_threat_is_kept_where_a_plan_on_it_meets_every_constraint() {
+        use crate::objective::side;
+        let frame = ChainFrame {
+            p0_m: Vec2::ZERO,
+            v0_mps: Vec2::new(34.7, 0.0),
+            t0_s: 0.0,
+            segments: 3,
+            length_scale_m: 5_200.0,
+            time_scale_s: 150.0,
+            vertical: None,
+        };
+        let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 3_000.0 };
+        let threat = PredictedMover {
+            position_m: Vec2::new(10_000.0, 400.0),
+            velocity_mps: Vec2::new(-1.0, 0.0),
+            clearance_m: 2_000.0,
+            growth_mps: 0.0,
+            growth_cap_m: 0.0,
+            t_ref_s: 0.0,
+        };
+        let spec = |sides: Vec<KeepSide>| one_mover_spec(frame, goal, threat, sides);
         let start = |y_m: f64| {
             frame.encode(
                 &[Vec2::new(4_000.0, 0.4 * y_m), Vec2::new(10_000.0, y_m), Vec2::new(16_000.0, y_m)],
