@@ -194,6 +194,16 @@ pub struct TimedBezier {
     pub z_m: [f64; 3],
 }
 
+/// Where the chain `plan` puts the UAV at `t_s`: on the first segment not yet ended then,
+/// and past the last one straight on at its final velocity (the origin for an empty chain).
+#[must_use]
+pub fn position_on(plan: &[TimedBezier], t_s: f64) -> Vec2 {
+    match plan.iter().find(|sg| t_s <= sg.t1_s()) {
+        Some(sg) => sg.position_at(t_s),
+        None => plan.last().map_or(Vec2::ZERO, |sg| sg.curve.p2 + (t_s - sg.t1_s()) * sg.velocity(1.0)),
+    }
+}
+
 /// The quadratic Bézier with control values `z` at `u`.
 fn scalar_bezier(z: &[f64; 3], u: f64) -> f64 {
     let v = 1.0 - u;

@@ -12,7 +12,7 @@ mod ring;
 mod segment;
 
 pub use aabb::Aabb;
-pub use bezier::{QuadBezier, TimedBezier};
+pub use bezier::{QuadBezier, TimedBezier, position_on};
 pub use ring::{convex_hull, orient, signed_area_m2};
 pub use segment::{closest_point_on_segment, point_segment_distance, segment_segment_distance, segments_intersect};
 

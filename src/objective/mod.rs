@@ -692,18 +692,12 @@ impl HorizonProblem {
         if self.spec.sides.is_empty() {
             return true;
         }
-        let chain = self.segments(x);
-        let Some(last) = chain.last() else { return false };
+        let plan: Vec<_> = self.segments(x).iter().map(ChainSegment::timed).collect();
+        if plan.is_empty() {
+            return false;
+        }
         let t0 = self.spec.frame.t0_s;
-        let t_end = last.t0_s + last.duration_s;
-        let v_end = 2.0 * (last.p2 - last.p1) / last.duration_s;
-        let count = ((t_end - t0 + side::SIDE_EXTENSION_S) / side::SIDE_STEP_S).ceil() as usize + 1;
-        let positions = side::sample(t0, side::SIDE_STEP_S, count, |t| {
-            match chain.iter().find(|sg| t <= sg.t0_s + sg.duration_s) {
-                Some(sg) => QuadBezier::new(sg.p0, sg.p1, sg.p2).point(((t - sg.t0_s) / sg.duration_s).clamp(0.0, 1.0)),
-                None => last.p2 + (t - t_end) * v_end,
-            }
-        });
+        let positions = side::flown(&plan, t0);
         self.spec
             .sides
             .iter()

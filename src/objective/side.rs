@@ -8,7 +8,7 @@
 //! other about the threat, whatever the threat's speed.
 
 use super::PredictedMover;
-use crate::geometry::Vec2;
+use crate::geometry::{TimedBezier, Vec2, position_on};
 
 /// Time between the samples that a side is read from, s.
 pub const SIDE_STEP_S: f64 = 10.0;
@@ -48,6 +48,15 @@ pub fn pass_sense(mover: &PredictedMover, t0_s: f64, step_s: f64, positions: &[V
     let turn = before.perp_dot(after);
     // head-on within a hair: no side yet
     (turn.abs() > 1e-3 * before.length() * after.length()).then_some(turn.signum())
+}
+
+/// The chain `plan` (non-empty) sampled from `t0_s` every [`SIDE_STEP_S`] to its end and on
+/// straight for [`SIDE_EXTENSION_S`]: the positions [`pass_sense`] reads.
+#[must_use]
+pub fn flown(plan: &[TimedBezier], t0_s: f64) -> Vec<Vec2> {
+    let end_s = plan.last().map_or(t0_s, TimedBezier::t1_s);
+    let count = ((end_s - t0_s + SIDE_EXTENSION_S) / SIDE_STEP_S).ceil() as usize + 1;
+    sample(t0_s, SIDE_STEP_S, count, |t| position_on(plan, t))
 }
 
 /// Samples of a flight from `t0_s` every `step_s`, `count` of them: `at(t)` is the position.

@@ -321,6 +321,19 @@ mod tests {
     use crate::vehicle::VehicleLimits;
     use glam::DVec2 as Vec2;
 
+    /// Three segments from the origin, flying east at 125 km/h.
+    fn east_at_125_kmh() -> ChainFrame {
+        ChainFrame {
+            p0_m: Vec2::ZERO,
+            v0_mps: Vec2::new(34.7, 0.0),
+            t0_s: 0.0,
+            segments: 3,
+            length_scale_m: 5_200.0,
+            time_scale_s: 150.0,
+            vertical: None,
+        }
+    }
+
     /// The paper's vehicle in the plane, to a goal by its distance, past one moving threat.
     fn one_mover_spec(frame: ChainFrame, goal: Goal, threat: PredictedMover, sides: Vec<KeepSide>) -> HorizonSpec {
         HorizonSpec {
@@ -363,15 +376,7 @@ mod tests {
         // 100 m/s, faster than the UAV can open the gap, so no plan meets the clearances with
         // it. Turning back keeps the clearance from the threat as predicted; running on into
         // it would not.
-        let frame = ChainFrame {
-            p0_m: Vec2::ZERO,
-            v0_mps: Vec2::new(34.7, 0.0),
-            t0_s: 0.0,
-            segments: 3,
-            length_scale_m: 5_200.0,
-            time_scale_s: 150.0,
-            vertical: None,
-        };
+        let frame = east_at_125_kmh();
         let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 5_000.0 };
         let threat = PredictedMover {
             position_m: Vec2::new(7_000.0, 0.0),
@@ -411,15 +416,7 @@ mod tests {
     #[test]
     fn a_side_to_keep_past_a_moving_threat_is_kept_where_a_plan_on_it_meets_every_constraint() {
         use crate::objective::side;
-        let frame = ChainFrame {
-            p0_m: Vec2::ZERO,
-            v0_mps: Vec2::new(34.7, 0.0),
-            t0_s: 0.0,
-            segments: 3,
-            length_scale_m: 5_200.0,
-            time_scale_s: 150.0,
-            vertical: None,
-        };
+        let frame = east_at_125_kmh();
         let goal = Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 3_000.0 };
         let threat = PredictedMover {
             position_m: Vec2::new(10_000.0, 400.0),
@@ -444,14 +441,7 @@ mod tests {
         let starts = [straight.clone(), start(-2_500.0), start(3_300.0)];
         let sense_of = |plan: &HorizonPlan| {
             assert!(plan.feasible);
-            let end = plan.segments.last().map_or(0.0, TimedBezier::t1_s);
-            let last = plan.segments.last().copied().expect("a plan");
-            let at = |t: f64| match plan.segments.iter().find(|sg| t <= sg.t1_s()) {
-                Some(sg) => sg.position_at(t),
-                None => last.curve.p2 + (t - end) * last.velocity(1.0),
-            };
-            let count = ((end + side::SIDE_EXTENSION_S) / side::SIDE_STEP_S) as usize;
-            side::pass_sense(&threat, 0.0, side::SIDE_STEP_S, &side::sample(0.0, side::SIDE_STEP_S, count, at))
+            side::pass_sense(&threat, 0.0, side::SIDE_STEP_S, &side::flown(&plan.segments, 0.0))
         };
         let free = solve(spec(Vec::new()), &starts, straight.clone(), &SolverSettings::default());
         assert_eq!(sense_of(&free), Some(1.0), "setup: south of the threat is the shorter way");

@@ -11,7 +11,7 @@
 use super::global::{self, Route, RouteProblem};
 use super::horizon;
 use super::vertical::Altitude;
-use crate::geometry::{Aabb, TimedBezier, Vec2, Vec3};
+use crate::geometry::{Aabb, TimedBezier, Vec2, Vec3, position_on};
 use crate::objective::chain::ChainFrame;
 use crate::objective::terms::ChordCost;
 use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3, side};
@@ -250,15 +250,6 @@ const TRACK_PREFERENCE_RATIO: f64 = 0.0;
 /// its end, straight on at its final velocity.
 fn positions_along(plan: &[TimedBezier], t_s: f64, step_s: f64, count: usize) -> Vec<Vec2> {
     (1..=count).map(|k| position_on(plan, t_s + k as f64 * step_s)).collect()
-}
-
-/// Where `plan` (non-empty) puts the UAV at `t_s`; past its end, straight on at its final
-/// velocity.
-fn position_on(plan: &[TimedBezier], t_s: f64) -> Vec2 {
-    match plan.iter().find(|sg| t_s <= sg.t1_s()) {
-        Some(sg) => sg.position_at(t_s),
-        None => plan.last().map_or(Vec2::ZERO, |sg| sg.curve.p2 + (t_s - sg.t1_s()) * sg.velocity(1.0)),
-    }
 }
 
 /// The least distance, m, between the plan `plan` flown from `t_s` on and the centre of the
@@ -1068,11 +1059,10 @@ impl Pilot for ThroughOut<'_> {
         // threats, keeping their sides too made every figure worse). In three dimensions the
         // rule is off: its extra solves doubled the planning time of `terrain-movers` among
         // manoeuvring threats, where no run looped without it.
-        let flown = previous.last().filter(|last| !movers.is_empty() && self.altitude.is_none() && last.t1_s() > t_s);
-        let flown = flown.map(|last| {
-            let count = ((last.t1_s() - t_s + side::SIDE_EXTENSION_S) / side::SIDE_STEP_S).ceil() as usize + 1;
-            side::sample(t_s, side::SIDE_STEP_S, count, |t| position_on(previous, t))
-        });
+        let flown = previous
+            .last()
+            .filter(|last| !movers.is_empty() && self.altitude.is_none() && last.t1_s() > t_s)
+            .map(|_| side::flown(previous, t_s));
         let sides: Vec<side::KeepSide> = flown
             .map(|flown| {
                 let kept = |(i, mv): (usize, &PredictedMover)| {
