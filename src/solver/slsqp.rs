@@ -33,6 +33,18 @@ use std::cell::{Cell, RefCell};
 /// Constraint value (constraints are scaled to order one) up to which a point counts as
 /// feasible.
 pub const FEASIBILITY_TOL: f64 = 1e-7;
+/// Constraint value up to which a row is served to `slsqp` as exactly met (0), a hundredth
+/// of [`FEASIBILITY_TOL`]: micrometres in the planner's keep-out rows. `slsqp` applies its
+/// stopping tolerances only at a point that meets every constraint with zero tolerance, so a
+/// solve that has converged onto an active row, its iterates a rounding error either side of
+/// it, never stops there and runs to its budget with the same objective to eight digits
+/// (three of the seven `static-1` horizons that ran to their budget did). The subproblem
+/// sees the row active at 0 instead of within 1e-9 of it: the same step but for rounding.
+const MET_WITHIN: f64 = 1e-9;
+/// A constraint value as `slsqp` is given it: met within rounding reads as met ([`MET_WITHIN`]).
+fn served(value: f64) -> f64 {
+    if value > 0.0 && value <= MET_WITHIN { 0.0 } else { value }
+}
 /// Evaluations between two reads of the clock against a solve's deadline.
 const CLOCK_EVERY: usize = 8;
 
@@ -197,7 +209,7 @@ pub fn solve_until(
         if let Some(g) = g {
             g.copy_from_slice(&c.derivatives[k * n..(k + 1) * n]);
         }
-        c.values[k]
+        served(c.values[k])
     };
     let closures: Vec<ConstraintFn<'_>> = (0..m)
         .map(|k| Box::new(move |x: &[f64], g: Option<&mut [f64]>, _: &mut ()| serve(k, x, g)) as Box<_>)
@@ -227,5 +239,21 @@ pub fn solve_until(
         objective: t.best_f,
         status,
         evaluations: evaluations.get(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_is_served_as_met_only_within_rounding_of_zero() {
+        assert_eq!(served(5e-13), 0.0);
+        assert_eq!(served(MET_WITHIN), 0.0);
+        // met rows, and rows violated by more than rounding, go to the solver as they are
+        for v in [-1.0, -1e-12, 0.0, 2.0 * MET_WITHIN, FEASIBILITY_TOL, 1e-3] {
+            assert_eq!(served(v), v);
+        }
+        assert!(MET_WITHIN < FEASIBILITY_TOL);
     }
 }
