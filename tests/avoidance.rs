@@ -135,3 +135,24 @@ fn a_manoeuvring_threat_is_passed_on_one_side_without_turning_back_to_the_other(
         assert_eq!(m.loops, 0, "seed {seed}: {:?}", checked.result.explanation);
     }
 }
+
+/// Presets among threats on random manoeuvres, at seeds where the build before the loop rule
+/// (`objective::turn`) flew a loop each: the UAV turned away from a threat that came at it
+/// and, once past, carried on the turn through a full circle back onto its route. Each of
+/// these flights has a way that completes no loop and keeps every clearance, and takes it.
+#[test]
+fn a_turn_away_from_a_manoeuvring_threat_is_not_carried_on_into_a_loop() {
+    use uavplan::threat::MotionKind;
+    for (preset, seeds) in [("dynamic-1", &[489u64, 976, 5416][..]), ("mixed-1", &[1104, 3025, 3209][..])] {
+        let s = scenario::resolve(preset).expect("preset");
+        for &seed in seeds {
+            let request = Request { seed, threat_motion: MotionKind::RandomManoeuvre, ..Request::default() };
+            let checked = mission::plan_checked(&s, &request).expect("planned");
+            let m = &checked.result.metrics;
+            assert!(checked.passed(), "{preset} seed {seed}: the result fails its check");
+            assert!(checked.result.reached_goal, "{preset} seed {seed}: did not arrive");
+            assert_eq!(m.collisions, 0, "{preset} seed {seed}");
+            assert_eq!(m.loops, 0, "{preset} seed {seed}: {:?}", checked.result.explanation);
+        }
+    }
+}

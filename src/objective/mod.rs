@@ -39,6 +39,7 @@ pub mod chain;
 mod rows;
 pub mod side;
 pub mod terms;
+pub mod turn;
 mod vertical;
 pub mod volume_cost;
 
@@ -284,6 +285,11 @@ pub struct HorizonSpec {
     /// Sides to keep past moving threats: among plans that meet every constraint, one that
     /// passes each of these threats this way is preferred ([`HorizonProblem::keeps_sides`]).
     pub sides: Vec<side::KeepSide>,
+    /// Where loops are to be kept a last resort: the tangents of the flight's last
+    /// [`turn::LOOP_WINDOW_S`] ([`turn::tangents`]); among plans that meet every constraint,
+    /// one that completes no loop after them is preferred ([`HorizonProblem::completes_loop`]).
+    /// `None`: no rule (no moving threat in reach, where no replan carries on a turn).
+    pub loop_guard: Option<Vec<(f64, Vec2)>>,
 }
 
 /// Route points of the cost-to-go window tried in the order of their lower bounds.
@@ -682,6 +688,15 @@ impl HorizonProblem {
             *slot = slot.max(worst);
         }
         out
+    }
+
+    /// Whether flying the plan `x` after the flight of [`HorizonSpec::loop_guard`] completes
+    /// a loop ([`turn::completes_loop`]); `false` without the rule.
+    #[must_use]
+    pub fn completes_loop(&self, x: &[f64]) -> bool {
+        let Some(flown) = &self.spec.loop_guard else { return false };
+        let plan: Vec<_> = self.segments(x).iter().map(ChainSegment::timed).collect();
+        turn::completes_loop(flown, &plan, self.spec.frame.t0_s)
     }
 
     /// Whether the plan `x` passes every threat of [`HorizonSpec::sides`] the way it asks

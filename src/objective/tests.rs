@@ -72,6 +72,7 @@ fn spec(with_avoidance: bool) -> HorizonSpec {
         },
         vertical: None,
         sides: Vec::new(),
+        loop_guard: None,
     }
 }
 

@@ -15,6 +15,8 @@ use crate::solver::{self, NlpProblem, SolverSettings};
 const EXTRA_SOLVES: usize = 2;
 /// Most extra solves from starts that keep the sides taken past moving threats.
 const KEEPING_SOLVES: usize = 2;
+/// Most extra solves from starts that complete no loop.
+const LOOP_FREE_SOLVES: usize = 2;
 
 /// Violation of the static keep-out rows (in horizon length scales, a few kilometres) up to
 /// which a plan counts as clear of them: a few centimetres against their clearance of tens
@@ -36,6 +38,8 @@ struct Candidate {
     /// Whether it passes the moving threats the way the plan being flown does
     /// ([`HorizonProblem::keeps_sides`]).
     sides_kept: bool,
+    /// Whether it completes a loop after the flight so far ([`HorizonProblem::completes_loop`]).
+    loops: bool,
 }
 
 impl Candidate {
@@ -80,7 +84,11 @@ impl Candidate {
         if a != b {
             return a > b;
         }
-        // of two plans that meet every constraint, the one that keeps to the sides taken
+        // of two plans that meet every constraint, the one that completes no loop, then the
+        // one that keeps to the sides taken
+        if a == (true, true, true) && self.loops != other.loops {
+            return !self.loops;
+        }
         if a == (true, true, true) && self.sides_kept != other.sides_kept {
             return self.sides_kept;
         }
@@ -142,6 +150,7 @@ pub fn solve_until(
         violations: problem.violations(&x),
         near: as_predicted.as_ref().map_or(f64::NEG_INFINITY, |p| p.violations(&x).clearance),
         sides_kept: problem.keeps_sides(&x),
+        loops: problem.completes_loop(&x),
         x,
         objective,
     };
@@ -212,6 +221,27 @@ pub fn solve_until(
         keeping.sort_by(|a, b| a.0.total_cmp(&b.0));
         for &(_, k) in keeping.iter().take(KEEPING_SOLVES) {
             if past() || best.as_ref().is_some_and(|b| b.sides_kept) {
+                break;
+            }
+            solved[k] = true;
+            let out = run(&problem, &starts[k]);
+            evaluations += out.evaluations;
+            consider(&mut best, out.x, out.objective);
+        }
+    }
+    // The best plan completes a loop after the flight so far (carrying on a turn the plans
+    // before it began): solve from the starts that complete none as they are too, and fly
+    // one of those when it meets every constraint (see `objective::turn`).
+    if best.as_ref().is_some_and(|b| b.feasible() && b.loops) {
+        let mut loop_free: Vec<(f64, usize)> = starts
+            .iter()
+            .enumerate()
+            .filter(|(k, x)| !solved[*k] && !problem.completes_loop(x))
+            .map(|(k, x)| (problem.objective(x, None), k))
+            .collect();
+        loop_free.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &(_, k) in loop_free.iter().take(LOOP_FREE_SOLVES) {
+            if past() || best.as_ref().is_some_and(|b| !b.loops) {
                 break;
             }
             solved[k] = true;
@@ -366,6 +396,7 @@ mod tests {
             },
             vertical: None,
             sides,
+            loop_guard: None,
         }
     }
 

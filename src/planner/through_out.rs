@@ -14,7 +14,7 @@ use super::vertical::Altitude;
 use crate::geometry::{Aabb, TimedBezier, Vec2, Vec3, position_on};
 use crate::objective::chain::ChainFrame;
 use crate::objective::terms::ChordCost;
-use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3, side};
+use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3, side, turn};
 use crate::planner::{HorizonPlan, Pilot};
 use crate::scenario::Scenario;
 use crate::solver::SolverSettings;
@@ -352,6 +352,10 @@ pub struct ThroughOut<'a> {
     sightings: BTreeMap<usize, Sighting>,
     /// How late the flight is against the cruise speed along its routes, s.
     delay: Delay,
+    /// The last plan returned, which the flight follows until the next horizon.
+    flying: Vec<TimedBezier>,
+    /// The tangents of the flight's last [`turn::LOOP_WINDOW_S`] ([`turn::tangents`]).
+    turns: Vec<(f64, Vec2)>,
 }
 
 /// How late the flight is against flying its global route at the cruise speed: the time
@@ -450,6 +454,8 @@ impl<'a> ThroughOut<'a> {
             profile_from_m: None,
             sightings: BTreeMap::new(),
             delay: Delay::default(),
+            flying: Vec::new(),
+            turns: Vec::new(),
         };
         // from inside the arrival circle there is nothing to plan (and no route to search)
         if scenario.goal.contains(scenario.start.position_m) {
@@ -857,6 +863,26 @@ impl ThroughOut<'_> {
 
 impl Pilot for ThroughOut<'_> {
     fn plan(&mut self, state: VehicleState, t_s: f64, known: &[MovingState], previous: &[TimedBezier]) -> HorizonPlan {
+        // the flight since the last horizon is the last plan up to now
+        let from_s = self.turns.last().map_or(f64::NEG_INFINITY, |&(t, _)| t + turn::TURN_STEP_S);
+        let first_s = self.flying.first().map_or(t_s, |sg| sg.t0_s).max(from_s);
+        self.turns.extend(turn::tangents(&self.flying, first_s, t_s));
+        self.turns.retain(|&(t, _)| t >= t_s - turn::LOOP_WINDOW_S);
+        let out = self.plan_horizon(state, t_s, known, previous);
+        self.flying.clone_from(&out.segments);
+        out
+    }
+}
+
+impl ThroughOut<'_> {
+    /// One horizon (see [`Pilot::plan`]).
+    fn plan_horizon(
+        &mut self,
+        state: VehicleState,
+        t_s: f64,
+        known: &[MovingState],
+        previous: &[TimedBezier],
+    ) -> HorizonPlan {
         if let Some(z0) = self.profile_from_m.take() {
             self.attach_profile(z0);
         }
@@ -1072,6 +1098,9 @@ impl Pilot for ThroughOut<'_> {
                 movers.iter().enumerate().filter_map(kept).collect()
             })
             .unwrap_or_default();
+        // Among moving threats a replan can carry on a turn the plans before it began, through
+        // a full circle: a loop is kept a last resort (see `objective::turn`).
+        let loop_guard = (!movers.is_empty()).then(|| self.turns.clone());
         let avoidance = risky.then(|| Avoidance {
             heading_weight: p.heading_change_weight,
             speed_weight: p.speed_change_weight,
@@ -1107,6 +1136,7 @@ impl Pilot for ThroughOut<'_> {
             },
             vertical,
             sides,
+            loop_guard,
         };
         match &self.altitude {
             Some(alt) => starts.extend(escapes.iter().map(|x| alt.with_altitudes(&frame, x, &state, route_altitude))),

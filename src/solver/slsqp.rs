@@ -41,6 +41,7 @@ pub const FEASIBILITY_TOL: f64 = 1e-7;
 /// (three of the seven `static-1` horizons that ran to their budget did). The subproblem
 /// sees the row active at 0 instead of within 1e-9 of it: the same step but for rounding.
 const MET_WITHIN: f64 = 1e-9;
+const _: () = assert!(MET_WITHIN < FEASIBILITY_TOL, "a row served as met is feasible");
 /// A constraint value as `slsqp` is given it: met within rounding reads as met ([`MET_WITHIN`]).
 fn served(value: f64) -> f64 {
     if value > 0.0 && value <= MET_WITHIN { 0.0 } else { value }
@@ -254,6 +255,5 @@ mod tests {
         for v in [-1.0, -1e-12, 0.0, 2.0 * MET_WITHIN, FEASIBILITY_TOL, 1e-3] {
             assert_eq!(served(v), v);
         }
-        assert!(MET_WITHIN < FEASIBILITY_TOL);
     }
 }
