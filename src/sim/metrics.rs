@@ -12,12 +12,13 @@ use crate::trajectory::Trajectory;
 /// Largest distance between the flattened polyline and the curve, m.
 pub const FLATTEN_TOLERANCE_M: f64 = 0.25;
 
-/// Heading change that makes a loop, rad: a full turn, less half a degree for rounding.
-pub const LOOP_TURN_RAD: f64 = std::f64::consts::TAU - 0.5 * std::f64::consts::PI / 180.0;
+/// Heading change that makes a loop, rad: a full turn, less half a degree for rounding (the
+/// planner's own rule, [`crate::objective::turn`], keeps loops a last resort by the same).
+pub const LOOP_TURN_RAD: f64 = crate::objective::turn::FULL_TURN_RAD;
 /// Longest time a loop's full turn may take, s ("a full 360° within a few minutes"). At the
 /// paper's vehicle's tightest turn a circle takes under a minute; going round a 5 km threat
 /// at a kilometre's distance takes eighteen, and is not a loop.
-pub const LOOP_WINDOW_S: f64 = 300.0;
+pub const LOOP_WINDOW_S: f64 = crate::objective::turn::LOOP_WINDOW_S;
 /// Spacing of the heading samples the loop count reads, s (a segment's own ends are always
 /// sampled).
 pub const LOOP_SAMPLE_S: f64 = 1.0;
