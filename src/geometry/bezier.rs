@@ -167,7 +167,38 @@ impl QuadBezier {
             u = next;
         }
         // without a sign change in the bracket the iteration may wander: never worse than the scan
-        if d2(u) <= d2(scanned) { u } else { scanned }
+        let refined = d2(u) <= d2(scanned);
+        let mut best = if refined { u } else { scanned };
+        // The scan's bracket may hold a local minimum only: |B − c|² has at most two, since its
+        // half-derivative g is a cubic. Each piece of the interval on which g rises (between
+        // the roots of its derivative, a quadratic) and changes sign holds one; the nearest of
+        // those and the scan's is the closest approach.
+        let (a, bb) = (self.p1 - self.p0, self.p0 - 2.0 * self.p1 + self.p2);
+        let (qa, qb, qc) =
+            (6.0 * bb.length_squared(), 12.0 * a.dot(bb), 2.0 * (self.p0 - c).dot(bb) + 4.0 * a.length_squared());
+        let mut cuts = [u_lo, u_hi, u_hi, u_hi];
+        let disc = qb * qb - 4.0 * qa * qc;
+        if qa > 0.0 && disc > 0.0 {
+            let r = disc.sqrt();
+            cuts[1] = ((-qb - r) / (2.0 * qa)).clamp(u_lo, u_hi);
+            cuts[2] = ((-qb + r) / (2.0 * qa)).clamp(u_lo, u_hi);
+        }
+        for w in cuts.windows(2) {
+            let (mut s, mut e) = (w[0], w[1]);
+            // the piece the iteration converged in holds no other minimum
+            if !(e > s && g(s) < 0.0 && g(e) > 0.0) || (refined && s <= u && u <= e) {
+                continue;
+            }
+            for _ in 0..60 {
+                let m = 0.5 * (s + e);
+                if g(m) < 0.0 { s = m } else { e = m }
+            }
+            let root = 0.5 * (s + e);
+            if d2(root) < d2(best) {
+                best = root;
+            }
+        }
+        best
     }
 
     /// Box holding the whole curve (the box of its control polygon).
@@ -402,6 +433,24 @@ mod tests {
             let step = b.deriv(0.0).length().max(b.deriv(1.0).length()) * width / 20_000.0;
             proptest::prop_assert!(found >= dense - step, "found {found} below dense {dense}");
         }
+    }
+
+    #[test]
+    fn closest_param_finds_the_nearer_of_two_local_minima() {
+        // a case the scan of nine samples alone got wrong (0.38 m short of the nearest): the
+        // nearest point lies in another bracket than the best sample's
+        let b = QuadBezier::new(
+            Vec2::new(4384.788881849479, 3870.4747343781564),
+            Vec2::new(1786.9252959998971, 4615.011752630918),
+            Vec2::new(2575.2284127198423, -2853.574105176634),
+        );
+        let c = Vec2::new(5424.110613137667, 1846.2913328033878);
+        let (lo, width) = (0.31817560164214437, 0.4952140846215124);
+        let u = b.closest_param(c, lo, lo + width);
+        let dense = (0..=200_000)
+            .map(|k| b.point(lo + width * f64::from(k) / 200_000.0).distance(c))
+            .fold(f64::INFINITY, f64::min);
+        assert!(b.point(u).distance(c) <= dense + 1e-6, "found {} dense {dense}", b.point(u).distance(c));
     }
 
     #[test]
