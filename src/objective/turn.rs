@@ -45,44 +45,59 @@ pub fn tangents(plan: &[TimedBezier], first_s: f64, until_s: f64) -> Vec<(f64, V
     }
 }
 
-/// The indices in `tangents` (in time order) at which a loop ends: a heading change of
-/// [`FULL_TURN_RAD`] one way within [`LOOP_WINDOW_S`], the loops found in time order and not
-/// overlapping, as [`crate::sim::metrics::loop_times`] finds them.
+/// The headings along `tangents` (in time order, consecutive ones less than half a turn
+/// apart), unwrapped from 0 at the first: `(time, heading)`.
 #[must_use]
-pub fn loop_ends(tangents: &[(f64, Vec2)]) -> Vec<usize> {
-    let mut heading = Vec::with_capacity(tangents.len());
+pub fn heading_track(tangents: &[(f64, Vec2)]) -> Vec<(f64, f64)> {
     let mut h = 0.0;
-    for (k, &(_, d)) in tangents.iter().enumerate() {
-        if k > 0 {
-            let prev = tangents[k - 1].1;
-            h += prev.perp_dot(d).atan2(prev.dot(d));
-        }
-        heading.push(h);
-    }
-    // the least and the largest heading over the window behind each sample, from the anchor
-    // on, by monotonic queues of indices: one pass over the samples
+    let mut prev: Option<Vec2> = None;
+    tangents
+        .iter()
+        .map(|&(t, d)| {
+            if let Some(p) = prev {
+                h += p.perp_dot(d).atan2(p.dot(d));
+            }
+            prev = Some(d);
+            (t, h)
+        })
+        .collect()
+}
+
+/// The loops along a heading `track` (`(time, unwrapped heading)` in time order) as
+/// `(start, end)` indices: each stretch in which the heading turns by [`FULL_TURN_RAD`] one
+/// way within [`LOOP_WINDOW_S`], its start the latest sample that still makes the full turn.
+/// The loops are found in time order and do not overlap: after one ends, the next is looked
+/// for from there on. This is the count `metrics.loops` reports and the rule the horizons
+/// keep.
+#[must_use]
+pub fn full_turns(track: &[(f64, f64)]) -> Vec<(usize, usize)> {
+    // the least and the largest heading over the window behind each sample, from the last
+    // loop's end on, by monotonic queues of indices: one pass over the samples
     let mut out = Vec::new();
+    let mut anchor = 0;
     let (mut low, mut high) = (std::collections::VecDeque::new(), std::collections::VecDeque::new());
-    for k in 0..tangents.len() {
-        let t = tangents[k].0;
+    let within = |k: usize, j: usize| track[k].0 - track[j].0 <= LOOP_WINDOW_S + 1e-9;
+    let turned = |k: usize, j: usize| (track[k].1 - track[j].1).abs() >= FULL_TURN_RAD;
+    for k in 0..track.len() {
         for q in [&mut low, &mut high] {
-            while q.front().is_some_and(|&j: &usize| t - tangents[j].0 > LOOP_WINDOW_S + 1e-9) {
+            while q.front().is_some_and(|&j: &usize| !within(k, j)) {
                 q.pop_front();
             }
         }
-        let turned =
-            |q: &std::collections::VecDeque<usize>| q.front().map_or(0.0, |&j| (heading[k] - heading[j]).abs());
-        if turned(&low).max(turned(&high)) >= FULL_TURN_RAD {
-            // a loop ends here; the next is looked for after it
-            out.push(k);
+        let extreme_turned = [&low, &high].iter().any(|q| q.front().is_some_and(|&j| turned(k, j)));
+        if extreme_turned {
+            // the latest start in the window that makes the full turn
+            let start = (anchor..k).rev().take_while(|&j| within(k, j)).find(|&j| turned(k, j)).unwrap_or(anchor);
+            out.push((start, k));
+            anchor = k;
             low.clear();
             high.clear();
         }
-        while low.back().is_some_and(|&j| heading[j] >= heading[k]) {
+        while low.back().is_some_and(|&j| track[j].1 >= track[k].1) {
             low.pop_back();
         }
         low.push_back(k);
-        while high.back().is_some_and(|&j| heading[j] <= heading[k]) {
+        while high.back().is_some_and(|&j| track[j].1 <= track[k].1) {
             high.pop_back();
         }
         high.push_back(k);
@@ -97,7 +112,7 @@ pub fn completes_loop(flown: &[(f64, Vec2)], plan: &[TimedBezier], t0_s: f64) ->
     let end_s = plan.last().map_or(t0_s, TimedBezier::t1_s);
     let mut all = flown.to_vec();
     all.extend(tangents(plan, t0_s, end_s + 1e-9));
-    loop_ends(&all).iter().any(|&k| k >= flown.len())
+    full_turns(&heading_track(&all)).iter().any(|&(_, end)| end >= flown.len())
 }
 
 #[cfg(test)]
@@ -141,9 +156,13 @@ mod tests {
         assert_eq!(loop_ends(&tangents(&cw, 0.0, 240.0 + 1e-9)).len(), 1);
     }
 
-    /// Loop ends by trying every start in the window behind each sample, as the flight's
-    /// metric does.
-    fn loop_ends_by_search(tangents: &[(f64, Vec2)]) -> Vec<usize> {
+    /// The loops along the tangents' headings ([`full_turns`]).
+    fn loop_ends(tangents: &[(f64, Vec2)]) -> Vec<(usize, usize)> {
+        full_turns(&heading_track(tangents))
+    }
+
+    /// Loops by trying every start in the window behind each sample, latest first.
+    fn loop_ends_by_search(tangents: &[(f64, Vec2)]) -> Vec<(usize, usize)> {
         let mut heading = vec![0.0];
         for w in tangents.windows(2) {
             heading.push(heading[heading.len() - 1] + w[0].1.perp_dot(w[1].1).atan2(w[0].1.dot(w[1].1)));
@@ -153,9 +172,9 @@ mod tests {
             let hit = (anchor..k)
                 .rev()
                 .take_while(|&j| tangents[k].0 - tangents[j].0 <= LOOP_WINDOW_S + 1e-9)
-                .any(|j| (heading[k] - heading[j]).abs() >= FULL_TURN_RAD);
-            if hit {
-                out.push(k);
+                .find(|&j| (heading[k] - heading[j]).abs() >= FULL_TURN_RAD);
+            if let Some(j) = hit {
+                out.push((j, k));
                 anchor = k;
             }
         }

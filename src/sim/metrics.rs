@@ -154,26 +154,7 @@ pub fn heading_track(trajectory: &Trajectory) -> Vec<(f64, f64)> {
 #[must_use]
 pub fn loop_times(trajectory: &Trajectory) -> Vec<(f64, f64)> {
     let track = heading_track(trajectory);
-    let mut out = Vec::new();
-    let mut anchor = 0;
-    for k in 0..track.len() {
-        let (tk, hk) = track[k];
-        let mut j = k;
-        while j > anchor {
-            j -= 1;
-            let (tj, hj) = track[j];
-            if tk - tj > LOOP_WINDOW_S + 1e-9 {
-                break;
-            }
-            if (hk - hj).abs() >= LOOP_TURN_RAD {
-                // the latest start that still makes the full turn
-                out.push((tj, tk));
-                anchor = k;
-                break;
-            }
-        }
-    }
-    out
+    crate::objective::turn::full_turns(&track).into_iter().map(|(j, k)| (track[j].0, track[k].0)).collect()
 }
 
 /// Kinematic extremes of a trajectory, exact per segment (speed extremes analytically,
