@@ -235,20 +235,28 @@ pub fn plan(scenario: &Scenario, method: Method, options: &PlanOptions) -> Plan 
                 record.planning_time = started.elapsed();
                 Plan { method, record, route: pilot.route().cloned(), notes: pilot.notes(), full_column: None }
             };
-            let Some(column) = full_column_of(scenario) else { return fly() };
-            // The full-column plan is flown beside the 3-D one, on another core when one is
-            // free, and given up at its next horizon once the 3-D plan turns out to need no
+            if !needs_full_column(scenario) {
+                return fly();
+            }
+            // The full-column plan is built and flown beside the 3-D one, on another core
+            // when one is free (its scenario's coverage grid alone takes a twentieth of a 3-D
+            // plan), and given up at its next horizon once the 3-D plan turns out to need no
             // comparison; on a busy pool it runs after the 3-D plan, as it would in turn.
             let verdict = OnceLock::new();
-            let (plan, run) = rayon::join(
+            let (plan, column) = rayon::join(
                 || {
                     let plan = fly();
                     let own = metrics::evaluate(scenario, &plan.record);
                     let _ = verdict.set(Verdict { reached_goal: plan.record.reached_goal, cost_m: own.cost_m });
                     (plan, own)
                 },
-                || fly_full_column(scenario, &column, options, &verdict),
+                || {
+                    let column = scenario.as_full_column().ok()?;
+                    let run = fly_full_column(scenario, &column, options, &verdict);
+                    Some((column, run))
+                },
             );
+            let Some((column, run)) = column else { return plan.0 };
             let mut plan = no_worse_than_full_column(scenario, &column, plan, run);
             plan.record.planning_time = started.elapsed();
             plan
@@ -299,19 +307,15 @@ fn stop_before_ground(scenario: &Scenario, record: &mut sim::SimRecord) {
 /// it cannot be beaten by one.
 const COLUMN_ROUTE_SHARE: f64 = 0.98;
 
-/// The scenario with every threat a whole column, where a Through-out plan of `scenario` is
-/// set against it (see [`no_worse_than_full_column`]): with altitude planned and a threat
-/// with a vertical extent.
-fn full_column_of(scenario: &Scenario) -> Option<Scenario> {
+/// Whether `scenario` plans altitude and some threat does not fill its whole column: the
+/// plans that are set against their full-column plan.
+fn needs_full_column(scenario: &Scenario) -> bool {
     let limited = scenario.threats.iter().any(|t| match t {
         crate::scenario::ThreatSpec::Static { floor_m, ceiling_m, .. } => floor_m.is_finite() || ceiling_m.is_finite(),
         crate::scenario::ThreatSpec::Radar { .. } => true,
         _ => false,
     });
-    if !scenario.plans_altitude() || !limited {
-        return None;
-    }
-    scenario.as_full_column().ok()
+    scenario.plans_altitude() && limited
 }
 
 /// What the 3-D plan came to, for the full-column flight to tell whether it is needed.
@@ -399,7 +403,7 @@ impl<F: Fn() -> bool> planner::Pilot for UntilSettled<'_, '_, F> {
 /// disc of their range): whichever costs less in the true scenario is flown, and both are
 /// reported. The layered route and the 3-D horizons are local searches; this makes "never
 /// worse than ignoring the third dimension" a guarantee rather than a hope. Only where a
-/// threat has a vertical extent at all ([`full_column_of`]), and the full-column plan counts
+/// threat has a vertical extent at all ([`needs_full_column`]), and the full-column plan counts
 /// only when its global route leaves it a chance ([`Verdict::settles`]).
 fn no_worse_than_full_column(
     scenario: &Scenario,
@@ -481,7 +485,8 @@ mod tests {
     #[test]
     fn the_full_column_flight_is_given_up_once_the_3d_plan_settles_the_comparison() {
         let s = crate::scenario::resolve("low-ceiling").expect("preset");
-        let column = full_column_of(&s).expect("a threat with a ceiling");
+        assert!(needs_full_column(&s));
+        let column = s.as_full_column().expect("a threat with a ceiling");
         let options = PlanOptions::default();
         // a 3-D plan that arrived at no cost settles it before the flight begins
         let settled = OnceLock::from(Verdict { reached_goal: true, cost_m: 0.0 });
