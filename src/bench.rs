@@ -33,6 +33,9 @@ pub struct SceneTiming {
     pub horizon_max_ms: f64,
     /// Objective evaluations per horizon.
     pub evaluations_per_horizon: f64,
+    /// Horizon solves of a run that ran to their evaluation budget without converging
+    /// (`static-1`'s target is none).
+    pub solves_at_budget: usize,
     /// Peak resident memory, MB (`None` where unknown).
     pub peak_mb: Option<f64>,
     /// Whether the run reached the arrival circle.
@@ -154,6 +157,7 @@ pub fn time_scene(scenario: &Scenario, paper_s: Option<f64>, runs: usize) -> Sce
     let h = &plan.record.horizons;
     let solves: Vec<f64> = h.iter().map(|x| x.solve_time_s * 1e3).collect();
     let evals: usize = h.iter().map(|x| x.plan.evaluations).sum();
+    let at_budget: usize = h.iter().map(|x| x.plan.solves_at_budget).sum();
     let m = median(&walls);
     SceneTiming {
         scenario: scenario.name.clone(),
@@ -164,6 +168,7 @@ pub fn time_scene(scenario: &Scenario, paper_s: Option<f64>, runs: usize) -> Sce
         horizon_median_ms: median(&solves),
         horizon_max_ms: solves.iter().copied().fold(0.0, f64::max),
         evaluations_per_horizon: evals as f64 / h.len().max(1) as f64,
+        solves_at_budget: at_budget,
         peak_mb: peak_memory_mb(),
         reached_goal: plan.reached_goal(),
         collisions: plan.record.collisions.len(),
@@ -436,8 +441,8 @@ pub struct Target {
 /// batch when given): median horizon solve ≤ 1 ms on every preset, whole static-1/static-2
 /// plan ≤ 20 ms, dynamic-1/dynamic-2 closed loop ≤ 100 ms, every 3-D preset's whole plan
 /// ≤ 3 × static-1's in the same run (a ratio, so it holds on any machine), peak memory
-/// ≤ 50 MB, and 1000 Monte Carlo runs of dynamic-1 ≤ 60 s (the batch's time scaled to
-/// 1000 runs).
+/// ≤ 50 MB, 1000 Monte Carlo runs of dynamic-1 ≤ 60 s (the batch's time scaled to
+/// 1000 runs), and no static-1 horizon solve run to its evaluation budget.
 #[must_use]
 pub fn targets(rows: &[SceneTiming], mc: Option<&MonteCarloTiming>) -> Vec<Target> {
     let mut out = Vec::new();
@@ -452,6 +457,9 @@ pub fn targets(rows: &[SceneTiming], mc: Option<&MonteCarloTiming>) -> Vec<Targe
             "dynamic-1" | "dynamic-2" => push(format!("{} closed loop", r.scenario), 100.0, r.median_ms, "ms"),
             _ => {}
         }
+    }
+    if let Some(r) = rows.iter().find(|r| r.scenario == "static-1") {
+        push("static-1 solves at the evaluation budget".into(), 0.0, r.solves_at_budget as f64, "");
     }
     let static_1 = rows.iter().find(|r| r.scenario == "static-1").map(|r| r.median_ms);
     let slowest_3d = rows.iter().filter(|r| r.altitude_planned).map(|r| r.median_ms).reduce(f64::max);
@@ -481,6 +489,7 @@ mod tests {
             horizon_median_ms: horizon_ms,
             horizon_max_ms: horizon_ms,
             evaluations_per_horizon: 20.0,
+            solves_at_budget: usize::from(name == "static-1"),
             peak_mb: Some(peak_mb),
             reached_goal: true,
             collisions: 0,
@@ -522,6 +531,12 @@ mod tests {
         // 1000 runs at 50 runs/s take 20 s
         let m = get("dynamic-1 Monte Carlo, 1000 runs");
         assert!(m.met && (m.measured - 20.0).abs() < 1e-12);
+        // one static-1 solve ran to its budget: the target is none
+        let b = get("static-1 solves at the evaluation budget");
+        assert!(!b.met && (b.measured - 1.0).abs() < 1e-12);
+        let mut none = rows.clone();
+        none[0].solves_at_budget = 0;
+        assert!(targets(&none, None).iter().any(|t| t.name == "static-1 solves at the evaluation budget" && t.met));
     }
 
     #[test]

@@ -27,7 +27,7 @@ pub(crate) fn bench(a: &BenchArgs, inputs: &Inputs) -> Result<ExitCode> {
         runs * uavplan::scenario::PRESETS.len()
     )?;
     outln!(
-        "{:<13} {:>8} {:>10} {:>9} {:>8} {:>11} {:>11} {:>10} {:>8} {:>8}",
+        "{:<13} {:>8} {:>10} {:>9} {:>8} {:>11} {:>11} {:>10} {:>9} {:>8} {:>8}",
         "scenario",
         "paper s",
         "here ms",
@@ -36,12 +36,13 @@ pub(crate) fn bench(a: &BenchArgs, inputs: &Inputs) -> Result<ExitCode> {
         "horizon ms",
         "horizon max",
         "evals/h",
+        "at budget",
         "peak MB",
         "x ref"
     )?;
     for r in &rows {
         outln!(
-            "{:<13} {:>8} {:>10.1} {:>9} {:>8} {:>11.3} {:>11.3} {:>10.1} {:>8} {:>8}",
+            "{:<13} {:>8} {:>10.1} {:>9} {:>8} {:>11.3} {:>11.3} {:>10.1} {:>9} {:>8} {:>8}",
             r.scenario,
             r.paper_s.map_or("-".into(), |p| format!("{p:.3}")),
             r.median_ms,
@@ -50,6 +51,7 @@ pub(crate) fn bench(a: &BenchArgs, inputs: &Inputs) -> Result<ExitCode> {
             r.horizon_median_ms,
             r.horizon_max_ms,
             r.evaluations_per_horizon,
+            r.solves_at_budget,
             r.peak_mb.map_or("-".into(), |m| format!("{m:.1}")),
             r.reference_ratio.map_or("-".into(), |x| format!("{x:.2}"))
         )?;
@@ -137,12 +139,11 @@ pub(crate) fn bench(a: &BenchArgs, inputs: &Inputs) -> Result<ExitCode> {
     let targets = uavplan::bench::targets(&rows, mc.as_ref());
     outln!("\ntargets")?;
     for t in &targets {
+        let limit = if t.unit.is_empty() { format!("{}", t.limit) } else { format!("{} {}", t.limit, t.unit) };
         outln!(
-            "  {:<40} {:>9.2} {:<2} (limit {} {}) {}",
+            "  {:<40} {:>9.2} {:<2} (limit {limit}) {}",
             t.name,
             t.measured,
-            t.unit,
-            t.limit,
             t.unit,
             if t.met { "met" } else { "MISSED" }
         )?;

@@ -389,6 +389,7 @@ impl<F: Fn() -> bool> planner::Pilot for UntilSettled<'_, '_, F> {
             return planner::HorizonPlan {
                 segments: Vec::new(),
                 evaluations: 0,
+                solves_at_budget: 0,
                 feasible: false,
                 fallback: true,
                 replan_after_s: None,

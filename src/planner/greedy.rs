@@ -120,6 +120,7 @@ impl Pilot for GreedyVo<'_> {
         HorizonPlan {
             segments: vec![segment],
             evaluations: 0,
+            solves_at_budget: 0,
             feasible: best.is_some_and(|b| b.0),
             fallback: false,
             replan_after_s: None,

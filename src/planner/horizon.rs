@@ -9,7 +9,7 @@ use crate::geometry::TimedBezier;
 use crate::objective::{HorizonProblem, HorizonSpec, Violations};
 use crate::planner::HorizonPlan;
 use crate::solver::slsqp::FEASIBILITY_TOL;
-use crate::solver::{self, NlpProblem, SolverSettings};
+use crate::solver::{self, NlpProblem, SolveStatus, SolverSettings};
 
 /// Most extra solves from starts that beat the first solution as they are.
 const EXTRA_SOLVES: usize = 2;
@@ -145,6 +145,7 @@ pub fn solve_until(
     });
     let problem = HorizonProblem::new(spec);
     let mut evaluations = 0;
+    let mut at_budget = 0;
     let mut best: Option<Candidate> = None;
     let candidate = |x: Vec<f64>, objective: f64| Candidate {
         violations: problem.violations(&x),
@@ -171,6 +172,7 @@ pub fn solve_until(
         }
         let out = run(&problem, start);
         evaluations += out.evaluations;
+        at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
         solved[k] = true;
         consider(&mut best, out.x, out.objective);
         if feasible(&best) {
@@ -204,6 +206,7 @@ pub fn solve_until(
             solved[k] = true;
             let out = run(&problem, &starts[k]);
             evaluations += out.evaluations;
+            at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
             consider(&mut best, out.x, out.objective);
         }
     }
@@ -226,6 +229,7 @@ pub fn solve_until(
             solved[k] = true;
             let out = run(&problem, &starts[k]);
             evaluations += out.evaluations;
+            at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
             consider(&mut best, out.x, out.objective);
         }
     }
@@ -247,6 +251,7 @@ pub fn solve_until(
             solved[k] = true;
             let out = run(&problem, &starts[k]);
             evaluations += out.evaluations;
+            at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
             consider(&mut best, out.x, out.objective);
         }
     }
@@ -263,6 +268,7 @@ pub fn solve_until(
             }
             let out = run(ap, start);
             evaluations += out.evaluations;
+            at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
             consider(&mut best, out.x, out.objective);
         }
     }
@@ -321,6 +327,7 @@ pub fn solve_until(
         let restored = HorizonProblem::new(relaxed);
         let out = run(&restored, &b.x);
         evaluations += out.evaluations;
+        at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
         let v = restored.violations(&out.x);
         if v.vehicle <= FEASIBILITY_TOL && v.terrain <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL {
             best = Some(candidate(out.x, out.objective));
@@ -330,13 +337,21 @@ pub fn solve_until(
         return HorizonPlan {
             segments: Vec::new(),
             evaluations,
+            solves_at_budget: at_budget,
             feasible: false,
             fallback: true,
             replan_after_s: None,
         };
     };
     let segments: Vec<TimedBezier> = problem.segments(&best.x).iter().map(|s| s.timed()).collect();
-    HorizonPlan { segments, evaluations, feasible: best.feasible(), fallback: used_fallback, replan_after_s: None }
+    HorizonPlan {
+        segments,
+        evaluations,
+        solves_at_budget: at_budget,
+        feasible: best.feasible(),
+        fallback: used_fallback,
+        replan_after_s: None,
+    }
 }
 
 #[cfg(test)]

@@ -20,6 +20,9 @@ pub struct HorizonPlan {
     pub segments: Vec<TimedBezier>,
     /// Objective evaluations spent.
     pub evaluations: usize,
+    /// Solves that ran to their evaluation budget without converging (a horizon solved from
+    /// several starts may have more than one).
+    pub solves_at_budget: usize,
     /// Whether the plan meets every constraint of its program.
     pub feasible: bool,
     /// Whether it is a fallback (no solve succeeded).

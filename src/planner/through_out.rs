@@ -1169,6 +1169,7 @@ impl ThroughOut<'_> {
         if !solved.feasible {
             if let Some(mut out) = self.altitude.as_ref().and_then(|a| a.climb_out(s, &state, t_s, known)) {
                 out.evaluations = solved.evaluations;
+                out.solves_at_budget = solved.solves_at_budget;
                 return out;
             }
         }
@@ -1188,6 +1189,7 @@ impl ThroughOut<'_> {
                 return HorizonPlan {
                     segments: track.into_iter().map(|sg| sg.level_at(state.altitude_m)).collect(),
                     evaluations: solved.evaluations,
+                    solves_at_budget: solved.solves_at_budget,
                     feasible: true,
                     fallback: false,
                     replan_after_s: Some(t_s + t_nom),

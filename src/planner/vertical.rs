@@ -291,6 +291,7 @@ impl Altitude {
         clear.then_some(HorizonPlan {
             segments,
             evaluations: 0,
+            solves_at_budget: 0,
             feasible: true,
             fallback: false,
             replan_after_s: Some(done_s),

@@ -625,7 +625,14 @@ impl Pilot for Scripted {
                 break;
             }
         }
-        HorizonPlan { segments, evaluations: 0, feasible: true, fallback: false, replan_after_s: None }
+        HorizonPlan {
+            segments,
+            evaluations: 0,
+            solves_at_budget: 0,
+            feasible: true,
+            fallback: false,
+            replan_after_s: None,
+        }
     }
 }
 
