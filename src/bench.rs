@@ -458,13 +458,13 @@ pub fn targets(rows: &[SceneTiming], mc: Option<&MonteCarloTiming>) -> Vec<Targe
             _ => {}
         }
     }
-    if let Some(r) = rows.iter().find(|r| r.scenario == "static-1") {
+    let static_1 = rows.iter().find(|r| r.scenario == "static-1");
+    if let Some(r) = static_1 {
         push("static-1 solves at the evaluation budget".into(), 0.0, r.solves_at_budget as f64, "");
     }
-    let static_1 = rows.iter().find(|r| r.scenario == "static-1").map(|r| r.median_ms);
     let slowest_3d = rows.iter().filter(|r| r.altitude_planned).map(|r| r.median_ms).reduce(f64::max);
     if let (Some(s1), Some(worst)) = (static_1, slowest_3d) {
-        push("whole 3-D plan / static-1, slowest 3-D".into(), 3.0, worst / s1, "x");
+        push("whole 3-D plan / static-1, slowest 3-D".into(), 3.0, worst / s1.median_ms, "x");
     }
     if let Some(peak) = rows.iter().filter_map(|r| r.peak_mb).reduce(f64::max) {
         push("peak memory, any preset".into(), 50.0, peak, "MB");

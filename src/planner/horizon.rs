@@ -10,6 +10,7 @@ use crate::objective::{HorizonProblem, HorizonSpec, Violations};
 use crate::planner::HorizonPlan;
 use crate::solver::slsqp::FEASIBILITY_TOL;
 use crate::solver::{self, NlpProblem, SolveStatus, SolverSettings};
+use std::cell::Cell;
 
 /// Most extra solves from starts that beat the first solution as they are.
 const EXTRA_SOLVES: usize = 2;
@@ -134,7 +135,14 @@ pub fn solve_until(
     deadline: Option<std::time::Instant>,
 ) -> HorizonPlan {
     let past = || deadline.is_some_and(|d| std::time::Instant::now() >= d);
-    let run = |p: &HorizonProblem, x: &[f64]| solver::solve_until(p, x, settings, deadline);
+    // every solve of the horizon, tallied: evaluations, and solves that ran to their budget
+    let (evaluations, at_budget) = (Cell::new(0), Cell::new(0));
+    let run = |p: &HorizonProblem, x: &[f64]| {
+        let out = solver::solve_until(p, x, settings, deadline);
+        evaluations.set(evaluations.get() + out.evaluations);
+        at_budget.set(at_budget.get() + usize::from(out.status == SolveStatus::MaxEvaluations));
+        out
+    };
     // the same program without the allowance for turns, to tell how near a plan comes
     let as_predicted = (!spec.movers.is_empty()).then(|| {
         let mut s = spec.clone();
@@ -144,8 +152,6 @@ pub fn solve_until(
         HorizonProblem::new(s)
     });
     let problem = HorizonProblem::new(spec);
-    let mut evaluations = 0;
-    let mut at_budget = 0;
     let mut best: Option<Candidate> = None;
     let candidate = |x: Vec<f64>, objective: f64| Candidate {
         violations: problem.violations(&x),
@@ -171,8 +177,6 @@ pub fn solve_until(
             break;
         }
         let out = run(&problem, start);
-        evaluations += out.evaluations;
-        at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
         solved[k] = true;
         consider(&mut best, out.x, out.objective);
         if feasible(&best) {
@@ -205,55 +209,44 @@ pub fn solve_until(
             }
             solved[k] = true;
             let out = run(&problem, &starts[k]);
-            evaluations += out.evaluations;
-            at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
             consider(&mut best, out.x, out.objective);
         }
     }
+    // Solves from up to `limit` of the starts not yet solved that `wanted` holds of as they
+    // are, the cheapest first, until the best plan `kept` holds of.
+    let solve_wanted = |best: &mut Option<Candidate>,
+                        solved: &mut [bool],
+                        wanted: &dyn Fn(&[f64]) -> bool,
+                        limit: usize,
+                        kept: &dyn Fn(&Candidate) -> bool| {
+        let mut order: Vec<(f64, usize)> = starts
+            .iter()
+            .enumerate()
+            .filter(|(k, x)| !solved[*k] && wanted(x))
+            .map(|(k, x)| (problem.objective(x, None), k))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &(_, k) in order.iter().take(limit) {
+            if past() || best.as_ref().is_some_and(kept) {
+                break;
+            }
+            solved[k] = true;
+            let out = run(&problem, &starts[k]);
+            consider(best, out.x, out.objective);
+        }
+    };
     // The best plan turns the other way past a moving threat than the plan being flown: a
     // switch of sides that, made at one replan after another, makes the UAV dither and loop.
     // Solve from the starts that keep the sides as they are too, and keep to the sides when
     // one of them meets every constraint.
     if best.as_ref().is_some_and(|b| b.feasible() && !b.sides_kept) {
-        let mut keeping: Vec<(f64, usize)> = starts
-            .iter()
-            .enumerate()
-            .filter(|(k, x)| !solved[*k] && problem.keeps_sides(x))
-            .map(|(k, x)| (problem.objective(x, None), k))
-            .collect();
-        keeping.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for &(_, k) in keeping.iter().take(KEEPING_SOLVES) {
-            if past() || best.as_ref().is_some_and(|b| b.sides_kept) {
-                break;
-            }
-            solved[k] = true;
-            let out = run(&problem, &starts[k]);
-            evaluations += out.evaluations;
-            at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
-            consider(&mut best, out.x, out.objective);
-        }
+        solve_wanted(&mut best, &mut solved, &|x| problem.keeps_sides(x), KEEPING_SOLVES, &|b| b.sides_kept);
     }
     // The best plan completes a loop after the flight so far (carrying on a turn the plans
     // before it began): solve from the starts that complete none as they are too, and fly
     // one of those when it meets every constraint (see `objective::turn`).
     if best.as_ref().is_some_and(|b| b.feasible() && b.loops) {
-        let mut loop_free: Vec<(f64, usize)> = starts
-            .iter()
-            .enumerate()
-            .filter(|(k, x)| !solved[*k] && !problem.completes_loop(x))
-            .map(|(k, x)| (problem.objective(x, None), k))
-            .collect();
-        loop_free.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for &(_, k) in loop_free.iter().take(LOOP_FREE_SOLVES) {
-            if past() || best.as_ref().is_some_and(|b| !b.loops) {
-                break;
-            }
-            solved[k] = true;
-            let out = run(&problem, &starts[k]);
-            evaluations += out.evaluations;
-            at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
-            consider(&mut best, out.x, out.objective);
-        }
+        solve_wanted(&mut best, &mut solved, &|x| !problem.completes_loop(x), LOOP_FREE_SOLVES, &|b| !b.loops);
     }
     // No solve meets the clearances with the allowance for the threats' turns: with that
     // allowance, growing over the horizon, out of reach, the least shortfall can be a plan
@@ -267,8 +260,6 @@ pub fn solve_until(
                 break;
             }
             let out = run(ap, start);
-            evaluations += out.evaluations;
-            at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
             consider(&mut best, out.x, out.objective);
         }
     }
@@ -326,8 +317,6 @@ pub fn solve_until(
         }
         let restored = HorizonProblem::new(relaxed);
         let out = run(&restored, &b.x);
-        evaluations += out.evaluations;
-        at_budget += usize::from(out.status == SolveStatus::MaxEvaluations);
         let v = restored.violations(&out.x);
         if v.vehicle <= FEASIBILITY_TOL && v.terrain <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL {
             best = Some(candidate(out.x, out.objective));
@@ -336,8 +325,8 @@ pub fn solve_until(
     let Some(best) = best else {
         return HorizonPlan {
             segments: Vec::new(),
-            evaluations,
-            solves_at_budget: at_budget,
+            evaluations: evaluations.get(),
+            solves_at_budget: at_budget.get(),
             feasible: false,
             fallback: true,
             replan_after_s: None,
@@ -346,8 +335,8 @@ pub fn solve_until(
     let segments: Vec<TimedBezier> = problem.segments(&best.x).iter().map(|s| s.timed()).collect();
     HorizonPlan {
         segments,
-        evaluations,
-        solves_at_budget: at_budget,
+        evaluations: evaluations.get(),
+        solves_at_budget: at_budget.get(),
         feasible: best.feasible(),
         fallback: used_fallback,
         replan_after_s: None,
