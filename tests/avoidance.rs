@@ -119,6 +119,24 @@ fn a_crossing_threat_that_flies_straight_is_let_by_with_speed_alone() {
     assert!(a.extra_time_s > 100.0, "extra {} s", a.extra_time_s);
 }
 
+#[test]
+fn a_crossing_threat_that_only_an_early_slowdown_lets_by_costs_no_way_round() {
+    // a 5 km threat crosses x = 50 km northwards at 15 m/s from y = −20 km. The UAV needs
+    // 5.53 km from its centre there: at the top speed it is there at 1200 s (centre at y =
+    // −2 km), at the cruise speed at 1440 s (1.6 km), at the slowest at 1800 s (7 km): only
+    // slowing down lets it by, and only from early on (half the way at the slowest speed
+    // leaves 1620 s, y = 4.3 km). The horizons alone, three segments ahead, turned in front
+    // of it (0.68 km extra); the timed route past steady threats (`planner::global::timed`)
+    // sees the whole crossing and slows down at once
+    let m = &past_one_threat([50.0, -20.0], [0.0, 15.0]);
+    assert!(m.min_separation_km.expect("a moving threat") >= 0.5 - 1e-3);
+    let a = m.avoidance.expect("the avoidance cost is reported");
+    assert!(a.extra_length_km < 0.1, "extra {} km: the UAV went round", a.extra_length_km);
+    // it waited: at least the 1754 s of the way to x = 50 km at 5 % above the slowest speed
+    // against the 1440 s at the cruise speed, less the reference's own time there
+    assert!(a.extra_time_s > 250.0, "extra {} s", a.extra_time_s);
+}
+
 /// `mixed-1` among threats on random manoeuvres, at seeds where the build before the
 /// side-keeping rule (`objective::side`) flew a loop each: it turned back from one side of a
 /// manoeuvring threat to pass it on the other. Kept to one side, none loops.

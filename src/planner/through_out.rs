@@ -16,7 +16,7 @@ use crate::objective::chain::ChainFrame;
 use crate::objective::terms::ChordCost;
 use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3, side, turn};
 use crate::planner::{HorizonPlan, Pilot};
-use crate::scenario::Scenario;
+use crate::scenario::{ARRIVAL_INSET_M, Scenario};
 use crate::solver::SolverSettings;
 use crate::threat::velocity_obstacle::{AbsoluteCone, closest_approach, risk};
 use crate::threat::{MovingState, ThreatField};
@@ -98,6 +98,22 @@ const KEPT_TOLERANCE_M: f64 = 1.0;
 /// window reaches a few segments ahead, so the old route draws the UAV back to itself there,
 /// where flying on to the arrival circle from where a dodge left it is shorter.
 const OFF_ROUTE_DODGING_M: f64 = 2_000.0;
+/// How much nearer than the clearance the rest of a route may come to a moving threat as
+/// predicted before a timed route replaces it, m: the flight deviates from a route by some
+/// hundreds of metres, and a route replaced at every such deviation would swap sides.
+const TIMED_KEPT_SLACK_M: f64 = 300.0;
+/// Most extra length over the straight way to the arrival circle of a timed route that is
+/// flown, m (see [`ThroughOut::time_route`]): over 5 × 200 random scenes, 1 km gave the
+/// least 90th percentile of the avoidance's extra length, 0.5 and 2 km more, 0.8 and 1.3 km
+/// about the same.
+const TIMED_MAX_EXTRA_M: f64 = 1_000.0;
+/// Weight of the cruise-speed preference along a timed route, as a share of a nominal
+/// segment's length (0.04 elsewhere): the route's way past the threats holds only at its
+/// speed.
+const TIMED_SPEED_PREFERENCE: f64 = 0.5;
+/// Share of the speed band a timed route keeps from either end of it: the horizons fly
+/// turns and speed changes within the band, and cannot keep its ends on average.
+const TIMED_SPEED_MARGIN: f64 = 0.05;
 /// Time step of [`least_distance_along`], s.
 const KEPT_STEP_S: f64 = 1.0;
 /// Most moving threats a horizon's program keeps clear of by constraint: those that can come
@@ -356,6 +372,9 @@ pub struct ThroughOut<'a> {
     flying: Vec<TimedBezier>,
     /// The tangents of the flight's last [`turn::LOOP_WINDOW_S`] ([`turn::tangents`]).
     turns: Vec<(f64, Vec2)>,
+    /// The speed of the present route where it is a timed route past moving threats
+    /// ([`global::timed`]), which the horizons then cruise at, m/s.
+    timed_speed_mps: Option<f64>,
 }
 
 /// How late the flight is against flying its global route at the cruise speed: the time
@@ -456,6 +475,7 @@ impl<'a> ThroughOut<'a> {
             delay: Delay::default(),
             flying: Vec::new(),
             turns: Vec::new(),
+            timed_speed_mps: None,
         };
         // from inside the arrival circle there is nothing to plan (and no route to search)
         if scenario.goal.contains(scenario.start.position_m) {
@@ -629,19 +649,113 @@ impl<'a> ThroughOut<'a> {
     }
 
     /// Progress along the global route from `state`, for a horizon whose segments are `len`
-    /// long; a new route when the UAV is far off it.
-    fn follow_route(&mut self, state: &VehicleState, len: f64, dodging: bool) {
+    /// long; a new route when the UAV is far off it. Returns whether the UAV is far off a
+    /// timed route (see [`ThroughOut::time_route`]), which is timed anew from where it is
+    /// rather than replaced by the static route.
+    fn follow_route(&mut self, state: &VehicleState, len: f64, dodging: bool) -> bool {
         let p0 = state.position_m;
         if let Some(g) = &self.guidance {
             let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
             let off = g.route.point_at(s_now).distance(p0);
             let far_m = if dodging { OFF_ROUTE_DODGING_M } else { (2.0 * len).max(3_000.0) };
+            if off > far_m && dodging && self.timed_speed_mps.is_some() {
+                return true;
+            }
             if off > far_m {
                 self.reroute(p0, state.altitude_m, true);
             } else {
                 self.progress_s = self.progress_s.max(s_now);
             }
         }
+        false
+    }
+
+    /// Among moving threats that all hold their velocity, in a flat scene without static
+    /// threats: where the rest of the route, flown from here at its speed, would come
+    /// within a threat's clearance as predicted, a timed route past all of them
+    /// ([`global::timed`]) replaces it, and the horizons cruise at its speed. A route that
+    /// stays clear is kept, so the way past a group is chosen once.
+    fn time_route(&mut self, state: &VehicleState, t_s: f64, known: &[MovingState], retime: bool) {
+        let s = self.scenario;
+        let p = &s.planner;
+        let steady = known.iter().all(|m| {
+            self.sightings.get(&m.id).is_some_and(|k| {
+                k.velocity_mps.distance(m.velocity_mps) <= STEADY_TOLERANCE_MPS && t_s - k.since_s >= STEADY_AFTER_S
+            })
+        });
+        let p0 = state.position_m;
+        let Some(g) = self.guidance.as_ref() else { return };
+        if !steady {
+            // a timed route stays while a threat turns, unless the UAV is far off it
+            if retime {
+                self.reroute(p0, state.altitude_m, true);
+            }
+            return;
+        }
+        let disc = |m: &MovingState, extra_m: f64| global::timed::Disc {
+            center_m: m.position_m,
+            velocity_mps: m.velocity_mps,
+            clearance_m: m.radius_m + p.safety_margin_m + SAMPLING_ALLOWANCE_M + extra_m,
+        };
+        // the rest of the route: from here to the first vertex past the UAV's place on it
+        let s_now = g.route.project(p0, self.progress_s);
+        let mut rest = vec![p0];
+        let mut along = 0.0;
+        for w in g.route.points.windows(2) {
+            along += w[0].distance(w[1]);
+            if along > s_now {
+                rest.push(w[1]);
+            }
+        }
+        let speed = self.timed_speed_mps.unwrap_or(p.cruise_speed_mps);
+        let l = &s.vehicle;
+        let margin = TIMED_SPEED_MARGIN * (l.speed_max_mps - l.speed_min_mps);
+        let band = (l.speed_min_mps + margin, l.speed_max_mps - margin);
+        let kept: Vec<_> = known.iter().map(|m| disc(m, -TIMED_KEPT_SLACK_M)).collect();
+        // a horizon's first segment changes the speed over its nominal time
+        let ramp_s = p.segment_time_s;
+        let now = global::timed::Pace { start_mps: state.speed_mps(), ramp_s, speed_mps: speed };
+        if !retime {
+            if self.timed_speed_mps.is_none() {
+                if global::timed::keeps_clear(&rest, now, &kept) {
+                    return;
+                }
+            } else if let Some(v) = global::timed::clear_speed(&rest, band, now, &kept) {
+                // the way past is kept; only the speed along it follows the flight
+                self.timed_speed_mps = Some(v);
+                return;
+            }
+        }
+        let search = global::timed::TimedSearch {
+            start_m: p0,
+            heading: state.velocity_mps.normalize_or_zero(),
+            turn_radius_m: l.min_turn_radius_m(state.speed_mps()),
+            goal: s.goal,
+            speed_mps: band,
+            start_mps: state.speed_mps(),
+            ramp_s,
+            region: s.search_region(p0),
+        };
+        let wanted: Vec<_> = known.iter().map(|m| disc(m, 0.0)).collect();
+        // a way past that costs much more than the straight way is one the horizons, which
+        // dodge threat by threat as they come into sight, do better without: a timed route is
+        // blind to the threats not yet sensed, and one that new threats have blocked leaves
+        // only long ways round
+        let straight_m = p0.distance(s.goal.center_m) - (s.goal.radius_m - ARRIVAL_INSET_M);
+        let found = search.search(&wanted).filter(|t| t.length_m - straight_m <= TIMED_MAX_EXTRA_M);
+        let Some(timed) = found else {
+            // a timed route that no longer keeps clear (or that the UAV is far off) gives way
+            // to the static route from here
+            if self.timed_speed_mps.is_some() {
+                self.reroute(p0, state.altitude_m, true);
+            }
+            return;
+        };
+        let route = Route::new(&self.route_problem(p0), timed.points);
+        self.guidance = Some(Guidance::new(route, &self.field, p.exposure_weight, 0.5 * self.segment_length_m));
+        self.progress_s = 0.0;
+        self.delay.route_serial += 1;
+        self.timed_speed_mps = Some(timed.speed_mps);
     }
 
     fn route_problem(&self, from: Vec2) -> RouteProblem<'_> {
@@ -672,6 +786,7 @@ impl<'a> ThroughOut<'a> {
                 self.progress_s = 0.0;
                 self.delay.route_serial += 1;
                 self.profile_from_m = None;
+                self.timed_speed_mps = None;
                 if profile_now {
                     self.attach_profile(from_altitude_m);
                 } else if self.altitude.is_some() {
@@ -897,7 +1012,16 @@ impl ThroughOut<'_> {
         // circle, and a new one from where a dodge left the UAV costs next to nothing (over
         // terrain a route comes with its altitude profile, which costs tens of milliseconds)
         let dodging = !known.is_empty() && self.field.is_empty() && self.altitude.is_none();
-        self.follow_route(&state, len, dodging);
+        let retime = self.follow_route(&state, len, dodging);
+        if dodging {
+            self.time_route(&state, t_s, known, retime);
+        }
+        // along a timed route the segments keep their nominal time: the route has chosen the
+        // way past the threats, and a segment stretched to reach the closest approach would
+        // spread the change to the route's speed over minutes
+        let t_nom = if self.timed_speed_mps.is_some() { p.segment_time_s } else { t_nom };
+        let len = p.cruise_speed_mps * t_nom;
+        let cruise_mps = self.timed_speed_mps.unwrap_or(p.cruise_speed_mps);
         let frame = ChainFrame {
             p0_m: p0,
             v0_mps: state.velocity_mps,
@@ -913,7 +1037,7 @@ impl ThroughOut<'_> {
         // the route's position at the UAV is found once for all of them
         let h = HorizonShape { frame: &frame, t_nom, len, dur_bounds };
         let s_now = self.guidance.as_ref().map(|g| g.route.project(p0, (self.progress_s - len).max(0.0)));
-        let late_s = self.delay.update(t_s, s_now, p.cruise_speed_mps);
+        let late_s = self.delay.update(t_s, s_now, cruise_mps);
         let mut starts: Vec<Vec<f64>> = Vec::new();
         starts.extend(self.previous_start(&h, &state, t_s, previous));
         starts.extend(self.route_starts(&h, s_now));
@@ -1123,8 +1247,8 @@ impl ThroughOut<'_> {
                 chords: CHORDS,
                 keep_out_samples: KEEP_OUT_SAMPLES,
                 mover_samples: MOVER_SAMPLES,
-                cruise_speed_mps: p.cruise_speed_mps,
-                speed_preference_m: 0.04 * len,
+                cruise_speed_mps: cruise_mps,
+                speed_preference_m: if self.timed_speed_mps.is_some() { TIMED_SPEED_PREFERENCE } else { 0.04 } * len,
                 slowdown_weight: if known.is_empty() || (all_steady && late_s < WAIT_BUDGET_S) {
                     0.0
                 } else {

@@ -22,6 +22,7 @@ pub mod clearance;
 pub mod graph;
 pub mod profile;
 pub mod refine;
+pub mod timed;
 
 use crate::airspace::Airspace;
 use crate::geometry::{Aabb, Vec2};

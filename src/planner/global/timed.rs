@@ -1,0 +1,328 @@
+//! A route past moving threats that hold their velocity: the shortest way to the arrival
+//! circle through at most one turning point, flown at one speed of the band, that keeps every
+//! threat's clearance as predicted.
+//!
+//! The horizons see three segments ahead. Among threats that converge on the way they dodge
+//! one and meet the next, and pass each on whichever side is cheaper at that replan; the
+//! cost-to-go's look-ahead prices one chord at a time. A route that sees every known threat
+//! through its whole flight chooses the way past the group once. One turning point and one
+//! speed go a long way: over the 111 encounters among 200 random scenes of
+//! `examples/avoidance.rs` (seeds from 1), the best such path has a median extra length of
+//! 0.18 km against the straight line, where the horizons alone flew 0.28 km. Speed is half
+//! of it: at the cruise speed alone the same search gives 0.46 km, since letting a threat
+//! pass costs no distance.
+//!
+//! The search is exhaustive over a grid of turning points and a set of speeds: each leg is
+//! checked in closed form (the closest approach of two points in uniform motion), and a
+//! candidate no shorter than the best found is not checked at all.
+
+use crate::geometry::{Aabb, Vec2};
+use crate::scenario::{ARRIVAL_INSET_M, Goal};
+
+/// Spacing of the first grid of turning points, m.
+const COARSE_STEP_M: f64 = 1_000.0;
+/// Spacing of the grid around the best coarse point, m, and its half-width in steps.
+const FINE_STEP_M: f64 = 100.0;
+const FINE_HALF_STEPS: i32 = 10;
+/// Speeds tried, as shares of the way from the least to the largest speed of the band.
+const SPEED_SHARES: [f64; 9] = [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0];
+
+/// A moving threat as the route sees it: where it is now, how it moves, how far to keep
+/// from its centre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Disc {
+    /// Centre now, m.
+    pub center_m: Vec2,
+    /// Velocity, m/s.
+    pub velocity_mps: Vec2,
+    /// Least distance of the route from the centre, m.
+    pub clearance_m: f64,
+}
+
+/// A route flown at one speed from now.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimedRoute {
+    /// Vertices, m: the start, at most one turning point, the entry into the arrival circle.
+    pub points: Vec<Vec2>,
+    /// Ground speed along it, m/s.
+    pub speed_mps: f64,
+    /// Length, m.
+    pub length_m: f64,
+}
+
+/// What the search may choose from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimedSearch {
+    /// Where the route starts (now), m.
+    pub start_m: Vec2,
+    /// The present heading, a unit vector: turning away from it costs the extra length of a
+    /// turn at `turn_radius_m`.
+    pub heading: Vec2,
+    /// Least turn radius at the speeds of the band, m.
+    pub turn_radius_m: f64,
+    /// Arrival circle.
+    pub goal: Goal,
+    /// Speed band, m/s.
+    pub speed_mps: (f64, f64),
+    /// Speed now, m/s.
+    pub start_mps: f64,
+    /// How long a change of speed takes, s (see [`Pace`]).
+    pub ramp_s: f64,
+    /// Where turning points may lie. Not only within the sensing range: kept within it, the
+    /// turning points of a way round a group sensed one threat at a time led into the pocket
+    /// between them (a test scene flew 44 km extra instead of 5.7).
+    pub region: Aabb,
+}
+
+/// Whether a point leaving `a` at time `t0_s` with velocity `u` keeps `d`'s clearance for
+/// `dur_s`.
+fn leg_clear(a: Vec2, u: Vec2, t0_s: f64, dur_s: f64, d: &Disc) -> bool {
+    // the offset from the threat's centre at time t0 + τ is d0 + τ·dv
+    let d0 = a - (d.center_m + t0_s * d.velocity_mps);
+    let dv = u - d.velocity_mps;
+    let vv = dv.length_squared();
+    let tau = if vv > 0.0 { (-d0.dot(dv) / vv).clamp(0.0, dur_s) } else { 0.0 };
+    (d0 + tau * dv).length_squared() >= d.clearance_m * d.clearance_m
+}
+
+/// How a route is flown from now: at `start_mps` changing evenly to `speed_mps` over
+/// `ramp_s` (a horizon's segment changes its speed over its whole duration), then at
+/// `speed_mps`. The ramp is taken at its mean speed, which puts the UAV where the even
+/// change does at its end and within `|Δv|·ramp/8` of it before.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pace {
+    /// Speed now, m/s.
+    pub start_mps: f64,
+    /// Duration of the change, s.
+    pub ramp_s: f64,
+    /// Speed after it, m/s.
+    pub speed_mps: f64,
+}
+
+impl Pace {
+    /// A pace at `speed_mps` throughout.
+    #[must_use]
+    pub fn steady(speed_mps: f64) -> Self {
+        Self { start_mps: speed_mps, ramp_s: 0.0, speed_mps }
+    }
+}
+
+/// Whether the polyline `points`, flown from now at `pace`, keeps every disc's clearance.
+#[must_use]
+pub fn keeps_clear(points: &[Vec2], pace: Pace, discs: &[Disc]) -> bool {
+    let ramp_mps = 0.5 * (pace.start_mps + pace.speed_mps);
+    if pace.speed_mps <= 0.0 || ramp_mps <= 0.0 {
+        return false;
+    }
+    let mut t_s = 0.0;
+    for w in points.windows(2) {
+        let len = w[0].distance(w[1]);
+        if len <= 0.0 {
+            continue;
+        }
+        let dir = (w[1] - w[0]) / len;
+        // the part of the leg within the ramp, then the rest
+        let in_ramp_m = ((pace.ramp_s - t_s).max(0.0) * ramp_mps).min(len);
+        let mut a = w[0];
+        for (piece_m, v) in [(in_ramp_m, ramp_mps), (len - in_ramp_m, pace.speed_mps)] {
+            if piece_m <= 0.0 {
+                continue;
+            }
+            let dur_s = piece_m / v;
+            if !discs.iter().all(|d| leg_clear(a, dir * v, t_s, dur_s, d)) {
+                return false;
+            }
+            a += dir * piece_m;
+            t_s += dur_s;
+        }
+    }
+    true
+}
+
+/// The speed of the band (`speed_mps`, tried at the shares of [`SPEED_SHARES`]) nearest to
+/// `pace.start_mps` at which `points`, flown from now changing to it over `pace.ramp_s`,
+/// keep every disc's clearance.
+#[must_use]
+pub fn clear_speed(points: &[Vec2], speed_mps: (f64, f64), pace: Pace, discs: &[Disc]) -> Option<f64> {
+    let (lo, hi) = speed_mps;
+    let preferred = pace.speed_mps.clamp(lo, hi);
+    let mut speeds: Vec<f64> = SPEED_SHARES.iter().map(|s| lo + s * (hi - lo)).collect();
+    speeds.push(preferred);
+    speeds.sort_by(|a, b| (a - preferred).abs().total_cmp(&(b - preferred).abs()));
+    speeds.into_iter().find(|v| keeps_clear(points, Pace { speed_mps: *v, ..pace }, discs))
+}
+
+/// Extra length of turning from `heading` onto `dir` (unit vectors) at `radius_m` before
+/// flying straight: the arc against the chord it replaces, about `R·(θ − sin θ)`.
+fn turn_cost_m(heading: Vec2, dir: Vec2, radius_m: f64) -> f64 {
+    let theta = heading.dot(dir).clamp(-1.0, 1.0).acos();
+    radius_m * (theta - theta.sin())
+}
+
+impl TimedSearch {
+    /// The entry into the arrival circle from `w` (aimed a little inside it), and the way
+    /// there; `None` from inside the circle.
+    fn entry(&self, w: Vec2) -> Option<(Vec2, f64)> {
+        let (c, r) = (self.goal.center_m, self.goal.radius_m - ARRIVAL_INSET_M);
+        let d = w.distance(c);
+        (d > r).then(|| (c + (w - c) * (r / d), d - r))
+    }
+
+    /// Cost (length plus the first turn) and vertices of the route through `w` at
+    /// `speed_mps`, if it keeps every clearance and costs less than `bar_m`.
+    fn through(&self, w: Option<Vec2>, speed_mps: f64, discs: &[Disc], bar_m: f64) -> Option<(f64, Vec<Vec2>)> {
+        let p0 = self.start_m;
+        let points = match w {
+            None => {
+                let (entry, _) = self.entry(p0)?;
+                vec![p0, entry]
+            }
+            Some(w) => {
+                let (entry, _) = self.entry(w)?;
+                vec![p0, w, entry]
+            }
+        };
+        let length: f64 = points.windows(2).map(|s| s[0].distance(s[1])).sum();
+        let first = (points[1] - p0).normalize_or_zero();
+        let cost = length + turn_cost_m(self.heading, first, self.turn_radius_m);
+        let pace = Pace { start_mps: self.start_mps, ramp_s: self.ramp_s, speed_mps };
+        (cost < bar_m && keeps_clear(&points, pace, discs)).then_some((cost, points))
+    }
+
+    /// The least-cost route that keeps every disc's clearance, if any does.
+    #[must_use]
+    pub fn search(&self, discs: &[Disc]) -> Option<TimedRoute> {
+        let (lo, hi) = self.speed_mps;
+        let speeds: Vec<f64> = SPEED_SHARES.iter().map(|s| lo + s * (hi - lo)).collect();
+        let mut best: Option<(f64, Vec<Vec2>, f64)> = None;
+        let bar = |b: &Option<(f64, Vec<Vec2>, f64)>| b.as_ref().map_or(f64::INFINITY, |b| b.0);
+        let offer = |w: Option<Vec2>, v: f64, best: &mut Option<(f64, Vec<Vec2>, f64)>| {
+            if let Some((cost, points)) = self.through(w, v, discs, bar(best)) {
+                *best = Some((cost, points, v));
+            }
+        };
+        for &v in &speeds {
+            offer(None, v, &mut best);
+        }
+        let size = self.region.size();
+        let (nx, ny) = ((size.x / COARSE_STEP_M).ceil() as i32, (size.y / COARSE_STEP_M).ceil() as i32);
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let w = self.region.min + COARSE_STEP_M * Vec2::new(f64::from(i), f64::from(j));
+                for &v in &speeds {
+                    offer(Some(w), v, &mut best);
+                }
+            }
+        }
+        // around the best turning point, finer, at its speed and the two beside it
+        if let Some((_, points, v)) = best.clone().filter(|b| b.1.len() == 3) {
+            let step = (hi - lo) / (SPEED_SHARES.len() - 1) as f64;
+            for dv in [-step, 0.0, step] {
+                let v = (v + dv).clamp(lo, hi);
+                for j in -FINE_HALF_STEPS..=FINE_HALF_STEPS {
+                    for i in -FINE_HALF_STEPS..=FINE_HALF_STEPS {
+                        let w = points[1] + FINE_STEP_M * Vec2::new(f64::from(i), f64::from(j));
+                        offer(Some(w), v, &mut best);
+                    }
+                }
+            }
+        }
+        best.map(|(_, points, speed_mps)| {
+            let length_m = points.windows(2).map(|s| s[0].distance(s[1])).sum();
+            TimedRoute { points, speed_mps, length_m }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn search_east() -> TimedSearch {
+        TimedSearch {
+            start_m: Vec2::ZERO,
+            heading: Vec2::X,
+            turn_radius_m: 200.0,
+            goal: Goal { center_m: Vec2::new(60_000.0, 0.0), radius_m: 3_000.0 },
+            speed_mps: (27.8, 41.7),
+            start_mps: 34.7,
+            ramp_s: 0.0,
+            region: Aabb::from_corners(Vec2::new(-5_000.0, -30_000.0), Vec2::new(65_000.0, 30_000.0)),
+        }
+    }
+
+    /// Densely sampled least distance of a route from a disc's centre.
+    fn least_distance_m(r: &TimedRoute, d: &Disc) -> f64 {
+        let mut t_s = 0.0;
+        let mut least = f64::INFINITY;
+        for w in r.points.windows(2) {
+            let len = w[0].distance(w[1]);
+            let steps = (len / 10.0).ceil() as usize;
+            for k in 0..=steps {
+                let s = len * k as f64 / steps as f64;
+                let p = w[0] + (w[1] - w[0]) * (s / len);
+                let c = d.center_m + (t_s + s / r.speed_mps) * d.velocity_mps;
+                least = least.min(p.distance(c));
+            }
+            t_s += len / r.speed_mps;
+        }
+        least
+    }
+
+    #[test]
+    fn with_nothing_in_the_way_the_route_is_the_straight_line() {
+        let r = search_east().search(&[]).expect("a route");
+        assert_eq!(r.points.len(), 2);
+        assert!((r.length_m - (60_000.0 - 3_000.0 + ARRIVAL_INSET_M)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_threat_crossing_the_line_is_let_past_by_speed_where_that_costs_no_distance() {
+        // a threat 28.8 km south of the line at x = 50 km, coming north at 20 m/s: at the
+        // cruise speed it meets the UAV at (50, 0) km; at the least speed it has passed
+        let d =
+            Disc { center_m: Vec2::new(50_000.0, -28_800.0), velocity_mps: Vec2::new(0.0, 20.0), clearance_m: 5_530.0 };
+        assert!(
+            !keeps_clear(&[Vec2::ZERO, Vec2::new(57_030.0, 0.0)], Pace::steady(34.72), &[d]),
+            "setup: cruise collides"
+        );
+        let r = search_east().search(&[d]).expect("a route");
+        assert_eq!(r.points.len(), 2, "straight on: {:?}", r.points);
+        assert!(least_distance_m(&r, &d) >= d.clearance_m - 1.0);
+    }
+
+    #[test]
+    fn a_threat_too_slow_to_wait_for_is_passed_by_the_shorter_side_and_kept_clear() {
+        // a still threat 2 km north of the line at x = 30 km: south is the shorter way
+        let d = Disc { center_m: Vec2::new(30_000.0, 2_000.0), velocity_mps: Vec2::ZERO, clearance_m: 5_530.0 };
+        let r = search_east().search(&[d]).expect("a route");
+        assert_eq!(r.points.len(), 3);
+        assert!(r.points[1].y < 0.0, "turning point {:?}", r.points[1]);
+        assert!(least_distance_m(&r, &d) >= d.clearance_m - 1.0, "{}", least_distance_m(&r, &d));
+        // within a little of the best one-point detour: tangent legs past the clearance
+        // circle, 3.53 km off the line at its nearest
+        let straight = 60_000.0 - 3_000.0 + ARRIVAL_INSET_M;
+        assert!(r.length_m - straight < 1_200.0, "extra {:.0} m", r.length_m - straight);
+    }
+
+    #[test]
+    fn a_group_closing_the_way_is_passed_as_a_group() {
+        // three threats abreast across the line, 9 km apart, drifting south slowly: no gap
+        // between them is wide enough, so the route goes round the whole group
+        let discs: Vec<Disc> = [-9_000.0, 0.0, 9_000.0]
+            .iter()
+            .map(|y| Disc {
+                center_m: Vec2::new(30_000.0, *y),
+                velocity_mps: Vec2::new(0.0, -1.0),
+                clearance_m: 5_530.0,
+            })
+            .collect();
+        let r = search_east().search(&discs).expect("a route");
+        assert_eq!(r.points.len(), 3);
+        assert!(r.points[1].y.abs() > 9_000.0, "turning point {:?}", r.points[1]);
+        for d in &discs {
+            assert!(least_distance_m(&r, d) >= d.clearance_m - 1.0);
+        }
+        assert!(keeps_clear(&r.points, Pace::steady(r.speed_mps), &discs));
+    }
+}
