@@ -13,8 +13,9 @@
 //! pass costs no distance.
 //!
 //! The search is exhaustive over a grid of turning points and a set of speeds: each leg is
-//! checked in closed form (the closest approach of two points in uniform motion), and a
-//! candidate no shorter than the best found is not checked at all.
+//! checked in closed form (the closest approach of two points in uniform motion), and the
+//! candidates are tried cheapest first (a candidate's cost does not depend on its speed), so
+//! the first that keeps clear is the best and the rest are never checked.
 
 use crate::geometry::{Aabb, Vec2};
 use crate::scenario::{ARRIVAL_INSET_M, Goal};
@@ -168,25 +169,32 @@ impl TimedSearch {
         (d > r).then(|| (c + (w - c) * (r / d), d - r))
     }
 
-    /// Cost (length plus the first turn) and vertices of the route through `w` at
-    /// `speed_mps`, if it keeps every clearance and costs less than `bar_m`.
-    fn through(&self, w: Option<Vec2>, speed_mps: f64, discs: &[Disc], bar_m: f64) -> Option<(f64, Vec<Vec2>)> {
+    /// Cost (length plus the first turn) of the route through `w` (straight to the arrival
+    /// circle without one), and its entry into the circle; `None` from inside the circle.
+    fn candidate(&self, w: Option<Vec2>) -> Option<Candidate> {
         let p0 = self.start_m;
-        let points = match w {
-            None => {
-                let (entry, _) = self.entry(p0)?;
-                vec![p0, entry]
+        let (entry, to_entry_m) = self.entry(w.unwrap_or(p0))?;
+        let first = w.unwrap_or(entry);
+        let length = w.map_or(0.0, |w| p0.distance(w)) + to_entry_m;
+        let turn = turn_cost_m(self.heading, (first - p0).normalize_or_zero(), self.turn_radius_m);
+        Some(Candidate { cost_m: length + turn, turn: w, entry })
+    }
+
+    /// Of `candidates`, the cheapest that keeps every clearance at one of `speeds` (the first
+    /// of them that does) and costs less than `best`, in place of it. A candidate's cost does
+    /// not depend on the speed, so they are tried cheapest first and the first clear one ends
+    /// the search: the answer of trying every one, ties going to the earlier.
+    fn offer_best(&self, mut candidates: Vec<Candidate>, speeds: &[f64], discs: &[Disc], best: &mut Option<Best>) {
+        candidates.sort_by(|a, b| a.cost_m.total_cmp(&b.cost_m));
+        let bar = best.as_ref().map_or(f64::INFINITY, |b| b.0.cost_m);
+        for c in candidates.into_iter().take_while(|c| c.cost_m < bar) {
+            let points = c.points(self.start_m);
+            let pace = |v: f64| Pace { start_mps: self.start_mps, ramp_s: self.ramp_s, speed_mps: v };
+            if let Some(v) = speeds.iter().copied().find(|&v| keeps_clear(&points, pace(v), discs)) {
+                *best = Some((c, v));
+                return;
             }
-            Some(w) => {
-                let (entry, _) = self.entry(w)?;
-                vec![p0, w, entry]
-            }
-        };
-        let length: f64 = points.windows(2).map(|s| s[0].distance(s[1])).sum();
-        let first = (points[1] - p0).normalize_or_zero();
-        let cost = length + turn_cost_m(self.heading, first, self.turn_radius_m);
-        let pace = Pace { start_mps: self.start_mps, ramp_s: self.ramp_s, speed_mps };
-        (cost < bar_m && keeps_clear(&points, pace, discs)).then_some((cost, points))
+        }
     }
 
     /// The least-cost route that keeps every disc's clearance, if any does.
@@ -194,43 +202,51 @@ impl TimedSearch {
     pub fn search(&self, discs: &[Disc]) -> Option<TimedRoute> {
         let (lo, hi) = self.speed_mps;
         let speeds: Vec<f64> = SPEED_SHARES.iter().map(|s| lo + s * (hi - lo)).collect();
-        let mut best: Option<(f64, Vec<Vec2>, f64)> = None;
-        let bar = |b: &Option<(f64, Vec<Vec2>, f64)>| b.as_ref().map_or(f64::INFINITY, |b| b.0);
-        let offer = |w: Option<Vec2>, v: f64, best: &mut Option<(f64, Vec<Vec2>, f64)>| {
-            if let Some((cost, points)) = self.through(w, v, discs, bar(best)) {
-                *best = Some((cost, points, v));
-            }
-        };
-        for &v in &speeds {
-            offer(None, v, &mut best);
-        }
+        let mut best: Option<Best> = None;
+        self.offer_best(self.candidate(None).into_iter().collect(), &speeds, discs, &mut best);
         let size = self.region.size();
         let (nx, ny) = ((size.x / COARSE_STEP_M).ceil() as i32, (size.y / COARSE_STEP_M).ceil() as i32);
-        for j in 0..=ny {
-            for i in 0..=nx {
-                let w = self.region.min + COARSE_STEP_M * Vec2::new(f64::from(i), f64::from(j));
-                for &v in &speeds {
-                    offer(Some(w), v, &mut best);
-                }
-            }
-        }
+        let coarse = (0..=ny)
+            .flat_map(|j| (0..=nx).map(move |i| Vec2::new(f64::from(i), f64::from(j))))
+            .filter_map(|ij| self.candidate(Some(self.region.min + COARSE_STEP_M * ij)))
+            .collect();
+        self.offer_best(coarse, &speeds, discs, &mut best);
         // around the best turning point, finer, at its speed and the two beside it
-        if let Some((_, points, v)) = best.clone().filter(|b| b.1.len() == 3) {
+        if let Some((Candidate { turn: Some(w), .. }, v)) = best {
             let step = (hi - lo) / (SPEED_SHARES.len() - 1) as f64;
-            for dv in [-step, 0.0, step] {
-                let v = (v + dv).clamp(lo, hi);
-                for j in -FINE_HALF_STEPS..=FINE_HALF_STEPS {
-                    for i in -FINE_HALF_STEPS..=FINE_HALF_STEPS {
-                        let w = points[1] + FINE_STEP_M * Vec2::new(f64::from(i), f64::from(j));
-                        offer(Some(w), v, &mut best);
-                    }
-                }
-            }
+            let near: Vec<f64> = [-step, 0.0, step].iter().map(|dv| (v + dv).clamp(lo, hi)).collect();
+            let fine = (-FINE_HALF_STEPS..=FINE_HALF_STEPS)
+                .flat_map(|j| (-FINE_HALF_STEPS..=FINE_HALF_STEPS).map(move |i| Vec2::new(f64::from(i), f64::from(j))))
+                .filter_map(|ij| self.candidate(Some(w + FINE_STEP_M * ij)))
+                .collect();
+            self.offer_best(fine, &near, discs, &mut best);
         }
-        best.map(|(_, points, speed_mps)| {
+        best.map(|(c, speed_mps)| {
+            let points = c.points(self.start_m);
             let length_m = points.windows(2).map(|s| s[0].distance(s[1])).sum();
             TimedRoute { points, speed_mps, length_m }
         })
+    }
+}
+
+/// A route the search weighs: through `turn` (if any) to `entry`.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    /// Length plus the first turn's extra, m.
+    cost_m: f64,
+    turn: Option<Vec2>,
+    entry: Vec2,
+}
+
+/// The best candidate so far and the speed it keeps clear at.
+type Best = (Candidate, f64);
+
+impl Candidate {
+    fn points(&self, start_m: Vec2) -> Vec<Vec2> {
+        let mut points = vec![start_m];
+        points.extend(self.turn);
+        points.push(self.entry);
+        points
     }
 }
 
