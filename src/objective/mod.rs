@@ -429,14 +429,17 @@ impl HorizonProblem {
 
     /// Moving-threat clearance samples of each segment that count, of `ms` per segment: the
     /// mission ends on entering the arrival circle, and so does the clearance, so samples
-    /// from the first one inside the circle on are left out.
+    /// past the first one inside the circle are left out. The first one inside counts: the
+    /// entry lies between it and the one before, and a path closing on a threat as it
+    /// enters would otherwise go unchecked for up to a sample's spacing (a random scene
+    /// entered the circle a metre inside the safety margin that way).
     fn live_mover_samples(&self, chain: &[ChainSegment], ms: usize) -> [usize; chain::MAX_SEGMENTS] {
         let goal = self.spec.cost.goal();
         let mut live = [0; chain::MAX_SEGMENTS];
         for (i, seg) in chain.iter().enumerate() {
             let curve = QuadBezier::new(seg.p0, seg.p1, seg.p2);
             if let Some(first_in) = (0..ms).find(|j| goal.contains(curve.point((j + 1) as f64 / ms as f64))) {
-                live[i] = first_in;
+                live[i] = first_in + 1;
                 break;
             }
             live[i] = ms;

@@ -16,7 +16,7 @@ use crate::objective::chain::ChainFrame;
 use crate::objective::terms::ChordCost;
 use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3, side, turn};
 use crate::planner::{HorizonPlan, Pilot};
-use crate::scenario::{ARRIVAL_INSET_M, Scenario};
+use crate::scenario::{ARRIVAL_INSET_M, Goal, Scenario};
 use crate::solver::SolverSettings;
 use crate::threat::velocity_obstacle::{AbsoluteCone, closest_approach, risk};
 use crate::threat::{MovingState, ThreatField};
@@ -270,18 +270,25 @@ fn positions_along(plan: &[TimedBezier], t_s: f64, step_s: f64, count: usize) ->
 
 /// The least distance, m, between the plan `plan` flown from `t_s` on and the centre of the
 /// moving threat `m` predicted at constant velocity, at steps of [`KEPT_STEP_S`] (between
-/// steps the distance can dip by well under a metre at the threats' sizes); `None` when
-/// the plan ends before `t_s`.
-fn least_distance_along(plan: &[TimedBezier], t_s: f64, m: &MovingState) -> Option<f64> {
+/// steps the distance can dip by well under a metre at the threats' sizes), up to the first
+/// step inside the arrival circle `goal` (the mission ends there, and the clearance rows ask
+/// nothing past it); `None` when the plan ends before `t_s`.
+fn least_distance_along(plan: &[TimedBezier], t_s: f64, m: &MovingState, goal: &Goal) -> Option<f64> {
     let end_s = plan.last()?.t1_s();
     if end_s < t_s {
         return None;
     }
     let steps = ((end_s - t_s) / KEPT_STEP_S).ceil() as usize;
-    let least = (0..=steps)
-        .map(|k| (t_s + k as f64 * KEPT_STEP_S).min(end_s))
-        .filter_map(|t| plan.iter().find(|sg| t <= sg.t1_s()).map(|sg| sg.position_at(t).distance(m.predict(t - t_s))))
-        .fold(f64::INFINITY, f64::min);
+    let mut least = f64::INFINITY;
+    for k in 0..=steps {
+        let t = (t_s + k as f64 * KEPT_STEP_S).min(end_s);
+        let Some(sg) = plan.iter().find(|sg| t <= sg.t1_s()) else { continue };
+        let p = sg.position_at(t);
+        least = least.min(p.distance(m.predict(t - t_s)));
+        if goal.contains(p) {
+            break;
+        }
+    }
     least.is_finite().then_some(least)
 }
 
@@ -1157,8 +1164,11 @@ impl ThroughOut<'_> {
                     // what the plan being flown keeps from the threat as it is now predicted
                     // (it keeps `r` between its samples when the prediction held), or, with
                     // no plan or a threat that may have turned, what is left now
-                    let left =
-                        if steady { least_distance_along(previous, t_s, m).map_or(d0, |c| c.min(d0)) } else { d0 };
+                    let left = if steady {
+                        least_distance_along(previous, t_s, m, &s.goal).map_or(d0, |c| c.min(d0))
+                    } else {
+                        d0
+                    };
                     let c =
                         if steady && left >= r - KEPT_TOLERANCE_M { wanted } else { wanted.min(left - ESCAPE_SLACK_M) };
                     (c.max(m.radius_m + ESCAPE_SLACK_M), 0.0)
@@ -1438,10 +1448,18 @@ mod tests {
             velocity_mps: Vec2::new(0.0, -5.0),
             radius_m: 100.0,
         };
-        let d = least_distance_along(&plan, 300.0, &m).expect("the plan runs on");
+        let far = Goal { center_m: Vec2::new(50_000.0, 0.0), radius_m: 1_000.0 };
+        let d = least_distance_along(&plan, 300.0, &m, &far).expect("the plan runs on");
         assert!((d - 400.0 * 5f64.sqrt()).abs() < 1e-6, "{d}");
         // a plan that ended before now says nothing
-        assert_eq!(least_distance_along(&plan, 1_200.0, &m), None);
+        assert_eq!(least_distance_along(&plan, 1_200.0, &m, &far), None);
+        // the mission ends at the arrival circle: with its edge at x = 5.005 km (passed between
+        // the steps at 600 and 601 s), the least is at the first step inside, t = 601 s, with
+        // the UAV at x = 5.01 km and the threat at (6, 1.495) km: √(990² + 1 495²), not the
+        // 894 m the plan comes to past the entry
+        let near = Goal { center_m: Vec2::new(6_000.0, 0.0), radius_m: 995.0 };
+        let d = least_distance_along(&plan, 300.0, &m, &near).expect("the plan runs on");
+        assert!((d - 990f64.hypot(1_495.0)).abs() < 1e-6, "{d}");
     }
 
     #[test]
