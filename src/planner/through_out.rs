@@ -1462,6 +1462,66 @@ mod tests {
         assert!((d - 990f64.hypot(1_495.0)).abs() < 1e-6, "{d}");
     }
 
+    /// Issue 17: among threats that hold their velocity the way past is chosen once. A 5 km
+    /// threat crosses the UAV's way at x = 50 km northwards at 15 m/s from y = −20 km (only
+    /// an early slowdown lets it by). Once the threat has held its velocity for 10 s, a timed
+    /// route replaces the static one; the replans after it, along the plan, keep it.
+    #[test]
+    fn a_timed_route_past_a_steady_threat_is_chosen_once_and_kept() {
+        let text = r#"
+name = "crossing"
+[area]
+min_km = [-10.0, -50.0]
+max_km = [110.0, 50.0]
+[start]
+position_km = [0.0, 0.0]
+heading_deg = 0.0
+speed_kmh = 125.0
+[goal]
+center_km = [100.0, 0.0]
+radius_km = 10.0
+[vehicle]
+speed_kmh = [100.0, 150.0]
+accel_mps2 = [-5.0, 5.0]
+max_bank_deg = 30.0
+[planner]
+safety_margin_km = 0.5
+[[threats]]
+kind = "moving_circle"
+center_km = [50.0, -20.0]
+radius_km = 5.0
+velocity_mps = [0.0, 15.0]
+"#;
+        let s = crate::scenario::from_str(text, crate::scenario::Format::Toml).expect("a valid scene");
+        let threat_at = |t_s: f64| MovingState {
+            id: 0,
+            position_m: Vec2::new(50_000.0, -20_000.0 + 15.0 * t_s),
+            velocity_mps: Vec2::new(0.0, 15.0),
+            radius_m: 5_000.0,
+        };
+        let mut pilot = ThroughOut::new(&s);
+        let mut state = VehicleState::new(Vec2::ZERO, 0.0, 125.0 / 3.6);
+        let mut plan = pilot.plan(state, 0.0, &[threat_at(0.0)], &[]);
+        assert!(pilot.timed_speed_mps.is_none(), "a threat just seen is not yet steady");
+        let mut t_s = 0.0;
+        let mut routes = Vec::new();
+        for step_s in [11.0, 30.0, 30.0, 30.0, 60.0, 60.0, 120.0] {
+            t_s += step_s;
+            let sg = plan.segments.iter().find(|sg| t_s <= sg.t1_s()).expect("the plan reaches on");
+            state = VehicleState::at(sg.position_at(t_s), sg.velocity(sg.param_at(t_s)), state.altitude_m, 0.0);
+            plan = pilot.plan(state, t_s, &[threat_at(t_s)], &plan.segments);
+            routes.push((pilot.delay.route_serial, pilot.timed_speed_mps));
+        }
+        let (first, speed) = routes[0];
+        let speed = speed.expect("a timed route once the threat is steady");
+        // only the slow end of the band lets the threat by
+        assert!(speed < 30.0, "timed at {speed} m/s");
+        for (k, (serial, timed)) in routes.iter().enumerate() {
+            assert_eq!(*serial, first, "replan {k} searched a new route");
+            assert!(timed.is_some(), "replan {k} dropped the timed route");
+        }
+    }
+
     #[test]
     fn the_delay_counts_time_lost_against_the_route_at_the_cruise_speed() {
         let mut d = Delay::default();
