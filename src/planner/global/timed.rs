@@ -140,9 +140,9 @@ pub fn keeps_clear(points: &[Vec2], pace: Pace, discs: &[Disc]) -> bool {
     true
 }
 
-/// The speed of the band (`speed_mps`, tried at the shares of [`SPEED_SHARES`]) nearest to
-/// `pace.start_mps` at which `points`, flown from now changing to it over `pace.ramp_s`,
-/// keep every disc's clearance.
+/// The speed nearest to `pace.speed_mps` (the route's speed so far), of nine evenly spaced
+/// speeds of the band `speed_mps` and that speed itself, at which `points`, flown from now
+/// changing to it from `pace.start_mps` over `pace.ramp_s`, keep every disc's clearance.
 #[must_use]
 pub fn clear_speed(points: &[Vec2], speed_mps: (f64, f64), pace: Pace, discs: &[Disc]) -> Option<f64> {
     let (lo, hi) = speed_mps;
