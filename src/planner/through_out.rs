@@ -114,6 +114,12 @@ const TIMED_SPEED_PREFERENCE: f64 = 0.5;
 /// Share of the speed band a timed route keeps from either end of it: the horizons fly
 /// turns and speed changes within the band, and cannot keep its ends on average.
 const TIMED_SPEED_MARGIN: f64 = 0.05;
+/// The clearance the horizons ask of a moving threat's centre, m: its radius, the safety
+/// margin, and the dip of the path between the rows' samples.
+fn wanted_clearance_m(m: &MovingState, safety_margin_m: f64) -> f64 {
+    m.radius_m + safety_margin_m + SAMPLING_ALLOWANCE_M
+}
+
 /// Time step of [`least_distance_along`], s.
 const KEPT_STEP_S: f64 = 1.0;
 /// Most moving threats a horizon's program keeps clear of by constraint: those that can come
@@ -425,11 +431,23 @@ struct Sighting {
 }
 
 impl Sighting {
+    /// Whether `velocity_mps` ends the present stretch. Each sighting is compared with the
+    /// first of the stretch, not the last one, so that a slow turn seen at replans seconds
+    /// apart still ends it.
+    fn turned(&self, velocity_mps: Vec2) -> bool {
+        self.velocity_mps.distance(velocity_mps) > STEADY_TOLERANCE_MPS
+    }
+
+    /// How long the threat, seen at `t_s` with `velocity_mps`, has held its velocity, s,
+    /// without taking the sighting in.
+    fn held_s(&self, velocity_mps: Vec2, t_s: f64) -> f64 {
+        if self.turned(velocity_mps) { 0.0 } else { t_s - self.since_s }
+    }
+
     /// Takes in the threat's velocity seen at `t_s`, and returns how long it has held its
-    /// velocity, s. Each sighting is compared with the first of the stretch, not the last one,
-    /// so that a slow turn seen at replans seconds apart still ends the stretch.
+    /// velocity, s.
     fn observe(&mut self, velocity_mps: Vec2, t_s: f64) -> f64 {
-        if self.velocity_mps.distance(velocity_mps) > STEADY_TOLERANCE_MPS {
+        if self.turned(velocity_mps) {
             *self = Sighting { velocity_mps, since_s: t_s, ..*self };
         }
         t_s - self.since_s
@@ -685,11 +703,9 @@ impl<'a> ThroughOut<'a> {
     fn time_route(&mut self, state: &VehicleState, t_s: f64, known: &[MovingState], retime: bool) {
         let s = self.scenario;
         let p = &s.planner;
-        let steady = known.iter().all(|m| {
-            self.sightings.get(&m.id).is_some_and(|k| {
-                k.velocity_mps.distance(m.velocity_mps) <= STEADY_TOLERANCE_MPS && t_s - k.since_s >= STEADY_AFTER_S
-            })
-        });
+        let steady = known
+            .iter()
+            .all(|m| self.sightings.get(&m.id).is_some_and(|k| k.held_s(m.velocity_mps, t_s) >= STEADY_AFTER_S));
         let p0 = state.position_m;
         let Some(g) = self.guidance.as_ref() else { return };
         if !steady {
@@ -702,7 +718,7 @@ impl<'a> ThroughOut<'a> {
         let disc = |m: &MovingState, extra_m: f64| global::timed::Disc {
             center_m: m.position_m,
             velocity_mps: m.velocity_mps,
-            clearance_m: m.radius_m + p.safety_margin_m + SAMPLING_ALLOWANCE_M + extra_m,
+            clearance_m: wanted_clearance_m(m, p.safety_margin_m) + extra_m,
         };
         // the rest of the route: from here to the first vertex past the UAV's place on it
         let s_now = g.route.project(p0, self.progress_s);
@@ -1123,7 +1139,7 @@ impl ThroughOut<'_> {
         let mut all_steady = true;
         // the rows go to the threats that can come nearest soonest (see MAX_MOVER_ROWS)
         let soonest_s = |m: &MovingState| {
-            let gap = m.position_m.distance(p0) - (m.radius_m + p.safety_margin_m + SAMPLING_ALLOWANCE_M);
+            let gap = m.position_m.distance(p0) - wanted_clearance_m(m, p.safety_margin_m);
             gap.max(0.0) / (l.speed_max_mps + m.velocity_mps.length()).max(1e-9)
         };
         let rows_for: Vec<bool> = if known.len() > MAX_MOVER_ROWS {
@@ -1150,7 +1166,7 @@ impl ThroughOut<'_> {
             let reach_m = horizon_s * (l.speed_max_mps + m.velocity_mps.length()) + r + CLEARANCE_GROWTH_CAP_M;
             let d0 = m.position_m.distance(p0);
             if rows && d0 <= reach_m {
-                let wanted = r + SAMPLING_ALLOWANCE_M;
+                let wanted = wanted_clearance_m(m, p.safety_margin_m);
                 let steady = held_s >= STEADY_AFTER_S;
                 all_steady &= steady;
                 // Near the threat the allowance goes. Where the threat has come nearer than

@@ -28,6 +28,11 @@ const FINE_HALF_STEPS: i32 = 10;
 /// Speeds tried, as shares of the way from the least to the largest speed of the band.
 const SPEED_SHARES: [f64; 9] = [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0];
 
+/// The speeds tried in the band `(lo, hi)`, m/s, slowest first.
+fn band_speeds((lo, hi): (f64, f64)) -> Vec<f64> {
+    SPEED_SHARES.iter().map(|s| lo + s * (hi - lo)).collect()
+}
+
 /// A moving threat as the route sees it: where it is now, how it moves, how far to keep
 /// from its centre.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -147,7 +152,7 @@ pub fn keeps_clear(points: &[Vec2], pace: Pace, discs: &[Disc]) -> bool {
 pub fn clear_speed(points: &[Vec2], speed_mps: (f64, f64), pace: Pace, discs: &[Disc]) -> Option<f64> {
     let (lo, hi) = speed_mps;
     let preferred = pace.speed_mps.clamp(lo, hi);
-    let mut speeds: Vec<f64> = SPEED_SHARES.iter().map(|s| lo + s * (hi - lo)).collect();
+    let mut speeds = band_speeds(speed_mps);
     speeds.push(preferred);
     speeds.sort_by(|a, b| (a - preferred).abs().total_cmp(&(b - preferred).abs()));
     speeds.into_iter().find(|v| keeps_clear(points, Pace { speed_mps: *v, ..pace }, discs))
@@ -201,7 +206,7 @@ impl TimedSearch {
     #[must_use]
     pub fn search(&self, discs: &[Disc]) -> Option<TimedRoute> {
         let (lo, hi) = self.speed_mps;
-        let speeds: Vec<f64> = SPEED_SHARES.iter().map(|s| lo + s * (hi - lo)).collect();
+        let speeds = band_speeds(self.speed_mps);
         let mut best: Option<Best> = None;
         self.offer_best(self.candidate(None).into_iter().collect(), &speeds, discs, &mut best);
         let size = self.region.size();
