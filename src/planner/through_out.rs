@@ -16,7 +16,7 @@ use crate::objective::chain::ChainFrame;
 use crate::objective::terms::ChordCost;
 use crate::objective::{Avoidance, HorizonSettings, HorizonSpec, PredictedMover, Terminal, Terminal3, side, turn};
 use crate::planner::{HorizonPlan, Pilot};
-use crate::scenario::{ARRIVAL_INSET_M, Goal, Scenario};
+use crate::scenario::{Goal, Scenario};
 use crate::solver::SolverSettings;
 use crate::threat::velocity_obstacle::{AbsoluteCone, closest_approach, risk};
 use crate::threat::{MovingState, ThreatField};
@@ -102,11 +102,13 @@ const OFF_ROUTE_DODGING_M: f64 = 2_000.0;
 /// predicted before a timed route replaces it, m: the flight deviates from a route by some
 /// hundreds of metres, and a route replaced at every such deviation would swap sides.
 const TIMED_KEPT_SLACK_M: f64 = 300.0;
-/// Most extra length over the straight way to the arrival circle of a timed route that is
-/// flown, m (see [`ThroughOut::time_route`]): over 5 × 200 random scenes, 1 km gave the
-/// least 90th percentile of the avoidance's extra length, 0.5 and 2 km more, 0.8 and 1.3 km
-/// about the same.
-const TIMED_MAX_EXTRA_M: f64 = 1_000.0;
+/// Clearance beyond the horizons' own that a timed route leaves each moving threat as
+/// predicted, m: room for the horizons to fly its corners and speed changes without pressing
+/// on their rows. A route at the bare clearance near the arrival circle led the horizons off
+/// it, round a threat the long way (one random scene 11.5 km extra); over 20 sets of 200
+/// random scenes 100 m gave the least worst scene with every 90th percentile under 1 km (150
+/// and 200 m: two sets' 90th percentiles over 1 km).
+const TIMED_ROOM_M: f64 = 100.0;
 /// Weight of the cruise-speed preference along a timed route, as a share of a nominal
 /// segment's length (0.04 elsewhere): the route's way past the threats holds only at its
 /// speed.
@@ -388,6 +390,9 @@ pub struct ThroughOut<'a> {
     /// The speed of the present route where it is a timed route past moving threats
     /// ([`global::timed`]), which the horizons then cruise at, m/s.
     timed_speed_mps: Option<f64>,
+    /// The moving threats the timed route has been found to leave [`TIMED_ROOM_M`] beyond
+    /// their clearance (when it was chosen, or when it was last kept), by id.
+    timed_against: Vec<usize>,
 }
 
 /// How late the flight is against flying its global route at the cruise speed: the time
@@ -501,6 +506,7 @@ impl<'a> ThroughOut<'a> {
             flying: Vec::new(),
             turns: Vec::new(),
             timed_speed_mps: None,
+            timed_against: Vec::new(),
         };
         // from inside the arrival circle there is nothing to plan (and no route to search)
         if scenario.goal.contains(scenario.start.position_m) {
@@ -734,7 +740,13 @@ impl<'a> ThroughOut<'a> {
         let l = &s.vehicle;
         let margin = TIMED_SPEED_MARGIN * (l.speed_max_mps - l.speed_min_mps);
         let band = (l.speed_min_mps + margin, l.speed_max_mps - margin);
-        let kept: Vec<_> = known.iter().map(|m| disc(m, -TIMED_KEPT_SLACK_M)).collect();
+        // the slack is for the flight's deviations from a way chosen with the room: a threat
+        // seen since the way was chosen (or last kept) must leave the room too
+        let slack = |m: &MovingState| {
+            let newly = self.timed_speed_mps.is_some() && !self.timed_against.contains(&m.id);
+            if newly { TIMED_ROOM_M } else { TIMED_ROOM_M - TIMED_KEPT_SLACK_M }
+        };
+        let kept: Vec<_> = known.iter().map(|m| disc(m, slack(m))).collect();
         // a horizon's first segment changes the speed over its nominal time
         let ramp_s = p.segment_time_s;
         let now = global::timed::Pace { start_mps: state.speed_mps(), ramp_s, speed_mps: speed };
@@ -746,6 +758,7 @@ impl<'a> ThroughOut<'a> {
             } else if let Some(v) = global::timed::clear_speed(&rest, band, now, &kept) {
                 // the way past is kept; only the speed along it follows the flight
                 self.timed_speed_mps = Some(v);
+                self.timed_against = known.iter().map(|m| m.id).collect();
                 return;
             }
         }
@@ -759,13 +772,8 @@ impl<'a> ThroughOut<'a> {
             ramp_s,
             region: s.search_region(p0),
         };
-        let wanted: Vec<_> = known.iter().map(|m| disc(m, 0.0)).collect();
-        // a way past that costs much more than the straight way is one the horizons, which
-        // dodge threat by threat as they come into sight, do better without: a timed route is
-        // blind to the threats not yet sensed, and one that new threats have blocked leaves
-        // only long ways round
-        let straight_m = p0.distance(s.goal.center_m) - (s.goal.radius_m - ARRIVAL_INSET_M);
-        let found = search.search(&wanted).filter(|t| t.length_m - straight_m <= TIMED_MAX_EXTRA_M);
+        let wanted: Vec<_> = known.iter().map(|m| disc(m, TIMED_ROOM_M)).collect();
+        let found = search.search(&wanted);
         let Some(timed) = found else {
             // a timed route that no longer keeps clear (or that the UAV is far off) gives way
             // to the static route from here
@@ -779,6 +787,7 @@ impl<'a> ThroughOut<'a> {
         self.progress_s = 0.0;
         self.delay.route_serial += 1;
         self.timed_speed_mps = Some(timed.speed_mps);
+        self.timed_against = known.iter().map(|m| m.id).collect();
     }
 
     fn route_problem(&self, from: Vec2) -> RouteProblem<'_> {
@@ -1478,13 +1487,9 @@ mod tests {
         assert!((d - 990f64.hypot(1_495.0)).abs() < 1e-6, "{d}");
     }
 
-    /// Issue 17: among threats that hold their velocity the way past is chosen once. A 5 km
-    /// threat crosses the UAV's way at x = 50 km northwards at 15 m/s from y = −20 km (only
-    /// an early slowdown lets it by). Once the threat has held its velocity for 10 s, a timed
-    /// route replaces the static one; the replans after it, along the plan, keep it.
-    #[test]
-    fn a_timed_route_past_a_steady_threat_is_chosen_once_and_kept() {
-        let text = r#"
+    /// A 5 km threat that crosses the UAV's way at x = 50 km northwards at 15 m/s from
+    /// y = −20 km: only an early slowdown lets it by.
+    const CROSSING_TOML: &str = r#"
 name = "crossing"
 [area]
 min_km = [-10.0, -50.0]
@@ -1508,26 +1513,50 @@ center_km = [50.0, -20.0]
 radius_km = 5.0
 velocity_mps = [0.0, 15.0]
 "#;
-        let s = crate::scenario::from_str(text, crate::scenario::Format::Toml).expect("a valid scene");
-        let threat_at = |t_s: f64| MovingState {
+
+    /// The crossing threat of [`CROSSING_TOML`] at `t_s`.
+    fn crossing_at(t_s: f64) -> MovingState {
+        MovingState {
             id: 0,
             position_m: Vec2::new(50_000.0, -20_000.0 + 15.0 * t_s),
             velocity_mps: Vec2::new(0.0, 15.0),
             radius_m: 5_000.0,
-        };
-        let mut pilot = ThroughOut::new(&s);
-        let mut state = VehicleState::new(Vec2::ZERO, 0.0, 125.0 / 3.6);
-        let mut plan = pilot.plan(state, 0.0, &[threat_at(0.0)], &[]);
-        assert!(pilot.timed_speed_mps.is_none(), "a threat just seen is not yet steady");
-        let mut t_s = 0.0;
+        }
+    }
+
+    /// Flies `pilot`'s plans from `plan` at `t_s` through replans `steps_s` apart, with the
+    /// threats `threats_at(t)` known; returns the time, the plan, and for each replan the
+    /// route's serial and timed speed.
+    fn fly_replans(
+        pilot: &mut ThroughOut<'_>,
+        mut plan: HorizonPlan,
+        mut t_s: f64,
+        steps_s: &[f64],
+        threats_at: impl Fn(f64) -> Vec<MovingState>,
+    ) -> (f64, HorizonPlan, Vec<(u32, Option<f64>)>) {
         let mut routes = Vec::new();
-        for step_s in [11.0, 30.0, 30.0, 30.0, 60.0, 60.0, 120.0] {
+        for step_s in steps_s {
             t_s += step_s;
             let sg = plan.segments.iter().find(|sg| t_s <= sg.t1_s()).expect("the plan reaches on");
-            state = VehicleState::at(sg.position_at(t_s), sg.velocity(sg.param_at(t_s)), state.altitude_m, 0.0);
-            plan = pilot.plan(state, t_s, &[threat_at(t_s)], &plan.segments);
+            let state = VehicleState::at(sg.position_at(t_s), sg.velocity(sg.param_at(t_s)), 0.0, 0.0);
+            plan = pilot.plan(state, t_s, &threats_at(t_s), &plan.segments);
             routes.push((pilot.delay.route_serial, pilot.timed_speed_mps));
         }
+        (t_s, plan, routes)
+    }
+
+    /// Issue 17: among threats that hold their velocity the way past is chosen once. Once the
+    /// crossing threat has held its velocity for 10 s, a timed route replaces the static one;
+    /// the replans after it, along the plan, keep it.
+    #[test]
+    fn a_timed_route_past_a_steady_threat_is_chosen_once_and_kept() {
+        let s = crate::scenario::from_str(CROSSING_TOML, crate::scenario::Format::Toml).expect("a valid scene");
+        let mut pilot = ThroughOut::new(&s);
+        let state = VehicleState::new(Vec2::ZERO, 0.0, 125.0 / 3.6);
+        let plan = pilot.plan(state, 0.0, &[crossing_at(0.0)], &[]);
+        assert!(pilot.timed_speed_mps.is_none(), "a threat just seen is not yet steady");
+        let steps = [11.0, 30.0, 30.0, 30.0, 60.0, 60.0, 120.0];
+        let (_, _, routes) = fly_replans(&mut pilot, plan, 0.0, &steps, |t| vec![crossing_at(t)]);
         let (first, speed) = routes[0];
         let speed = speed.expect("a timed route once the threat is steady");
         // only the slow end of the band lets the threat by
@@ -1536,6 +1565,36 @@ velocity_mps = [0.0, 15.0]
             assert_eq!(*serial, first, "replan {k} searched a new route");
             assert!(timed.is_some(), "replan {k} dropped the timed route");
         }
+    }
+
+    /// A threat first seen while a timed route is kept gets none of the slack the route keeps
+    /// for the flight's deviations: a still threat whose edge the route would pass 5.48 km
+    /// from its centre (inside the room, outside the slack) makes a new route once steady.
+    #[test]
+    fn a_threat_seen_after_the_timed_route_was_chosen_must_leave_it_the_room() {
+        let s = crate::scenario::from_str(CROSSING_TOML, crate::scenario::Format::Toml).expect("a valid scene");
+        let mut pilot = ThroughOut::new(&s);
+        let state = VehicleState::new(Vec2::ZERO, 0.0, 125.0 / 3.6);
+        let plan = pilot.plan(state, 0.0, &[crossing_at(0.0)], &[]);
+        let (t_s, plan, routes) = fly_replans(&mut pilot, plan, 0.0, &[11.0, 30.0], |t| vec![crossing_at(t)]);
+        let (chosen, speed) = routes[1];
+        assert!(speed.is_some(), "setup: a timed route along y = 0");
+        // the still threat beside the route where it crosses x = 70 km
+        let route = pilot.guidance.as_ref().expect("a route").route.points.clone();
+        let leg =
+            route.windows(2).find(|w| w[0].x <= 70_000.0 && 70_000.0 <= w[1].x).expect("the route passes x = 70 km");
+        let (a, b) = (leg[0], leg[1]);
+        let on_route = a + (b - a) * ((70_000.0 - a.x) / (b.x - a.x));
+        let normal = (b - a).perp().normalize();
+        let wanted_m = 5_000.0 + 500.0 + SAMPLING_ALLOWANCE_M;
+        let off_m = wanted_m + TIMED_ROOM_M - 150.0;
+        assert!(off_m > wanted_m + TIMED_ROOM_M - TIMED_KEPT_SLACK_M, "setup: within the slack");
+        let still =
+            MovingState { id: 1, position_m: on_route + off_m * normal, velocity_mps: Vec2::ZERO, radius_m: 5_000.0 };
+        let both = |t: f64| vec![crossing_at(t), still];
+        let (_, _, after) = fly_replans(&mut pilot, plan, t_s, &[5.0, 11.0], both);
+        assert_eq!(after[0].0, chosen, "a threat just seen is not yet steady");
+        assert_ne!(after[1].0, chosen, "the route past the new threat was kept");
     }
 
     #[test]

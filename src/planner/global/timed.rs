@@ -1,21 +1,25 @@
 //! A route past moving threats that hold their velocity: the shortest way to the arrival
-//! circle through at most one turning point, flown at one speed of the band, that keeps every
-//! threat's clearance as predicted.
+//! circle, flown at one speed of the band, that keeps every threat's clearance as predicted.
 //!
 //! The horizons see three segments ahead. Among threats that converge on the way they dodge
 //! one and meet the next, and pass each on whichever side is cheaper at that replan; the
 //! cost-to-go's look-ahead prices one chord at a time. A route that sees every known threat
-//! through its whole flight chooses the way past the group once. One turning point and one
-//! speed go a long way: over the 111 encounters among 200 random scenes of
-//! `examples/avoidance.rs` (seeds from 1), the best such path has a median extra length of
-//! 0.18 km against the straight line, where the horizons alone flew 0.28 km. Speed is half
-//! of it: at the cruise speed alone the same search gives 0.46 km, since letting a threat
-//! pass costs no distance.
+//! through its whole flight chooses the way past the group once. Speed is half of it:
+//! letting a threat pass costs no distance.
 //!
-//! The search is exhaustive over a grid of turning points and a set of speeds: each leg is
-//! checked in closed form (the closest approach of two points in uniform motion), and the
-//! candidates are tried cheapest first (a candidate's cost does not depend on its speed), so
-//! the first that keeps clear is the best and the rest are never checked.
+//! Two searches run at each of nine speeds, and the cheaper way wins:
+//! - through at most one turning point, exhaustive over a grid: each leg is checked in
+//!   closed form (the closest approach of two points in uniform motion), and the candidates
+//!   are tried cheapest first (a candidate's cost does not depend on its speed), so the
+//!   first that keeps clear is the best and the rest are never checked;
+//! - any polyline on a lattice, by an any-angle A* whose nodes are reached at the time their
+//!   path takes (`TimedSearch::lattice_path`): it passes threats met one after another on
+//!   different sides, which one turning point cannot.
+//!
+//! With every threat known from the start, over the 111 encounters among 200 random scenes
+//! of `examples/avoidance.rs` (seeds from 1), the best one-turn way has a median extra
+//! length of 0.20 km against the straight line (worst 3.07 km), the better of the two 0.17 km
+//! (worst 1.61 km).
 
 use crate::geometry::{Aabb, Vec2};
 use crate::scenario::{ARRIVAL_INSET_M, Goal};
@@ -48,7 +52,7 @@ pub struct Disc {
 /// A route flown at one speed from now.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimedRoute {
-    /// Vertices, m: the start, at most one turning point, the entry into the arrival circle.
+    /// Vertices, m: the start, the turning points, the entry into the arrival circle.
     pub points: Vec<Vec2>,
     /// Ground speed along it, m/s.
     pub speed_mps: f64,
@@ -116,9 +120,15 @@ impl Pace {
 /// Whether the polyline `points`, flown from now at `pace`, keeps every disc's clearance.
 #[must_use]
 pub fn keeps_clear(points: &[Vec2], pace: Pace, discs: &[Disc]) -> bool {
+    flown_clear(points, 0.0, pace, discs).is_some()
+}
+
+/// When the polyline `points`, flown from `t0_s` at `pace`, ends, if it keeps every disc's
+/// clearance on the way.
+fn flown_clear(points: &[Vec2], t0_s: f64, pace: Pace, discs: &[Disc]) -> Option<f64> {
     let ramp_mps = 0.5 * (pace.start_mps + pace.speed_mps);
     if pace.speed_mps <= 0.0 || ramp_mps <= 0.0 {
-        return false;
+        return None;
     }
     let mut t_s = 0.0;
     for w in points.windows(2) {
@@ -128,21 +138,21 @@ pub fn keeps_clear(points: &[Vec2], pace: Pace, discs: &[Disc]) -> bool {
         }
         let dir = (w[1] - w[0]) / len;
         // the part of the leg within the ramp, then the rest
-        let in_ramp_m = ((pace.ramp_s - t_s).max(0.0) * ramp_mps).min(len);
+        let in_ramp_m = ((pace.ramp_s - t0_s - t_s).max(0.0) * ramp_mps).min(len);
         let mut a = w[0];
         for (piece_m, v) in [(in_ramp_m, ramp_mps), (len - in_ramp_m, pace.speed_mps)] {
             if piece_m <= 0.0 {
                 continue;
             }
             let dur_s = piece_m / v;
-            if !discs.iter().all(|d| leg_clear(a, dir * v, t_s, dur_s, d)) {
-                return false;
+            if !discs.iter().all(|d| leg_clear(a, dir * v, t0_s + t_s, dur_s, d)) {
+                return None;
             }
             a += dir * piece_m;
             t_s += dur_s;
         }
     }
-    true
+    Some(t0_s + t_s)
 }
 
 /// The speed nearest to `pace.speed_mps` (the route's speed so far), of nine evenly spaced
@@ -202,7 +212,8 @@ impl TimedSearch {
         }
     }
 
-    /// The least-cost route that keeps every disc's clearance, if any does.
+    /// The least-cost route that keeps every disc's clearance, if either search finds one (see the
+    /// module docs).
     #[must_use]
     pub fn search(&self, discs: &[Disc]) -> Option<TimedRoute> {
         let (lo, hi) = self.speed_mps;
@@ -226,11 +237,161 @@ impl TimedSearch {
                 .collect();
             self.offer_best(fine, &near, discs, &mut best);
         }
-        best.map(|(c, speed_mps)| {
+        let mut found = best.map(|(c, speed_mps)| {
             let points = c.points(self.start_m);
             let length_m = points.windows(2).map(|s| s[0].distance(s[1])).sum();
-            TimedRoute { points, speed_mps, length_m }
-        })
+            (c.cost_m, TimedRoute { points, speed_mps, length_m })
+        });
+        // a way past threats one after another, at each speed, where it beats the above
+        for &v in &speeds {
+            let bound = found.as_ref().map_or(f64::INFINITY, |f| f.0);
+            let pace = Pace { start_mps: self.start_mps, ramp_s: self.ramp_s, speed_mps: v };
+            if let Some((points, length_m)) = self.lattice_path(pace, discs, bound) {
+                let turn = turn_cost_m(self.heading, (points[1] - points[0]).normalize_or_zero(), self.turn_radius_m);
+                if length_m + turn < bound {
+                    found = Some((length_m + turn, TimedRoute { points, speed_mps: v, length_m }));
+                }
+            }
+        }
+        found.map(|f| f.1)
+    }
+}
+
+/// Spacing of the lattice of the any-angle search ([`TimedSearch::lattice_path`]), m.
+const LATTICE_STEP_M: f64 = 1_000.0;
+/// Most lattice nodes the any-angle search settles at one speed.
+const LATTICE_MAX_SETTLED: usize = 20_000;
+
+/// A lattice node in the any-angle search's queue, least `f_m` first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Open {
+    f_m: f64,
+    node: usize,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.f_m.total_cmp(&self.f_m).then_with(|| other.node.cmp(&self.node))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl TimedSearch {
+    /// The shortest polyline to the arrival circle flown at `pace` that keeps every disc's
+    /// clearance, shorter than `bound_m`, by an any-angle A* (Theta*) over a lattice of
+    /// [`LATTICE_STEP_M`]: a node is reached at the time its path so far takes at the pace,
+    /// and a leg is checked in closed form from then. Where a route has to pass threats one
+    /// after another a single turning point cannot, and the way it finds instead can be
+    /// kilometres longer. Returns the vertices (start first, entry last) and the length.
+    ///
+    /// A node keeps the earliest of its paths that is shortest, not every arrival time,
+    /// so a way that only a later arrival keeps clear can be missed: the search is a
+    /// heuristic, and its answer is checked like any other candidate.
+    fn lattice_path(&self, pace: Pace, discs: &[Disc], bound_m: f64) -> Option<(Vec<Vec2>, f64)> {
+        let ramp_mps = 0.5 * (pace.start_mps + pace.speed_mps);
+        let ramp_m = pace.ramp_s * ramp_mps;
+        let time_at = |g: f64| if g <= ramp_m { g / ramp_mps } else { pace.ramp_s + (g - ramp_m) / pace.speed_mps };
+        let clear = |a: Vec2, b: Vec2, g: f64| flown_clear(&[a, b], time_at(g), pace, discs).is_some();
+        let (c, r) = (self.goal.center_m, self.goal.radius_m - ARRIVAL_INSET_M);
+        let size = self.region.size();
+        let (nx, ny) = ((size.x / LATTICE_STEP_M).ceil() as usize + 1, (size.y / LATTICE_STEP_M).ceil() as usize + 1);
+        let lattice = nx * ny;
+        let (start, goal) = (lattice, lattice + 1);
+        let at = |n: usize| {
+            if n == start {
+                self.start_m
+            } else {
+                self.region.min + LATTICE_STEP_M * Vec2::new((n % nx) as f64, (n / nx) as f64)
+            }
+        };
+        let to_circle = |p: Vec2| (p.distance(c) - r).max(0.0);
+        let mut g = vec![f64::INFINITY; lattice + 2];
+        let mut parent = vec![usize::MAX; lattice + 2];
+        let mut settled = vec![false; lattice + 2];
+        let mut heap = std::collections::BinaryHeap::new();
+        g[start] = 0.0;
+        heap.push(Open { f_m: to_circle(self.start_m), node: start });
+        let mut count = 0;
+        while let Some(Open { f_m, node }) = heap.pop() {
+            if f_m >= bound_m || count >= LATTICE_MAX_SETTLED {
+                return None;
+            }
+            if settled[node] {
+                continue;
+            }
+            settled[node] = true;
+            count += 1;
+            if node == goal {
+                let mut points = vec![self.entry(at(parent[goal]))?.0];
+                let mut n = parent[goal];
+                while n != usize::MAX {
+                    points.push(at(n));
+                    n = parent[n];
+                }
+                points.reverse();
+                return Some((points, g[goal]));
+            }
+            let p = at(node);
+            // straight on to the arrival circle, from here or from the parent (Theta*)
+            if let Some((entry, to_entry_m)) = self.entry(p) {
+                let cand = g[node] + to_entry_m;
+                if cand < g[goal] && clear(p, entry, g[node]) {
+                    g[goal] = cand;
+                    parent[goal] = node;
+                    heap.push(Open { f_m: cand, node: goal });
+                }
+            }
+            let neighbours: Vec<usize> = if node == start {
+                // the lattice nodes within one and a half steps of the start
+                let q = (p - self.region.min) / LATTICE_STEP_M;
+                let (i0, j0) = (q.x.floor() as i64, q.y.floor() as i64);
+                (-1..=2)
+                    .flat_map(|dj| (-1..=2).map(move |di| (i0 + di, j0 + dj)))
+                    .filter(|&(i, j)| i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny)
+                    .map(|(i, j)| i as usize + j as usize * nx)
+                    .collect()
+            } else {
+                let (i, j) = ((node % nx) as i64, (node / nx) as i64);
+                [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)]
+                    .iter()
+                    .map(|(di, dj)| (i + di, j + dj))
+                    .filter(|&(i, j)| i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny)
+                    .map(|(i, j)| i as usize + j as usize * nx)
+                    .collect()
+            };
+            let up = parent[node];
+            for m in neighbours {
+                if settled[m] {
+                    continue;
+                }
+                let q = at(m);
+                if to_circle(q) <= 0.0 {
+                    continue;
+                }
+                let via_parent = (up != usize::MAX).then(|| (up, g[up] + at(up).distance(q)));
+                let (from, cand) = match via_parent {
+                    Some((u, cand)) if cand < g[m] && clear(at(u), q, g[u]) => (u, cand),
+                    _ => {
+                        let cand = g[node] + p.distance(q);
+                        if cand >= g[m] || !clear(p, q, g[node]) {
+                            continue;
+                        }
+                        (node, cand)
+                    }
+                };
+                g[m] = cand;
+                parent[m] = from;
+                heap.push(Open { f_m: cand + to_circle(q), node: m });
+            }
+        }
+        None
     }
 }
 
@@ -324,6 +485,62 @@ mod tests {
         // circle, 3.53 km off the line at its nearest
         let straight = 60_000.0 - 3_000.0 + ARRIVAL_INSET_M;
         assert!(r.length_m - straight < 1_200.0, "extra {:.0} m", r.length_m - straight);
+    }
+
+    #[test]
+    fn threats_on_either_side_one_after_the_other_are_woven_between() {
+        // still threats 3 km north of the line at x = 20 km and 3 km south of it at x = 40 km:
+        // one turning point passes both on one side, round the far edge of one of them
+        // (some 8.5 km off the line); a way south of the first and north of the second is
+        // kilometres shorter
+        let discs = [(20_000.0, 3_000.0), (40_000.0, -3_000.0)].map(|(x, y)| Disc {
+            center_m: Vec2::new(x, y),
+            velocity_mps: Vec2::ZERO,
+            clearance_m: 5_530.0,
+        });
+        let r = search_east().search(&discs).expect("a route");
+        for d in &discs {
+            assert!(least_distance_m(&r, d) >= d.clearance_m - 1.0, "{:?}", r.points);
+        }
+        let y_at = |x: f64| {
+            let w = r.points.windows(2).find(|w| w[0].x <= x && x <= w[1].x).expect("the route passes x");
+            w[0].y + (w[1].y - w[0].y) * (x - w[0].x) / (w[1].x - w[0].x)
+        };
+        assert!(y_at(20_000.0) < 0.0 && y_at(40_000.0) > 0.0, "not woven: {:?}", r.points);
+        // a way past both on one side crosses x = 20 km at least 8.53 km north (or x = 40 km
+        // as far south), so it is no shorter than the two straight legs through that point
+        let straight = 60_000.0 - 3_000.0 + ARRIVAL_INSET_M;
+        let entry = Vec2::new(straight, 0.0);
+        let via = |w: Vec2| Vec2::ZERO.distance(w) + w.distance(entry);
+        let one_side_m = via(Vec2::new(20_000.0, 8_530.0)).min(via(Vec2::new(40_000.0, -8_530.0)));
+        assert!(r.length_m < one_side_m - 1_000.0, "{:.0} m against {one_side_m:.0}", r.length_m);
+        assert!(r.length_m - straight < 2_500.0, "extra {:.0} m", r.length_m - straight);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(40))]
+        /// Whatever the search returns keeps every clearance when flown at its speed and
+        /// sampled every 10 m, starts at the start and ends in the arrival circle.
+        #[test]
+        fn every_route_found_keeps_every_clearance(
+            threats in proptest::collection::vec(
+                (8_000.0..55_000.0f64, -25_000.0..25_000.0f64, -12.0..12.0f64, -12.0..12.0f64), 1..7)
+        ) {
+            let discs: Vec<Disc> = threats
+                .iter()
+                .map(|&(x, y, vx, vy)| Disc { center_m: Vec2::new(x, y), velocity_mps: Vec2::new(vx, vy), clearance_m: 5_530.0 })
+                .collect();
+            let search = search_east();
+            if let Some(r) = search.search(&discs) {
+                for d in &discs {
+                    proptest::prop_assert!(least_distance_m(&r, d) >= d.clearance_m - 1.0, "{:?} {:?}", r.points, d);
+                }
+                proptest::prop_assert_eq!(r.points[0], search.start_m);
+                let end = *r.points.last().expect("points");
+                proptest::prop_assert!(end.distance(search.goal.center_m) <= search.goal.radius_m);
+                proptest::prop_assert!(r.speed_mps >= search.speed_mps.0 && r.speed_mps <= search.speed_mps.1);
+            }
+        }
     }
 
     #[test]
