@@ -261,6 +261,10 @@ impl TimedSearch {
 const LATTICE_STEP_M: f64 = 1_000.0;
 /// Most lattice nodes the any-angle search settles at one speed.
 const LATTICE_MAX_SETTLED: usize = 20_000;
+/// Most lattice nodes settled times threats checked at one speed: each settled node checks
+/// up to sixteen legs against every threat, so the search's time is bounded whatever the
+/// number of threats in sensing range (20 000 nodes with up to five threats).
+const LATTICE_MAX_WORK: usize = 100_000;
 
 /// A lattice node in the any-angle search's queue, least `f_m` first.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -319,8 +323,9 @@ impl TimedSearch {
         g[start] = 0.0;
         heap.push(Open { f_m: to_circle(self.start_m), node: start });
         let mut count = 0;
+        let max_settled = LATTICE_MAX_SETTLED.min(LATTICE_MAX_WORK / discs.len().max(1));
         while let Some(Open { f_m, node }) = heap.pop() {
-            if f_m >= bound_m || count >= LATTICE_MAX_SETTLED {
+            if f_m >= bound_m || count >= max_settled {
                 return None;
             }
             if settled[node] {
