@@ -771,6 +771,7 @@ impl<'a> ThroughOut<'a> {
             start_mps: state.speed_mps(),
             ramp_s,
             region: s.search_region(p0),
+            fence: s.fence.as_ref(),
         };
         let wanted: Vec<_> = known.iter().map(|m| disc(m, TIMED_ROOM_M)).collect();
         let found = search.search(&wanted);

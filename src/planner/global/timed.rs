@@ -22,7 +22,7 @@
 //! (worst 1.61 km).
 
 use crate::geometry::{Aabb, Vec2};
-use crate::scenario::{ARRIVAL_INSET_M, Goal};
+use crate::scenario::{ARRIVAL_INSET_M, Fence, Goal};
 
 /// Spacing of the first grid of turning points, m.
 const COARSE_STEP_M: f64 = 1_000.0;
@@ -60,9 +60,13 @@ pub struct TimedRoute {
     pub length_m: f64,
 }
 
+/// How far inside a fence the route's turning points keep, m: the horizons round a corner
+/// on its inside, but a turn onto a leg along an edge can swing past it.
+const FENCE_ROOM_M: f64 = 500.0;
+
 /// What the search may choose from.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TimedSearch {
+pub struct TimedSearch<'a> {
     /// Where the route starts (now), m.
     pub start_m: Vec2,
     /// The present heading, a unit vector: turning away from it costs the extra length of a
@@ -82,6 +86,10 @@ pub struct TimedSearch {
     /// turning points of a way round a group sensed one threat at a time led into the pocket
     /// between them (a test scene flew 44 km extra instead of 5.7).
     pub region: Aabb,
+    /// The fence the route must keep inside (convex, so a leg between two points inside it
+    /// is inside it): turning points keep [`FENCE_ROOM_M`] from its edges, and the entry into
+    /// the arrival circle lies inside it.
+    pub fence: Option<&'a Fence>,
 }
 
 /// Whether a point leaving `a` at time `t0_s` with velocity `u` keeps `d`'s clearance for
@@ -175,18 +183,27 @@ fn turn_cost_m(heading: Vec2, dir: Vec2, radius_m: f64) -> f64 {
     radius_m * (theta - theta.sin())
 }
 
-impl TimedSearch {
+impl TimedSearch<'_> {
     /// The entry into the arrival circle from `w` (aimed a little inside it), and the way
     /// there; `None` from inside the circle.
     fn entry(&self, w: Vec2) -> Option<(Vec2, f64)> {
         let (c, r) = (self.goal.center_m, self.goal.radius_m - ARRIVAL_INSET_M);
         let d = w.distance(c);
-        (d > r).then(|| (c + (w - c) * (r / d), d - r))
+        let entry = c + (w - c) * (r / d);
+        (d > r && self.fence.is_none_or(|f| f.contains(entry))).then_some((entry, d - r))
+    }
+
+    /// Whether `w` may be a turning point: inside the fence by [`FENCE_ROOM_M`], if any.
+    fn may_turn_at(&self, w: Vec2) -> bool {
+        self.fence.is_none_or(|f| f.halfplanes().iter().all(|&(n, c)| n.dot(w) <= c - FENCE_ROOM_M))
     }
 
     /// Cost (length plus the first turn) of the route through `w` (straight to the arrival
     /// circle without one), and its entry into the circle; `None` from inside the circle.
     fn candidate(&self, w: Option<Vec2>) -> Option<Candidate> {
+        if w.is_some_and(|w| !self.may_turn_at(w)) {
+            return None;
+        }
         let p0 = self.start_m;
         let (entry, to_entry_m) = self.entry(w.unwrap_or(p0))?;
         let first = w.unwrap_or(entry);
@@ -287,7 +304,7 @@ impl PartialOrd for Open {
     }
 }
 
-impl TimedSearch {
+impl TimedSearch<'_> {
     /// The shortest polyline to the arrival circle flown at `pace` that keeps every disc's
     /// clearance, shorter than `bound_m`, by an any-angle A* (Theta*) over a lattice of
     /// [`LATTICE_STEP_M`]: a node is reached at the time its path so far takes at the pace,
@@ -377,7 +394,7 @@ impl TimedSearch {
                     continue;
                 }
                 let q = at(m);
-                if to_circle(q) <= 0.0 {
+                if to_circle(q) <= 0.0 || !self.may_turn_at(q) {
                     continue;
                 }
                 let via_parent = (up != usize::MAX).then(|| (up, g[up] + at(up).distance(q)));
@@ -425,7 +442,7 @@ impl Candidate {
 mod tests {
     use super::*;
 
-    fn search_east() -> TimedSearch {
+    fn search_east() -> TimedSearch<'static> {
         TimedSearch {
             start_m: Vec2::ZERO,
             heading: Vec2::X,
@@ -435,6 +452,7 @@ mod tests {
             start_mps: 34.7,
             ramp_s: 0.0,
             region: Aabb::from_corners(Vec2::new(-5_000.0, -30_000.0), Vec2::new(65_000.0, 30_000.0)),
+            fence: None,
         }
     }
 
@@ -546,6 +564,19 @@ mod tests {
                 proptest::prop_assert!(r.speed_mps >= search.speed_mps.0 && r.speed_mps <= search.speed_mps.1);
             }
         }
+    }
+
+    #[test]
+    fn a_fence_keeps_the_way_round_inside_it() {
+        // the still threat 2 km north of the line, with the fence's south edge 3 km south of
+        // it: the shorter side is shut, so the way goes north, every vertex inside the fence
+        let d = Disc { center_m: Vec2::new(30_000.0, 2_000.0), velocity_mps: Vec2::ZERO, clearance_m: 5_530.0 };
+        let fence = Fence::rectangle(Vec2::new(-5_000.0, -3_000.0), Vec2::new(65_000.0, 30_000.0));
+        let search = TimedSearch { fence: Some(&fence), ..search_east() };
+        let r = search.search(&[d]).expect("a route");
+        assert!(r.points[1..].iter().all(|p| fence.contains(*p)), "{:?}", r.points);
+        assert!(r.points.iter().any(|p| p.y > 2_000.0), "not round the north: {:?}", r.points);
+        assert!(least_distance_m(&r, &d) >= d.clearance_m - 1.0);
     }
 
     #[test]
