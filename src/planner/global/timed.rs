@@ -87,7 +87,7 @@ pub struct TimedSearch<'a> {
     /// between them (a test scene flew 44 km extra instead of 5.7).
     pub region: Aabb,
     /// The fence the route must keep inside (convex, so a leg between two points inside it
-    /// is inside it): turning points keep [`FENCE_ROOM_M`] from its edges, and the entry into
+    /// is inside it): turning points keep 500 m from its edges, and the entry into
     /// the arrival circle lies inside it.
     pub fence: Option<&'a Fence>,
 }
