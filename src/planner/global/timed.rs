@@ -24,10 +24,15 @@
 use crate::geometry::{Aabb, Vec2};
 use crate::scenario::{ARRIVAL_INSET_M, Fence, Goal};
 
-/// Spacing of the first grid of turning points, m.
+/// Spacing of the first grid of turning points and of the polyline search's lattice, m, in
+/// a search region of up to [`MAX_STEPS_PER_SIDE`] kilometres a side.
 const COARSE_STEP_M: f64 = 1_000.0;
-/// Spacing of the grid around the best coarse point, m, and its half-width in steps.
-const FINE_STEP_M: f64 = 100.0;
+/// Most grid steps along a side of the search region: a wider region gets a coarser grid, so
+/// that a search over a continent costs what one over 150 km does.
+const MAX_STEPS_PER_SIDE: f64 = 150.0;
+/// Spacing of the grid around the best coarse point, as a share of the coarse spacing, and
+/// its half-width in steps.
+const FINE_SHARE: f64 = 0.1;
 const FINE_HALF_STEPS: i32 = 10;
 /// Speeds tried, as shares of the way from the least to the largest speed of the band.
 const SPEED_SHARES: [f64; 9] = [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0];
@@ -193,6 +198,11 @@ impl TimedSearch<'_> {
         (d > r && self.fence.is_none_or(|f| f.contains(entry))).then_some((entry, d - r))
     }
 
+    /// Spacing of the coarse grid and of the lattice, m.
+    fn grid_step_m(&self) -> f64 {
+        COARSE_STEP_M.max(self.region.size().max_element() / MAX_STEPS_PER_SIDE)
+    }
+
     /// Whether `w` may be a turning point: inside the fence by [`FENCE_ROOM_M`], if any.
     fn may_turn_at(&self, w: Vec2) -> bool {
         self.fence.is_none_or(|f| f.halfplanes().iter().all(|&(n, c)| n.dot(w) <= c - FENCE_ROOM_M))
@@ -238,10 +248,11 @@ impl TimedSearch<'_> {
         let mut best: Option<Best> = None;
         self.offer_best(self.candidate(None).into_iter().collect(), &speeds, discs, &mut best);
         let size = self.region.size();
-        let (nx, ny) = ((size.x / COARSE_STEP_M).ceil() as i32, (size.y / COARSE_STEP_M).ceil() as i32);
+        let grid_m = self.grid_step_m();
+        let (nx, ny) = ((size.x / grid_m).ceil() as i32, (size.y / grid_m).ceil() as i32);
         let coarse = (0..=ny)
             .flat_map(|j| (0..=nx).map(move |i| Vec2::new(f64::from(i), f64::from(j))))
-            .filter_map(|ij| self.candidate(Some(self.region.min + COARSE_STEP_M * ij)))
+            .filter_map(|ij| self.candidate(Some(self.region.min + grid_m * ij)))
             .collect();
         self.offer_best(coarse, &speeds, discs, &mut best);
         // around the best turning point, finer, at its speed and the two beside it
@@ -250,7 +261,7 @@ impl TimedSearch<'_> {
             let near: Vec<f64> = [-step, 0.0, step].iter().map(|dv| (v + dv).clamp(lo, hi)).collect();
             let fine = (-FINE_HALF_STEPS..=FINE_HALF_STEPS)
                 .flat_map(|j| (-FINE_HALF_STEPS..=FINE_HALF_STEPS).map(move |i| Vec2::new(f64::from(i), f64::from(j))))
-                .filter_map(|ij| self.candidate(Some(w + FINE_STEP_M * ij)))
+                .filter_map(|ij| self.candidate(Some(w + FINE_SHARE * grid_m * ij)))
                 .collect();
             self.offer_best(fine, &near, discs, &mut best);
         }
@@ -274,8 +285,6 @@ impl TimedSearch<'_> {
     }
 }
 
-/// Spacing of the lattice of the any-angle search ([`TimedSearch::lattice_path`]), m.
-const LATTICE_STEP_M: f64 = 1_000.0;
 /// Most lattice nodes the any-angle search settles at one speed.
 const LATTICE_MAX_SETTLED: usize = 20_000;
 /// Most lattice nodes settled times threats checked at one speed: each settled node checks
@@ -307,7 +316,7 @@ impl PartialOrd for Open {
 impl TimedSearch<'_> {
     /// The shortest polyline to the arrival circle flown at `pace` that keeps every disc's
     /// clearance, shorter than `bound_m`, by an any-angle A* (Theta*) over a lattice of
-    /// [`LATTICE_STEP_M`]: a node is reached at the time its path so far takes at the pace,
+    /// [`TimedSearch::grid_step_m`]: a node is reached at the time its path so far takes at the pace,
     /// and a leg is checked in closed form from then. Where a route has to pass threats one
     /// after another a single turning point cannot, and the way it finds instead can be
     /// kilometres longer. Returns the vertices (start first, entry last) and the length.
@@ -322,15 +331,12 @@ impl TimedSearch<'_> {
         let clear = |a: Vec2, b: Vec2, g: f64| flown_clear(&[a, b], time_at(g), pace, discs).is_some();
         let (c, r) = (self.goal.center_m, self.goal.radius_m - ARRIVAL_INSET_M);
         let size = self.region.size();
-        let (nx, ny) = ((size.x / LATTICE_STEP_M).ceil() as usize + 1, (size.y / LATTICE_STEP_M).ceil() as usize + 1);
+        let step = self.grid_step_m();
+        let (nx, ny) = ((size.x / step).ceil() as usize + 1, (size.y / step).ceil() as usize + 1);
         let lattice = nx * ny;
         let (start, goal) = (lattice, lattice + 1);
         let at = |n: usize| {
-            if n == start {
-                self.start_m
-            } else {
-                self.region.min + LATTICE_STEP_M * Vec2::new((n % nx) as f64, (n / nx) as f64)
-            }
+            if n == start { self.start_m } else { self.region.min + step * Vec2::new((n % nx) as f64, (n / nx) as f64) }
         };
         let to_circle = |p: Vec2| (p.distance(c) - r).max(0.0);
         let mut g = vec![f64::INFINITY; lattice + 2];
@@ -372,7 +378,7 @@ impl TimedSearch<'_> {
             }
             let neighbours: Vec<usize> = if node == start {
                 // the lattice nodes within one and a half steps of the start
-                let q = (p - self.region.min) / LATTICE_STEP_M;
+                let q = (p - self.region.min) / step;
                 let (i0, j0) = (q.x.floor() as i64, q.y.floor() as i64);
                 (-1..=2)
                     .flat_map(|dj| (-1..=2).map(move |di| (i0 + di, j0 + dj)))
