@@ -27,10 +27,11 @@ pub fn grid_spacing_m(region: &Aabb) -> f64 {
     (region.size().max_element() / GRID_NODES as f64).max(1.0)
 }
 
+/// A node in a search's queue, least `cost` first (ties to the lower node).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Entry {
-    cost: f64,
-    node: usize,
+pub(super) struct Entry {
+    pub(super) cost: f64,
+    pub(super) node: usize,
 }
 
 impl Eq for Entry {}

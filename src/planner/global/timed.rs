@@ -21,6 +21,7 @@
 //! length of 0.20 km against the straight line (worst 3.07 km), the better of the two 0.17 km
 //! (worst 1.61 km).
 
+use super::graph::Entry;
 use crate::geometry::{Aabb, Vec2};
 use crate::scenario::{ARRIVAL_INSET_M, Fence, Goal};
 
@@ -292,27 +293,6 @@ const LATTICE_MAX_SETTLED: usize = 20_000;
 /// number of threats in sensing range (20 000 nodes with up to five threats).
 const LATTICE_MAX_WORK: usize = 100_000;
 
-/// A lattice node in the any-angle search's queue, least `f_m` first.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Open {
-    f_m: f64,
-    node: usize,
-}
-
-impl Eq for Open {}
-
-impl Ord for Open {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        other.f_m.total_cmp(&self.f_m).then_with(|| other.node.cmp(&self.node))
-    }
-}
-
-impl PartialOrd for Open {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
 impl TimedSearch<'_> {
     /// The shortest polyline to the arrival circle flown at `pace` that keeps every disc's
     /// clearance, shorter than `bound_m`, by an any-angle A* (Theta*) over a lattice of
@@ -344,10 +324,10 @@ impl TimedSearch<'_> {
         let mut settled = vec![false; lattice + 2];
         let mut heap = std::collections::BinaryHeap::new();
         g[start] = 0.0;
-        heap.push(Open { f_m: to_circle(self.start_m), node: start });
+        heap.push(Entry { cost: to_circle(self.start_m), node: start });
         let mut count = 0;
         let max_settled = LATTICE_MAX_SETTLED.min(LATTICE_MAX_WORK / discs.len().max(1));
-        while let Some(Open { f_m, node }) = heap.pop() {
+        while let Some(Entry { cost: f_m, node }) = heap.pop() {
             if f_m >= bound_m || count >= max_settled {
                 return None;
             }
@@ -373,11 +353,11 @@ impl TimedSearch<'_> {
                 if cand < g[goal] && clear(p, entry, g[node]) {
                     g[goal] = cand;
                     parent[goal] = node;
-                    heap.push(Open { f_m: cand, node: goal });
+                    heap.push(Entry { cost: cand, node: goal });
                 }
             }
             let neighbours: Vec<usize> = if node == start {
-                // the lattice nodes within one and a half steps of the start
+                // the 4 × 4 lattice nodes around the start's cell
                 let q = (p - self.region.min) / step;
                 let (i0, j0) = (q.x.floor() as i64, q.y.floor() as i64);
                 (-1..=2)
@@ -416,7 +396,7 @@ impl TimedSearch<'_> {
                 };
                 g[m] = cand;
                 parent[m] = from;
-                heap.push(Open { f_m: cand + to_circle(q), node: m });
+                heap.push(Entry { cost: cand + to_circle(q), node: m });
             }
         }
         None
