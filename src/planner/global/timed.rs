@@ -17,7 +17,7 @@
 //!   different sides, which one turning point cannot.
 //!
 //! With every threat known from the start, over the 111 encounters among 200 random scenes
-//! of `examples/avoidance.rs` (seeds from 1), the best one-turn way has a median extra
+//! of `examples/avoidance` (seeds from 1), the best one-turn way has a median extra
 //! length of 0.20 km against the straight line (worst 3.07 km), the better of the two 0.17 km
 //! (worst 1.61 km).
 
