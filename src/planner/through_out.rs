@@ -703,9 +703,10 @@ impl<'a> ThroughOut<'a> {
 
     /// Among moving threats that all hold their velocity, in a flat scene without static
     /// threats: where the rest of the route, flown from here at its speed, would come
-    /// within a threat's clearance as predicted, a timed route past all of them
-    /// ([`global::timed`]) replaces it, and the horizons cruise at its speed. A route that
-    /// stays clear is kept, so the way past a group is chosen once.
+    /// within a threat's clearance plus [`TIMED_ROOM_M`] as predicted (less
+    /// [`TIMED_KEPT_SLACK_M`] for the threats it was already found clear of), a timed route
+    /// past all of them ([`global::timed`]) replaces it, and the horizons cruise at its
+    /// speed. A route that stays clear is kept, so the way past a group is chosen once.
     fn time_route(&mut self, state: &VehicleState, t_s: f64, known: &[MovingState], retime: bool) {
         let s = self.scenario;
         let p = &s.planner;
