@@ -98,9 +98,10 @@ const KEPT_TOLERANCE_M: f64 = 1.0;
 /// window reaches a few segments ahead, so the old route draws the UAV back to itself there,
 /// where flying on to the arrival circle from where a dodge left it is shorter.
 const OFF_ROUTE_DODGING_M: f64 = 2_000.0;
-/// How much nearer than the clearance the rest of a route may come to a moving threat as
-/// predicted before a timed route replaces it, m: the flight deviates from a route by some
-/// hundreds of metres, and a route replaced at every such deviation would swap sides.
+/// How much nearer than the clearance plus [`TIMED_ROOM_M`] the rest of a route may come to a
+/// moving threat as predicted, one it was already found clear of, before a timed route
+/// replaces it, m: the flight deviates from a route by some hundreds of metres, and a route
+/// replaced at every such deviation would swap sides.
 const TIMED_KEPT_SLACK_M: f64 = 300.0;
 /// Clearance beyond the horizons' own that a timed route leaves each moving threat as
 /// predicted, m: room for the horizons to fly its corners and speed changes without pressing
