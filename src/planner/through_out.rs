@@ -388,12 +388,19 @@ pub struct ThroughOut<'a> {
     flying: Vec<TimedBezier>,
     /// The tangents of the flight's last [`turn::LOOP_WINDOW_S`] ([`turn::tangents`]).
     turns: Vec<(f64, Vec2)>,
-    /// The speed of the present route where it is a timed route past moving threats
-    /// ([`global::timed`]), which the horizons then cruise at, m/s.
-    timed_speed_mps: Option<f64>,
-    /// The moving threats the timed route has been found to leave [`TIMED_ROOM_M`] beyond
-    /// their clearance (when it was chosen, or when it was last kept), by id.
-    timed_against: Vec<usize>,
+    /// The present route's speed and threats where it is a timed route past moving threats
+    /// ([`global::timed`]).
+    timed: Option<Timed>,
+}
+
+/// A timed route in force.
+#[derive(Debug, Clone, PartialEq)]
+struct Timed {
+    /// Its speed, which the horizons cruise at, m/s.
+    speed_mps: f64,
+    /// The moving threats it has been found to leave [`TIMED_ROOM_M`] beyond their clearance
+    /// (when it was chosen, or when it was last kept), by id.
+    against: Vec<usize>,
 }
 
 /// How late the flight is against flying its global route at the cruise speed: the time
@@ -506,8 +513,7 @@ impl<'a> ThroughOut<'a> {
             delay: Delay::default(),
             flying: Vec::new(),
             turns: Vec::new(),
-            timed_speed_mps: None,
-            timed_against: Vec::new(),
+            timed: None,
         };
         // from inside the arrival circle there is nothing to plan (and no route to search)
         if scenario.goal.contains(scenario.start.position_m) {
@@ -690,7 +696,7 @@ impl<'a> ThroughOut<'a> {
             let s_now = g.route.project(p0, (self.progress_s - len).max(0.0));
             let off = g.route.point_at(s_now).distance(p0);
             let far_m = if dodging { OFF_ROUTE_DODGING_M } else { (2.0 * len).max(3_000.0) };
-            if off > far_m && dodging && self.timed_speed_mps.is_some() {
+            if off > far_m && dodging && self.timed.is_some() {
                 return true;
             }
             if off > far_m {
@@ -738,14 +744,14 @@ impl<'a> ThroughOut<'a> {
                 rest.push(w[1]);
             }
         }
-        let speed = self.timed_speed_mps.unwrap_or(p.cruise_speed_mps);
+        let speed = self.timed_speed_mps().unwrap_or(p.cruise_speed_mps);
         let l = &s.vehicle;
         let margin = TIMED_SPEED_MARGIN * (l.speed_max_mps - l.speed_min_mps);
         let band = (l.speed_min_mps + margin, l.speed_max_mps - margin);
         // the slack is for the flight's deviations from a way chosen with the room: a threat
         // seen since the way was chosen (or last kept) must leave the room too
         let slack = |m: &MovingState| {
-            let newly = self.timed_speed_mps.is_some() && !self.timed_against.contains(&m.id);
+            let newly = self.timed.as_ref().is_some_and(|t| !t.against.contains(&m.id));
             if newly { TIMED_ROOM_M } else { TIMED_ROOM_M - TIMED_KEPT_SLACK_M }
         };
         let kept: Vec<_> = known.iter().map(|m| disc(m, slack(m))).collect();
@@ -753,14 +759,13 @@ impl<'a> ThroughOut<'a> {
         let ramp_s = p.segment_time_s;
         let now = global::timed::Pace { start_mps: state.speed_mps(), ramp_s, speed_mps: speed };
         if !retime {
-            if self.timed_speed_mps.is_none() {
+            if self.timed.is_none() {
                 if global::timed::keeps_clear(&rest, now, &kept) {
                     return;
                 }
             } else if let Some(v) = global::timed::clear_speed(&rest, band, now, &kept) {
                 // the way past is kept; only the speed along it follows the flight
-                self.timed_speed_mps = Some(v);
-                self.timed_against = known.iter().map(|m| m.id).collect();
+                self.timed = Some(Timed { speed_mps: v, against: known.iter().map(|m| m.id).collect() });
                 return;
             }
         }
@@ -780,7 +785,7 @@ impl<'a> ThroughOut<'a> {
         let Some(timed) = found else {
             // a timed route that no longer keeps clear (or that the UAV is far off) gives way
             // to the static route from here
-            if self.timed_speed_mps.is_some() {
+            if self.timed.is_some() {
                 self.reroute(p0, state.altitude_m, true);
             }
             return;
@@ -789,8 +794,12 @@ impl<'a> ThroughOut<'a> {
         self.guidance = Some(Guidance::new(route, &self.field, p.exposure_weight, 0.5 * self.segment_length_m));
         self.progress_s = 0.0;
         self.delay.route_serial += 1;
-        self.timed_speed_mps = Some(timed.speed_mps);
-        self.timed_against = known.iter().map(|m| m.id).collect();
+        self.timed = Some(Timed { speed_mps: timed.speed_mps, against: known.iter().map(|m| m.id).collect() });
+    }
+
+    /// The speed of the timed route in force, if any, m/s.
+    fn timed_speed_mps(&self) -> Option<f64> {
+        self.timed.as_ref().map(|t| t.speed_mps)
     }
 
     fn route_problem(&self, from: Vec2) -> RouteProblem<'_> {
@@ -821,7 +830,7 @@ impl<'a> ThroughOut<'a> {
                 self.progress_s = 0.0;
                 self.delay.route_serial += 1;
                 self.profile_from_m = None;
-                self.timed_speed_mps = None;
+                self.timed = None;
                 if profile_now {
                     self.attach_profile(from_altitude_m);
                 } else if self.altitude.is_some() {
@@ -1054,9 +1063,9 @@ impl ThroughOut<'_> {
         // along a timed route the segments keep their nominal time: the route has chosen the
         // way past the threats, and a segment stretched to reach the closest approach would
         // spread the change to the route's speed over minutes
-        let t_nom = if self.timed_speed_mps.is_some() { p.segment_time_s } else { t_nom };
+        let t_nom = if self.timed.is_some() { p.segment_time_s } else { t_nom };
         let len = p.cruise_speed_mps * t_nom;
-        let cruise_mps = self.timed_speed_mps.unwrap_or(p.cruise_speed_mps);
+        let cruise_mps = self.timed_speed_mps().unwrap_or(p.cruise_speed_mps);
         let frame = ChainFrame {
             p0_m: p0,
             v0_mps: state.velocity_mps,
@@ -1286,7 +1295,7 @@ impl ThroughOut<'_> {
                 keep_out_samples: KEEP_OUT_SAMPLES,
                 mover_samples: MOVER_SAMPLES,
                 cruise_speed_mps: cruise_mps,
-                speed_preference_m: if self.timed_speed_mps.is_some() { TIMED_SPEED_PREFERENCE } else { 0.04 } * len,
+                speed_preference_m: if self.timed.is_some() { TIMED_SPEED_PREFERENCE } else { 0.04 } * len,
                 slowdown_weight: if known.is_empty() || (all_steady && late_s < WAIT_BUDGET_S) {
                     0.0
                 } else {
@@ -1543,7 +1552,7 @@ velocity_mps = [0.0, 15.0]
             let sg = plan.segments.iter().find(|sg| t_s <= sg.t1_s()).expect("the plan reaches on");
             let state = VehicleState::at(sg.position_at(t_s), sg.velocity(sg.param_at(t_s)), 0.0, 0.0);
             plan = pilot.plan(state, t_s, &threats_at(t_s), &plan.segments);
-            routes.push((pilot.delay.route_serial, pilot.timed_speed_mps));
+            routes.push((pilot.delay.route_serial, pilot.timed_speed_mps()));
         }
         (t_s, plan, routes)
     }
@@ -1557,7 +1566,7 @@ velocity_mps = [0.0, 15.0]
         let mut pilot = ThroughOut::new(&s);
         let state = VehicleState::new(Vec2::ZERO, 0.0, 125.0 / 3.6);
         let plan = pilot.plan(state, 0.0, &[crossing_at(0.0)], &[]);
-        assert!(pilot.timed_speed_mps.is_none(), "a threat just seen is not yet steady");
+        assert!(pilot.timed.is_none(), "a threat just seen is not yet steady");
         let steps = [11.0, 30.0, 30.0, 30.0, 60.0, 60.0, 120.0];
         let (_, _, routes) = fly_replans(&mut pilot, plan, 0.0, &steps, |t| vec![crossing_at(t)]);
         let (first, speed) = routes[0];

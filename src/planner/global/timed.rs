@@ -356,22 +356,22 @@ impl TimedSearch<'_> {
                     heap.push(Entry { cost: cand, node: goal });
                 }
             }
+            let node_at = |i: i64, j: i64| {
+                (i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny).then(|| i as usize + j as usize * nx)
+            };
             let neighbours: Vec<usize> = if node == start {
                 // the 4 × 4 lattice nodes around the start's cell
                 let q = (p - self.region.min) / step;
                 let (i0, j0) = (q.x.floor() as i64, q.y.floor() as i64);
                 (-1..=2)
                     .flat_map(|dj| (-1..=2).map(move |di| (i0 + di, j0 + dj)))
-                    .filter(|&(i, j)| i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny)
-                    .map(|(i, j)| i as usize + j as usize * nx)
+                    .filter_map(|(i, j)| node_at(i, j))
                     .collect()
             } else {
                 let (i, j) = ((node % nx) as i64, (node / nx) as i64);
                 [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)]
                     .iter()
-                    .map(|(di, dj)| (i + di, j + dj))
-                    .filter(|&(i, j)| i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny)
-                    .map(|(i, j)| i as usize + j as usize * nx)
+                    .filter_map(|(di, dj)| node_at(i + di, j + dj))
                     .collect()
             };
             let up = parent[node];
