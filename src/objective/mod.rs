@@ -346,6 +346,17 @@ pub struct HorizonProblem {
     keep_out3_pieces: Vec<Vec<BoundaryPiece>>,
     /// Terrain samples of one segment (weight, slope of the lowest safe altitude, u).
     terrain_buffer: RefCell<Vec<(f64, Vec2, f64)>>,
+    /// Sample points and samples of the volumes to evade.
+    keep_out3_buffers: RefCell<KeepOut3Buffers>,
+}
+
+/// The buffers of the rows of the volumes to evade, kept between evaluations.
+#[derive(Debug, Default)]
+pub(super) struct KeepOut3Buffers {
+    /// Sample points of the chain (point, segment, u), shared by the volumes.
+    pub points: Vec<(Vec3, usize, f64)>,
+    /// One volume's samples (signed distance or weight, gradient, segment, u).
+    pub samples: Vec<(f64, Vec3, usize, f64)>,
 }
 
 /// Partial derivatives of a scalar with respect to one segment's `a = B'(0)`, `b = B'(1)` and
@@ -395,6 +406,7 @@ impl HorizonProblem {
             keep_out_points: RefCell::new(Vec::with_capacity(chain::MAX_SEGMENTS * 64)),
             keep_out3_pieces,
             terrain_buffer: RefCell::new(Vec::new()),
+            keep_out3_buffers: RefCell::new(KeepOut3Buffers::default()),
         }
     }
 

@@ -22,7 +22,7 @@
 use super::ahead::Ahead;
 use super::chain::{self, ChainSegment};
 use super::rows::Rows;
-use super::volume_cost::{VolumeCost, point3};
+use super::volume_cost::{VolumeCost, altitude_at, point3};
 use super::{FAR_M, HorizonProblem, SOFTMIN_CUTOFF, SOFTMIN_M, cheapest_route_point};
 use crate::airspace::{Airspace, ENVELOPE_RADIUS_M};
 use crate::geometry::{Aabb, QuadBezier, Vec2, Vec3};
@@ -327,10 +327,10 @@ impl HorizonProblem {
         samples.clear();
         for k in 1..=m {
             let u = k as f64 * du;
-            let (e, ge) = v.airspace.lowest_safe_m(curve.point(u));
+            let p = curve.point(u);
+            let (e, ge) = v.airspace.lowest_safe_m(p);
             let (e, ge) = if e.is_finite() { (e, ge) } else { (UNKNOWN_GROUND_CAP_M, Vec2::ZERO) };
-            let p3 = point3(&curve, &z, u);
-            let g = p3.z - e - v.terrain_margin_m - sag;
+            let g = altitude_at(&z, u) - e - v.terrain_margin_m - sag;
             lo = lo.min(g);
             samples.push((g, ge, u));
         }
@@ -367,7 +367,9 @@ impl HorizonProblem {
         let ls = s.frame.length_scale_m;
         let goal = s.cost.goal();
         // sample points up to the arrival circle, shared by every volume
-        let mut points: Vec<(Vec3, usize, f64)> = Vec::with_capacity(v.terrain_samples * chain.len());
+        let mut buffers = self.keep_out3_buffers.borrow_mut();
+        let super::KeepOut3Buffers { points, samples } = &mut *buffers;
+        points.clear();
         let mut sampled_to = [0.0; chain::MAX_SEGMENTS];
         let mut first_u = [1.0; chain::MAX_SEGMENTS];
         'chain: for (i, seg) in chain.iter().enumerate() {
@@ -387,7 +389,6 @@ impl HorizonProblem {
         let chain_box = chain.iter().fold(Aabb::EMPTY, |b, sg| b.union(Aabb::from_points([sg.p0, sg.p1, sg.p2])));
         let (z_lo, z_hi) =
             chain.iter().flat_map(|sg| sg.z).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| (a.min(z), b.max(z)));
-        let mut samples: Vec<(f64, Vec3, usize, f64)> = Vec::new();
         for (vol, pieces) in v.keep_out.iter().zip(&self.keep_out3_pieces) {
             let (floor, ceiling) = vol.altitude_range_m();
             let vertical_gap = (floor - z_hi).max(z_lo - ceiling);
@@ -404,7 +405,8 @@ impl HorizonProblem {
             // covers rounding, so exactly the samples kept below are priced.
             let cut = SOFTMIN_CUTOFF * SOFTMIN_M + SKIP_MARGIN_M;
             let (mut bound, mut last) = (f64::NEG_INFINITY, None::<Vec3>);
-            for &(q, i, u) in &points {
+            let mut footprint = None;
+            for &(q, i, u) in points.iter() {
                 if let Some(a) = last.replace(q) {
                     bound -= (q - a).length();
                 }
@@ -415,7 +417,7 @@ impl HorizonProblem {
                 if bound > lo + cut {
                     continue;
                 }
-                if let Some((sd, g)) = vol.signed_distance_with_gradient(q.truncate(), q.z) {
+                if let Some((sd, g)) = vol.signed_distance_along(q.truncate(), q.z, &mut footprint) {
                     bound = sd;
                     samples.push((sd, g, i, u));
                     lo = lo.min(sd);

@@ -37,9 +37,16 @@ fn crossing_derivative(t: f64, n: Vec3, d: Vec3) -> (Vec3, Vec3) {
 /// The 3-D quadratic Bézier of a plane curve with the altitude control values `z`.
 #[must_use]
 pub fn point3(curve: &QuadBezier, z: &[f64; 3], u: f64) -> Vec3 {
-    let v = 1.0 - u;
     let p = curve.point(u);
-    Vec3::new(p.x, p.y, v * v * z[0] + 2.0 * u * v * z[1] + u * u * z[2])
+    Vec3::new(p.x, p.y, altitude_at(z, u))
+}
+
+/// The altitude of a segment with altitude control values `z` at parameter `u`, m.
+#[must_use]
+#[inline]
+pub fn altitude_at(z: &[f64; 3], u: f64) -> f64 {
+    let v = 1.0 - u;
+    v * v * z[0] + 2.0 * u * v * z[1] + u * u * z[2]
 }
 
 impl VolumeCost {

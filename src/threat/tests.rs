@@ -309,6 +309,34 @@ proptest! {
     }
 
     #[test]
+    fn the_signed_distance_is_1_lipschitz(
+        s in arb_shape(),
+        ax in -80.0..80.0f64, ay in -80.0..80.0f64,
+        bx in -80.0..80.0f64, by in -80.0..80.0f64,
+    ) {
+        // what the keep-out rows' skipping of samples and Volume::signed_distance_along rely on
+        let (a, b) = (v(ax, ay), v(bx, by));
+        let change = (s.signed_distance_m(a) - s.signed_distance_m(b)).abs();
+        prop_assert!(change <= a.distance(b) + 1e-9, "{} over {}", change, a.distance(b));
+    }
+
+    #[test]
+    fn a_prism_distance_along_a_run_is_the_direct_one_bit_for_bit(
+        s in arb_shape(), floor in -50.0..50.0f64, depth in 1.0..100.0f64,
+        x in -80.0..80.0f64, y in -80.0..80.0f64, z in -150.0..150.0f64,
+        steps in proptest::collection::vec((-3.0..3.0f64, -3.0..3.0f64, -5.0..5.0f64), 1..80),
+    ) {
+        let vol = Volume::Prism { shape: s, floor_m: floor, ceiling_m: floor + depth };
+        let (mut p, mut alt, mut last) = (v(x, y), z, None);
+        for (dx, dy, dz) in steps {
+            let along = vol.signed_distance_along(p, alt, &mut last);
+            prop_assert_eq!(along, vol.signed_distance_with_gradient(p, alt), "at {:?}, {}", p, alt);
+            p += v(dx, dy);
+            alt += dz;
+        }
+    }
+
+    #[test]
     fn segment_distance_matches_dense_sampling(
         s in arb_shape(),
         ax in -80.0..80.0f64, ay in -80.0..80.0f64,

@@ -42,6 +42,10 @@ pub enum Volume {
     Radar(std::sync::Arc<RadarMask>),
 }
 
+/// Margin of [`Volume::signed_distance_along`]'s bound, m: far above the rounding of a
+/// footprint distance (nanometres at the planner's kilometres), far below a sample spacing.
+const LIPSCHITZ_MARGIN_M: f64 = 1e-3;
+
 /// Largest step along a chord between tests of a radar's surface, m.
 const RADAR_STEP_M: f64 = 60.0;
 
@@ -93,6 +97,28 @@ impl Volume {
         let (h, g) = shape.signed_distance_with_gradient(p);
         let (below, above) = (floor_m - z_m, z_m - ceiling_m);
         let (v, gz) = if below > above { (below, -1.0) } else { (above, 1.0) };
+        Some(if v > h { (v, Vec3::new(0.0, 0.0, gz)) } else { (h, Vec3::new(g.x, g.y, 0.0)) })
+    }
+
+    /// As [`Volume::signed_distance_with_gradient`], along a run of nearby points: `last`
+    /// holds the last footprint distance computed and where (updated when one is). The
+    /// footprint's signed distance is 1-Lipschitz, so where `last`'s distance plus the way
+    /// from it is below the vertical gap, the gap is the answer and the footprint is not
+    /// priced: under a floor or over a ceiling that spans the flight, nearly every sample.
+    /// The answer is the one [`Volume::signed_distance_with_gradient`] gives, bit for bit.
+    #[must_use]
+    pub fn signed_distance_along(&self, p: Vec2, z_m: f64, last: &mut Option<(Vec2, f64)>) -> Option<(f64, Vec3)> {
+        let Volume::Prism { shape, floor_m, ceiling_m } = self else { return None };
+        let (below, above) = (floor_m - z_m, z_m - ceiling_m);
+        let (v, gz) = if below > above { (below, -1.0) } else { (above, 1.0) };
+        if let Some((a, h)) = *last {
+            // the margin covers the rounding of the footprint's distance and of the bound
+            if h + (p - a).length() + LIPSCHITZ_MARGIN_M < v {
+                return Some((v, Vec3::new(0.0, 0.0, gz)));
+            }
+        }
+        let (h, g) = shape.signed_distance_with_gradient(p);
+        *last = Some((p, h));
         Some(if v > h { (v, Vec3::new(0.0, 0.0, gz)) } else { (h, Vec3::new(g.x, g.y, 0.0)) })
     }
 
@@ -305,6 +331,28 @@ mod tests {
         let steep = inside(&v, Vec3::new(-500.0, 0.0, 1_000.0), Vec3::new(500.0, 0.0, 0.0));
         assert!((steep[0].t0 - 0.2).abs() < 1e-12 && (steep[0].n0 - Vec3::Z).length() < 1e-12);
         assert!((steep[0].t1 - 0.8).abs() < 1e-12 && (steep[0].n1 + Vec3::Z).length() < 1e-12);
+    }
+
+    #[test]
+    fn under_a_wide_floor_the_footprint_is_priced_once_along_a_run() {
+        let v = Volume::Prism {
+            shape: Shape::Circle(Circle::new(Vec2::ZERO, 20_000.0)),
+            floor_m: 1_500.0,
+            ceiling_m: 6_000.0,
+        };
+        let mut last = None;
+        for k in 0..50 {
+            let p = Vec2::new(-5_000.0 + 150.0 * f64::from(k), 300.0);
+            let (d, g) = v.signed_distance_along(p, 1_400.0 - f64::from(k), &mut last).expect("prism");
+            assert_eq!((d, g), (100.0 + f64::from(k), -Vec3::Z));
+            // the first sample's footprint distance (15 km inside) bounds every later one
+            assert_eq!(last.map(|(a, _)| a), Some(Vec2::new(-5_000.0, 300.0)));
+        }
+        // beside the footprint the horizontal distance decides, and is priced
+        let p = Vec2::new(20_500.0, 0.0);
+        let (d, _) = v.signed_distance_along(p, 1_400.0, &mut last).expect("prism");
+        assert!((d - 500.0).abs() < 1e-9);
+        assert_eq!(last.map(|(a, _)| a), Some(p));
     }
 
     #[test]
