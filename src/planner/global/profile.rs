@@ -56,6 +56,50 @@ fn samples(points: &[Vec2], spacing_m: f64) -> Vec<Vec2> {
 /// that floor and the ceiling within the gradients.
 #[must_use]
 pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> Option<(Vec<Vec3>, bool)> {
+    profile_with(airspace, points, limits, true)
+}
+
+/// How many levels the program holds: up to the lowest level at or above the start and every
+/// floor that no volume covers, or all `levels` when that level is above the ceiling.
+///
+/// Clipping a profile at such a level keeps it within the floors and the ceiling and keeps
+/// its moves (a climb past the level becomes level flight), shortens every stretch it
+/// changes and covers none more (every volume is wholly below the level or starts above
+/// it, so none covers the level that does not cover all above it): the cheapest profile
+/// is strictly cheaper than any that flies above it, and the program need not hold the
+/// levels above. Scenes without volumes over their terrain gain most: their ceiling is
+/// often kilometres above the highest ground.
+fn top_level(airspace: &Airspace, floor: &[f64], z_min: f64, ceiling: f64, start_m: f64, levels: usize) -> usize {
+    let top = floor.iter().copied().filter(|f| f.is_finite()).fold(start_m, f64::max);
+    let ranges: Vec<(f64, f64)> = airspace.volumes().iter().map(|(_, v)| v.altitude_range_m()).collect();
+    // the level's altitude as the program computes it
+    let z = |j: usize| z_min + j as f64 * LEVEL_M;
+    let mut j = ((top - z_min) / LEVEL_M).ceil().max(0.0) as usize;
+    while j < levels {
+        // a radar counts as covering its whole band: exposure within it may change with
+        // altitude
+        if z(j) < top {
+            j += 1;
+        } else if let Some(hi) =
+            ranges.iter().filter(|(lo, hi)| *lo <= z(j) && z(j) <= *hi).map(|r| r.1).reduce(f64::max)
+        {
+            j = (((hi - z_min) / LEVEL_M).floor().max(0.0) as usize + 1).max(j + 1);
+        } else {
+            break;
+        }
+    }
+    // the level must be flyable; else the program keeps every level
+    if j >= levels || z(j) > ceiling { levels } else { j + 1 }
+}
+
+/// [`profile`], with the levels above [`top_level`] left out or not (`prune`): the same
+/// answer either way, which a test holds it to.
+fn profile_with(
+    airspace: &Airspace,
+    points: &[Vec2],
+    limits: &ProfileLimits,
+    prune: bool,
+) -> Option<(Vec<Vec3>, bool)> {
     let ps = samples(points, ENVELOPE_RADIUS_M);
     let n = ps.len();
     if n < 2 {
@@ -66,7 +110,11 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
     let z_min = floor.iter().copied().filter(|v| v.is_finite()).fold(limits.start_m, f64::min);
     let z_max = ceiling.max(limits.start_m);
     let levels = (((z_max - z_min) / LEVEL_M).floor() as usize + 1).clamp(1, 2_000);
-    let z_of = |j: usize| z_min + j as f64 * LEVEL_M;
+    let levels = if prune { top_level(airspace, &floor, z_min, ceiling, limits.start_m, levels) } else { levels };
+    // the levels' altitudes, once: a `usize` to `f64` conversion is several instructions on
+    // the baseline target, and the program reads them millions of times
+    let z_levels: Vec<f64> = (0..levels).map(|j| z_min + j as f64 * LEVEL_M).collect();
+    let z_of = |j: usize| z_levels[j];
     // coverage of every sample at every level, from each sample's covered bands
     let mut bands = Vec::new();
     let mut cover = vec![0u16; n * levels];
@@ -109,39 +157,51 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
     let stretch = |rise: f64| -> Vec<f64> { run2.iter().map(|r| (r + rise * rise).sqrt()).collect() };
     let (d_level, d_climb, d_descent) =
         (stretch(0.0), stretch(LEVEL_M / climb_run as f64), stretch(LEVEL_M / descent_run as f64));
-    // cost of flying from sample i at level j to sample i + m at level j2 (j, or one level up
-    // over `climb_run` samples, or down over `descent_run`), altitude linear; the coverage of
-    // each stretch is that of its ends, each at the level nearest its altitude
-    let leg = |i: usize, j: usize, m: usize, j2: usize| -> f64 {
+    // 1, 2, … as f64, up to each run's length
+    let (climb_steps, descent_steps): (Vec<f64>, Vec<f64>) =
+        ((1..=climb_run).map(|k| k as f64).collect(), (1..=descent_run).map(|k| k as f64).collect());
+    // cost of flying from sample i at level j one level up over `climb_run` samples or down
+    // over `descent_run`, altitude linear; the coverage of each stretch is that of its ends,
+    // each at the level nearest its altitude
+    let slope_leg = |i: usize, j: usize, up: bool| -> f64 {
+        let (m, j2, d, steps) = if up {
+            (climb_run, j + 1, &d_climb, &climb_steps)
+        } else {
+            (descent_run, j - 1, &d_descent, &descent_steps)
+        };
+        if i + m >= n {
+            return f64::INFINITY;
+        }
         let (z0, z1) = (z_of(j), z_of(j2));
-        let d = match j2.cmp(&j) {
-            std::cmp::Ordering::Greater => &d_climb,
-            std::cmp::Ordering::Less => &d_descent,
-            std::cmp::Ordering::Equal => &d_level,
-        };
-        // the level nearest the altitude at the leg's k-th sample (halfway rounds up)
-        let level_at = |k: usize| match j2.cmp(&j) {
-            std::cmp::Ordering::Greater => j + usize::from(2 * k >= m),
-            std::cmp::Ordering::Less => j - usize::from(2 * k > m),
-            std::cmp::Ordering::Equal => j,
-        };
         let mut c = 0.0;
+        // stretch k runs from sample i + k at the level nearest its altitude (halfway rounds
+        // up) to sample i + k + 1 at the level nearest its
+        let mut level_a = j;
         for k in 0..m {
             let (a, b) = (i + k, i + k + 1);
-            if b >= n {
+            let z = z0 + (z1 - z0) * steps[k] / steps[m - 1];
+            if !(z >= floor[b] && z <= ceiling) {
                 return f64::INFINITY;
             }
-            if !ok(b, z0 + (z1 - z0) * (k + 1) as f64 / m as f64) {
-                return f64::INFINITY;
-            }
-            let cov =
-                0.5 * (f64::from(cover[a * levels + level_at(k)]) + f64::from(cover[b * levels + level_at(k + 1)]));
+            let level_b = if up { j + usize::from(2 * (k + 1) >= m) } else { j - usize::from(2 * (k + 1) > m) };
+            let cov = 0.5 * (f64::from(cover[a * levels + level_a]) + f64::from(cover[b * levels + level_b]));
             c += d[a] * (1.0 + w * cov);
+            level_a = level_b;
         }
         c
     };
+    // the same for a level stretch from sample i
+    let level_leg = |i: usize, j: usize| -> f64 {
+        let b = i + 1;
+        if b >= n || !ok(b, z_of(j)) {
+            return f64::INFINITY;
+        }
+        let cov = 0.5 * (f64::from(cover[i * levels + j]) + f64::from(cover[b * levels + j]));
+        d_level[i] * (1.0 + w * cov)
+    };
     let mut cost = vec![f64::INFINITY; n * levels];
-    let mut from = vec![(usize::MAX, usize::MAX); n * levels];
+    // where each state's cheapest path came from, as (sample, level); u32 halves the table
+    let mut from = vec![(u32::MAX, u32::MAX); n * levels];
     let j0 = (((limits.start_m - z_min) / LEVEL_M).round().max(0.0) as usize).min(levels - 1);
     cost[j0] = 0.0;
     for i in 0..n - 1 {
@@ -150,18 +210,24 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
             if !c0.is_finite() {
                 continue;
             }
+            let here = (i as u32, j as u32);
+            let k = (i + 1) * levels + j;
+            let c = c0 + level_leg(i, j);
+            if c < cost[k] {
+                cost[k] = c;
+                from[k] = here;
+            }
             let mut relax = |m: usize, j2: usize| {
                 if i + m >= n {
                     return;
                 }
-                let c = c0 + leg(i, j, m, j2);
+                let c = c0 + slope_leg(i, j, j2 > j);
                 let k = (i + m) * levels + j2;
                 if c < cost[k] {
                     cost[k] = c;
-                    from[k] = (i, j);
+                    from[k] = here;
                 }
             };
-            relax(1, j);
             if j + 1 < levels {
                 relax(climb_run, j + 1);
             }
@@ -180,6 +246,7 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
     z[i] = z_of(j);
     while i > 0 {
         let (pi, pj) = from[i * levels + j];
+        let (pi, pj) = (pi as usize, pj as usize);
         let (zi, zp) = (z_of(j), z_of(pj));
         for (k, zk) in z.iter_mut().enumerate().take(i).skip(pi) {
             *zk = zp + (zi - zp) * (k - pi) as f64 / (i - pi) as f64;
@@ -264,6 +331,54 @@ mod tests {
             let z = altitude_at(&p, x);
             assert!((100.0..900.0).contains(&z), "at {x}: {z}");
         }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn leaving_out_the_levels_above_the_top_changes_no_profile(
+            start_m in 100.0..3_000.0f64,
+            volumes in proptest::collection::vec(
+                (0.0..60_000.0f64, -8_000.0..8_000.0f64, 1_000.0..9_000.0f64, 0.0..3_500.0f64, 25.0..3_000.0f64),
+                0..4,
+            ),
+            bend_m in -8_000.0..8_000.0f64,
+        ) {
+            let a = airspace(
+                volumes
+                    .into_iter()
+                    .map(|(x, y, r, floor_m, depth_m)| Volume::Prism {
+                        shape: Shape::Circle(Circle::new(Vec2::new(x, y), r)),
+                        floor_m,
+                        ceiling_m: floor_m + depth_m,
+                    })
+                    .collect(),
+            );
+            let route = [Vec2::ZERO, Vec2::new(30_000.0, bend_m), Vec2::new(60_000.0, 0.0)];
+            let lim = limits(start_m);
+            proptest::prop_assert_eq!(profile_with(&a, &route, &lim, true), profile_with(&a, &route, &lim, false));
+        }
+    }
+
+    #[test]
+    fn above_the_ground_and_every_volume_no_level_is_kept() {
+        // no terrain: the floor is the clearance, 100 m; a volume from 500 to 1 000 m
+        let a = airspace(vec![Volume::Prism {
+            shape: Shape::Circle(Circle::new(Vec2::new(30_000.0, 0.0), 5_000.0)),
+            floor_m: 500.0,
+            ceiling_m: 1_000.0,
+        }]);
+        let floor = [100.0, 100.0];
+        // from a start at 300 m the lowest level above the start clears the volume's floor
+        assert_eq!(top_level(&a, &floor, 100.0, 4_000.0, 300.0, 157), 9);
+        // from 700 m, inside the volume's band, the top is the first level over its ceiling
+        assert_eq!(top_level(&a, &floor, 100.0, 4_000.0, 700.0, 157), 38);
+        // a volume reaching past the ceiling keeps every level
+        let tall = airspace(vec![Volume::Prism {
+            shape: Shape::Circle(Circle::new(Vec2::new(30_000.0, 0.0), 5_000.0)),
+            floor_m: 500.0,
+            ceiling_m: 6_000.0,
+        }]);
+        assert_eq!(top_level(&tall, &floor, 100.0, 4_000.0, 700.0, 157), 157);
     }
 
     #[test]
