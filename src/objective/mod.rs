@@ -298,6 +298,12 @@ const SORTED_ROUTE_POINTS: usize = 64;
 const PER_SEGMENT: usize = 6;
 /// Beyond this gap between boxes a static threat to evade cannot bind, m.
 const FAR_M: f64 = 2_000.0;
+/// Tolerance of the ground rows and the rows of the volumes to evade, in the rows' units
+/// (length over the length scale: centimetres, where the clearances have tens of metres of
+/// margin). The horizon accepts them to it (see `planner::horizon`), and the solver is told
+/// so: it then stops on such a row met within it instead of creeping along it a rounding
+/// error outside, which 3-D solves under a floor did for half their evaluations.
+pub const GROUND_ROW_TOL: f64 = 1e-5;
 
 /// Soft-minimum samples farther above the smallest than this many temperatures are left
 /// out: their weight is below `e^−30 ≈ 1e−13`.
@@ -348,6 +354,8 @@ pub struct HorizonProblem {
     terrain_buffer: RefCell<Vec<(f64, Vec2, f64)>>,
     /// Sample points and samples of the volumes to evade.
     keep_out3_buffers: RefCell<KeepOut3Buffers>,
+    /// Each row's tolerance ([`NlpProblem::row_tolerance`]).
+    row_tolerances: Vec<f64>,
 }
 
 /// The buffers of the rows of the volumes to evade, kept between evaluations.
@@ -395,7 +403,21 @@ impl HorizonProblem {
         };
         let keep_out3_pieces =
             spec.vertical.as_ref().map_or_else(Vec::new, |v| vertical::keep_out3_pieces(&v.keep_out));
+        // the ground rows and the volumes' rows at their own tolerance, the others at the
+        // solver's
+        let mut row_tolerances = vec![crate::solver::slsqp::FEASIBILITY_TOL; layout.total()];
+        for (kind, range) in layout.groups() {
+            let own = match kind {
+                rows::RowKind::Terrain => true,
+                rows::RowKind::KeepOut => spec.vertical.is_some() && range.start >= layout.total() - layout.keep_out3,
+                rows::RowKind::Vehicle | rows::RowKind::Clearance => false,
+            };
+            if own {
+                row_tolerances[range].fill(GROUND_ROW_TOL);
+            }
+        }
         Self {
+            row_tolerances,
             spec,
             kinematic_rows,
             layout,
@@ -615,6 +637,10 @@ impl NlpProblem for HorizonProblem {
             g.copy_from_slice(&row[..n]);
         }
         total
+    }
+
+    fn row_tolerance(&self, row: usize) -> f64 {
+        self.row_tolerances.get(row).copied().unwrap_or(crate::solver::slsqp::FEASIBILITY_TOL)
     }
 
     fn constraints(&self, x: &[f64], values: &mut [f64], mut jacobian: Option<&mut [f64]>) {

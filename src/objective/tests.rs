@@ -465,6 +465,20 @@ mod vertical {
     }
 
     #[test]
+    fn the_ground_and_volume_rows_alone_have_their_own_tolerance() {
+        use crate::solver::slsqp::FEASIBILITY_TOL;
+        let flat = HorizonProblem::new(spec(false));
+        assert!((0..flat.constraint_count()).all(|r| flat.row_tolerance(r) == FEASIBILITY_TOL));
+        let p = HorizonProblem::new(spec3());
+        let m = p.constraint_count();
+        let loose: Vec<usize> = (0..m).filter(|&r| p.row_tolerance(r) == crate::objective::GROUND_ROW_TOL).collect();
+        // one ground row per segment and the one volume's row, which comes last
+        assert_eq!(loose.len(), 3 + 1, "{loose:?}");
+        assert_eq!(loose.last(), Some(&(m - 1)));
+        assert!((0..m).filter(|r| !loose.contains(r)).all(|r| p.row_tolerance(r) == FEASIBILITY_TOL));
+    }
+
+    #[test]
     fn a_chain_whose_terrain_rows_hold_clears_the_ground_everywhere() {
         // random chains over the hills: wherever the terrain rows are met, the exact ground,
         // sampled every few metres along every segment, stays the clearance below the path;

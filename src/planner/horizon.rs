@@ -6,7 +6,7 @@
 //! then is ranked as always, down to the straight fallback, which keeps the vehicle limits.
 
 use crate::geometry::TimedBezier;
-use crate::objective::{HorizonProblem, HorizonSpec, Violations};
+use crate::objective::{GROUND_ROW_TOL, HorizonProblem, HorizonSpec, Violations};
 use crate::planner::HorizonPlan;
 use crate::solver::slsqp::FEASIBILITY_TOL;
 use crate::solver::{self, NlpProblem, SolveStatus, SolverSettings};
@@ -46,7 +46,7 @@ struct Candidate {
 impl Candidate {
     /// Within the vehicle's limits and clear of the ground: what a flown plan must be.
     fn vehicle_ok(&self) -> bool {
-        self.violations.vehicle <= FEASIBILITY_TOL && self.violations.terrain <= FEASIBILITY_TOL
+        self.violations.vehicle <= FEASIBILITY_TOL && self.violations.terrain <= GROUND_ROW_TOL
     }
 
     /// Within the vehicle's limits, whatever the ground: what the aircraft can fly at all
@@ -196,7 +196,7 @@ pub fn solve_until(
                 let f = problem.objective(x, None);
                 let v = problem.violations(x);
                 let ok = v.vehicle <= FEASIBILITY_TOL
-                    && v.terrain <= FEASIBILITY_TOL
+                    && v.terrain <= GROUND_ROW_TOL
                     && v.clearance <= FEASIBILITY_TOL
                     && v.keep_out <= KEEP_OUT_TOL;
                 (ok && f < bar).then_some((f, k))
@@ -318,7 +318,7 @@ pub fn solve_until(
         let restored = HorizonProblem::new(relaxed);
         let out = run(&restored, &b.x);
         let v = restored.violations(&out.x);
-        if v.vehicle <= FEASIBILITY_TOL && v.terrain <= FEASIBILITY_TOL && v.clearance <= FEASIBILITY_TOL {
+        if v.vehicle <= FEASIBILITY_TOL && v.terrain <= GROUND_ROW_TOL && v.clearance <= FEASIBILITY_TOL {
             best = Some(candidate(out.x, out.objective));
         }
     }

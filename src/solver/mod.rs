@@ -27,6 +27,13 @@ pub trait NlpProblem {
     /// Constraint values at `x` into `values` (length `constraint_count()`), and when given,
     /// the Jacobian row-major into `jacobian` (`constraint_count() × dimension()`).
     fn constraints(&self, x: &[f64], values: &mut [f64], jacobian: Option<&mut [f64]>);
+
+    /// Value up to which constraint `row` counts as met ([`slsqp::FEASIBILITY_TOL`] unless a
+    /// problem says otherwise). A row whose tolerance is looser is also served to the solver
+    /// as exactly met within it, so that its stopping tests apply there.
+    fn row_tolerance(&self, _row: usize) -> f64 {
+        slsqp::FEASIBILITY_TOL
+    }
 }
 
 /// Stopping rules for one solve.
@@ -71,7 +78,10 @@ pub struct SolveOutcome {
     pub status: SolveStatus,
     /// Objective evaluations used.
     pub evaluations: usize,
-    /// Largest constraint value at `x` (≤ 0 when feasible).
+    /// Largest constraint value at `x`, less the looseness of its row's tolerance over
+    /// [`slsqp::FEASIBILITY_TOL`] ([`NlpProblem::row_tolerance`]): at most
+    /// [`slsqp::FEASIBILITY_TOL`] when every row is met within its tolerance, and the largest
+    /// value itself when every row has the common tolerance.
     pub max_violation: f64,
 }
 
@@ -118,6 +128,46 @@ mod tests {
                 j.copy_from_slice(&[1.0, 1.0, 2.0 * x[0], -1.0]);
             }
         }
+    }
+
+    /// [`Toy`] with its first row met within 1e-3.
+    struct LooseToy;
+    impl NlpProblem for LooseToy {
+        fn dimension(&self) -> usize {
+            Toy.dimension()
+        }
+        fn constraint_count(&self) -> usize {
+            Toy.constraint_count()
+        }
+        fn bounds(&self) -> Vec<(f64, f64)> {
+            Toy.bounds()
+        }
+        fn objective(&self, x: &[f64], g: Option<&mut [f64]>) -> f64 {
+            Toy.objective(x, g)
+        }
+        fn constraints(&self, x: &[f64], c: &mut [f64], j: Option<&mut [f64]>) {
+            Toy.constraints(x, c, j);
+        }
+        fn row_tolerance(&self, row: usize) -> f64 {
+            if row == 0 { 1e-3 } else { slsqp::FEASIBILITY_TOL }
+        }
+    }
+
+    #[test]
+    fn a_point_within_a_rows_own_tolerance_counts_as_feasible() {
+        // (0.9997, 1.0006) breaks x + y ≤ 2 by 3e-4 and meets x² ≤ y; a budget of one
+        // evaluation keeps it as the answer
+        let settings = SolverSettings { max_evaluations: 1, ..SolverSettings::default() };
+        let start = [0.9997, 1.0006];
+        let loose = solve(&LooseToy, &start, &settings);
+        assert!(loose.max_violation <= slsqp::FEASIBILITY_TOL, "{}", loose.max_violation);
+        // at the common tolerance the same point is infeasible by its value
+        let strict = solve(&Toy, &start, &settings);
+        assert!((strict.max_violation - 3e-4).abs() < 1e-12, "{}", strict.max_violation);
+        // and solved in full, the loose problem ends within the row's tolerance of the optimum
+        let out = solve(&LooseToy, &[0.0, 0.0], &SolverSettings::default());
+        assert!(out.x[0] + out.x[1] - 2.0 <= 1e-3 && out.x[0] * out.x[0] - out.x[1] <= slsqp::FEASIBILITY_TOL);
+        assert_relative_eq!(out.x[0], 1.0, epsilon = 1e-3);
     }
 
     #[test]

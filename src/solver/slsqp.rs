@@ -27,7 +27,7 @@
 //! derivatives, at no cost, so that every line search fails and the solve returns within a
 //! few of its evaluations; the points served so are never taken as the result.
 
-use super::{NlpProblem, SolveOutcome, SolveStatus, SolverSettings, max_violation};
+use super::{NlpProblem, SolveOutcome, SolveStatus, SolverSettings};
 use std::cell::{Cell, RefCell};
 
 /// Constraint value (constraints are scaled to order one) up to which a point counts as
@@ -42,9 +42,12 @@ pub const FEASIBILITY_TOL: f64 = 1e-7;
 /// sees the row active at 0 instead of within 1e-9 of it: the same step but for rounding.
 const MET_WITHIN: f64 = 1e-9;
 const _: () = assert!(MET_WITHIN < FEASIBILITY_TOL, "a row served as met is feasible");
-/// A constraint value as `slsqp` is given it: met within rounding reads as met ([`MET_WITHIN`]).
-fn served(value: f64) -> f64 {
-    if value > 0.0 && value <= MET_WITHIN { 0.0 } else { value }
+/// A constraint value as `slsqp` is given it: met within rounding reads as met
+/// ([`MET_WITHIN`]), and so does a value within a row's own tolerance where that is looser
+/// than [`FEASIBILITY_TOL`].
+fn served(value: f64, tolerance: f64) -> f64 {
+    let met = if tolerance > FEASIBILITY_TOL { tolerance } else { MET_WITHIN };
+    if value > 0.0 && value <= met { 0.0 } else { value }
 }
 /// Evaluations between two reads of the clock against a solve's deadline.
 const CLOCK_EVERY: usize = 8;
@@ -139,12 +142,24 @@ pub fn solve_until(
     let x_start: Vec<f64> = x0.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
 
     let f_start = problem.objective(&x_start, None);
+    let tolerances: Vec<f64> = (0..m).map(|k| problem.row_tolerance(k)).collect();
+    // how far a point is from meeting every row within its tolerance, as a value comparable
+    // with FEASIBILITY_TOL (a row at the common tolerance counts as it is)
+    let excess = |values: &[f64]| -> f64 {
+        let over = |(v, t): (&f64, &f64)| if *t == FEASIBILITY_TOL { *v } else { v - t + FEASIBILITY_TOL };
+        values.iter().zip(&tolerances).map(over).fold(f64::NEG_INFINITY, f64::max)
+    };
+    let start_values = {
+        let mut v = vec![0.0; m];
+        problem.constraints(&x_start, &mut v, None);
+        v
+    };
     let tracker = RefCell::new(Tracker {
         last_x: vec![f64::NAN; n],
         last_f: f64::NAN,
         best_x: x_start.clone(),
         best_f: f_start,
-        best_violation: max_violation(problem, &x_start).max(0.0),
+        best_violation: excess(&start_values).max(0.0),
     });
     if m == 0 {
         tracker.borrow_mut().best_violation = 0.0;
@@ -202,7 +217,7 @@ pub fn solve_until(
         if c.refresh(x, |values, jacobian| problem.constraints(x, values, Some(jacobian))) {
             let mut t = tracker.borrow_mut();
             if t.last_x == x {
-                let violation = c.values.iter().copied().fold(0.0, f64::max);
+                let violation = excess(&c.values).max(0.0);
                 let f = t.last_f;
                 t.offer(x, f, violation);
             }
@@ -210,7 +225,7 @@ pub fn solve_until(
         if let Some(g) = g {
             g.copy_from_slice(&c.derivatives[k * n..(k + 1) * n]);
         }
-        served(c.values[k])
+        served(c.values[k], tolerances[k])
     };
     let closures: Vec<ConstraintFn<'_>> = (0..m)
         .map(|k| Box::new(move |x: &[f64], g: Option<&mut [f64]>, _: &mut ()| serve(k, x, g)) as Box<_>)
@@ -249,11 +264,14 @@ mod tests {
 
     #[test]
     fn a_row_is_served_as_met_only_within_rounding_of_zero() {
-        assert_eq!(served(5e-13), 0.0);
-        assert_eq!(served(MET_WITHIN), 0.0);
+        assert_eq!(served(5e-13, FEASIBILITY_TOL), 0.0);
+        assert_eq!(served(MET_WITHIN, FEASIBILITY_TOL), 0.0);
+        // a row with a looser tolerance of its own is met within it
+        assert_eq!(served(5e-6, 1e-5), 0.0);
+        assert_eq!(served(2e-5, 1e-5), 2e-5);
         // met rows, and rows violated by more than rounding, go to the solver as they are
         for v in [-1.0, -1e-12, 0.0, 2.0 * MET_WITHIN, FEASIBILITY_TOL, 1e-3] {
-            assert_eq!(served(v), v);
+            assert_eq!(served(v, FEASIBILITY_TOL), v);
         }
     }
 }
