@@ -193,13 +193,15 @@ pub fn solve_until(
             .enumerate()
             .filter(|(k, _)| !solved[*k])
             .filter_map(|(k, x)| {
-                let f = problem.objective(x, None);
+                // the objective first: most starts do not beat the bar, and their constraints
+                // (as dear as a solver evaluation) need not be priced
+                let f = Some(problem.objective(x, None)).filter(|f| *f < bar)?;
                 let v = problem.violations(x);
                 let ok = v.vehicle <= FEASIBILITY_TOL
                     && v.terrain <= GROUND_ROW_TOL
                     && v.clearance <= FEASIBILITY_TOL
                     && v.keep_out <= KEEP_OUT_TOL;
-                (ok && f < bar).then_some((f, k))
+                ok.then_some((f, k))
             })
             .collect();
         promising.sort_by(|a, b| a.0.total_cmp(&b.0));
