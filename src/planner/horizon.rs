@@ -152,6 +152,13 @@ pub fn solve_until(
         HorizonProblem::new(s)
     });
     let problem = HorizonProblem::new(spec);
+    // the starts as the solver takes them, clamped into the bounds: a start judged as it was
+    // given (feasible, and beating the best solution) could be another point once clamped,
+    // and its solve a wasted run to the budget
+    let bounds = problem.bounds();
+    let clamp = |x: &[f64]| -> Vec<f64> { x.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect() };
+    let starts: Vec<Vec<f64>> = starts.iter().map(|x| clamp(x)).collect();
+    let starts = starts.as_slice();
     let mut best: Option<Candidate> = None;
     let candidate = |x: Vec<f64>, objective: f64| Candidate {
         violations: problem.violations(&x),
@@ -268,17 +275,15 @@ pub fn solve_until(
     // When no solve meets every constraint (a threat manoeuvred onto the UAV), the starts
     // themselves compete too: SQP from a flyable start can end at a point that breaks the
     // vehicle limits in trading them against clearances that cannot all be met.
-    let bounds = problem.bounds();
     if !feasible(&best) {
         for start in starts {
-            let x: Vec<f64> = start.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
-            let f = problem.objective(&x, None);
-            consider(&mut best, x, f);
+            let f = problem.objective(start, None);
+            consider(&mut best, start.clone(), f);
         }
     }
     let mut used_fallback = false;
     if !feasible(&best) {
-        let fb: Vec<f64> = fallback.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
+        let fb = clamp(&fallback);
         let f = problem.objective(&fb, None);
         used_fallback = consider(&mut best, fb, f);
     }
