@@ -403,19 +403,16 @@ impl HorizonProblem {
         };
         let keep_out3_pieces =
             spec.vertical.as_ref().map_or_else(Vec::new, |v| vertical::keep_out3_pieces(&v.keep_out));
-        // the ground rows and the volumes' rows at their own tolerance, the others at the
-        // solver's
-        let mut row_tolerances = vec![crate::solver::slsqp::FEASIBILITY_TOL; layout.total()];
+        // the ground rows and the volumes' rows (the last ones) at their own tolerance, the
+        // others at the solver's
+        let total = layout.total();
+        let mut row_tolerances = vec![crate::solver::slsqp::FEASIBILITY_TOL; total];
         for (kind, range) in layout.groups() {
-            let own = match kind {
-                rows::RowKind::Terrain => true,
-                rows::RowKind::KeepOut => spec.vertical.is_some() && range.start >= layout.total() - layout.keep_out3,
-                rows::RowKind::Vehicle | rows::RowKind::Clearance => false,
-            };
-            if own {
+            if kind == rows::RowKind::Terrain {
                 row_tolerances[range].fill(GROUND_ROW_TOL);
             }
         }
+        row_tolerances[total - layout.keep_out3..].fill(GROUND_ROW_TOL);
         Self {
             row_tolerances,
             spec,
