@@ -12,7 +12,7 @@
 //!   above the ceiling, or unknown). The global route's search weighs exposure by it, which
 //!   is how the route sees altitude.
 
-use crate::geometry::{Aabb, Vec2};
+use crate::geometry::{Aabb, Vec2, grid_index};
 use crate::terrain::{HeightGrid, Terrain, TerrainError};
 use crate::threat::Volume;
 use std::sync::Arc;
@@ -298,9 +298,9 @@ impl Airspace {
 
 /// The nearest of `n` nodes to the grid coordinate `q` (at least −0.5): `f64::round` is a
 /// software routine on the baseline x86-64 target and a route search calls this millions of
-/// times, while truncating `q + 0.5 ≥ 0` is one instruction.
+/// times, while truncating `q + 0.5 ≥ 0` is one instruction ([`grid_index`]).
 fn nearest_node(q: f64, n: usize) -> usize {
-    ((q + 0.5) as usize).min(n - 1)
+    grid_index(q + 0.5).min(n - 1)
 }
 
 #[cfg(test)]

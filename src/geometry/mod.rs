@@ -23,6 +23,16 @@ pub type Vec2 = glam::DVec2;
 /// mean sea level for a position).
 pub type Vec3 = glam::DVec3;
 
+/// `v as usize` (negative values and NaN give 0) for every `v` below 2⁶³, through `i64`: the
+/// baseline x86-64 target has no unsigned conversion, so `as usize` takes several
+/// instructions and a branch, and the planner reads grids bilinearly millions of times;
+/// through `i64` it is two (beyond 2⁶³, far past any grid, both saturate).
+#[must_use]
+#[inline]
+pub fn grid_index(v: f64) -> usize {
+    v.max(0.0) as i64 as usize
+}
+
 /// Unit vector pointing along `heading_rad` (0 = east, counter-clockwise).
 #[must_use]
 pub fn heading_unit(heading_rad: f64) -> Vec2 {

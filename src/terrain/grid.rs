@@ -2,7 +2,7 @@
 //! which the planner reads terrain (a few nanoseconds a query, against a microsecond for a
 //! geodesic and a projection per point).
 
-use crate::geometry::{Aabb, Vec2};
+use crate::geometry::{Aabb, Vec2, grid_index};
 
 /// Heights at the nodes `origin + (i·step, j·step)` of the plane, m.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,7 +96,7 @@ impl HeightGrid {
         if !(q.x >= 1.0 && q.y >= 1.0 && q.x < bw as f64 - 1.0 && q.y < bh as f64 - 1.0) {
             return f64::INFINITY;
         }
-        let (bx, by) = (q.x as usize, q.y as usize);
+        let (bx, by) = (grid_index(q.x), grid_index(q.y));
         let mut m = 0.0f64;
         for j in by - 1..=by + 1 {
             for i in bx - 1..=bx + 1 {
@@ -167,8 +167,8 @@ impl HeightGrid {
             return (self.outside_m, Vec2::ZERO);
         }
         // truncation of a value at least 0 is its floor, and no call into libm
-        let i = (q.x as usize).min(self.nx - 2);
-        let j = (q.y as usize).min(self.ny - 2);
+        let i = grid_index(q.x).min(self.nx - 2);
+        let j = grid_index(q.y).min(self.ny - 2);
         let (fx, fy) = (q.x - i as f64, q.y - j as f64);
         // the two rows of the cell, one bounds check each
         let k = j * self.nx + i;
