@@ -76,6 +76,16 @@ mod tests {
     use std::f64::consts::{FRAC_PI_2, PI};
 
     #[test]
+    fn a_grid_index_is_the_unsigned_truncation() {
+        let big = 2f64.powi(62);
+        for v in [0.0, -0.0, 0.3, 0.999_999, 1.0, 7.5, 1e6 + 0.25, -0.4, -3.0, f64::NAN, big, f64::NEG_INFINITY] {
+            assert_eq!(grid_index(v), v as usize, "{v}");
+        }
+        // past 2^63 both saturate far beyond any grid
+        assert!(grid_index(f64::INFINITY) >= 1 << 62);
+    }
+
+    #[test]
     fn heading_zero_is_east_and_counter_clockwise() {
         let e = heading_unit(0.0);
         let n = heading_unit(FRAC_PI_2);
