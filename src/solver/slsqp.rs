@@ -9,7 +9,7 @@
 //! - It returns the best point that satisfies the constraints with zero tolerance, which after
 //!   convergence onto an active constraint is often the start point. The adapter therefore
 //!   watches every evaluated point itself and returns the best one within
-//!   [`FEASIBILITY_TOL`].
+//!   [`FEASIBILITY_TOL`] (or a row's own tolerance, [`super::NlpProblem::row_tolerance`]).
 //!
 //! `slsqp::minimize` also asks for each constraint through its own callback; planner problems
 //! compute all constraints and their Jacobian in one pass, so the adapter evaluates them once
@@ -112,8 +112,9 @@ impl Tracker {
 /// Minimises `problem` from `x0` with SLSQP.
 ///
 /// `x0` is clamped into the bounds first. The result is the best point evaluated: feasible
-/// (all constraints within [`FEASIBILITY_TOL`]) with the lowest objective if any was, else the
-/// least infeasible one.
+/// (every constraint within its row's tolerance, [`FEASIBILITY_TOL`] unless the problem
+/// gives another, [`NlpProblem::row_tolerance`]) with the lowest objective if any was, else
+/// the least infeasible one.
 ///
 /// # Panics
 /// If `x0.len() != problem.dimension()` (a programming error).
