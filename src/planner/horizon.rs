@@ -25,6 +25,9 @@ const LOOP_FREE_SOLVES: usize = 2;
 /// solver's exact tolerance, and holding it to that only sends the horizon on to further
 /// starts, each run to its whole budget, for no gain.
 const KEEP_OUT_TOL: f64 = 1e-5;
+// the solver serves the volumes' keep-out rows as met within GROUND_ROW_TOL: the horizon
+// must accept what it then stops at
+const _: () = assert!(GROUND_ROW_TOL <= KEEP_OUT_TOL, "a volume row the solver counts as met is accepted");
 
 /// Result of one candidate start.
 #[derive(Debug, Clone)]
@@ -156,8 +159,7 @@ pub fn solve_until(
     // given (feasible, and beating the best solution) could be another point once clamped,
     // and its solve a wasted run to the budget
     let bounds = problem.bounds();
-    let clamp = |x: &[f64]| -> Vec<f64> { x.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect() };
-    let starts: Vec<Vec<f64>> = starts.iter().map(|x| clamp(x)).collect();
+    let starts: Vec<Vec<f64>> = starts.iter().map(|x| solver::clamp_into(x, &bounds)).collect();
     let starts = starts.as_slice();
     let mut best: Option<Candidate> = None;
     let candidate = |x: Vec<f64>, objective: f64| Candidate {
@@ -283,7 +285,7 @@ pub fn solve_until(
     }
     let mut used_fallback = false;
     if !feasible(&best) {
-        let fb = clamp(&fallback);
+        let fb = solver::clamp_into(&fallback, &bounds);
         let f = problem.objective(&fb, None);
         used_fallback = consider(&mut best, fb, f);
     }

@@ -85,6 +85,12 @@ pub struct SolveOutcome {
     pub max_violation: f64,
 }
 
+/// `x` clamped into `bounds`, variable by variable: the point a solve from `x` starts at.
+#[must_use]
+pub fn clamp_into(x: &[f64], bounds: &[(f64, f64)]) -> Vec<f64> {
+    x.iter().zip(bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect()
+}
+
 /// Largest constraint value of `problem` at `x` (`-∞` without constraints).
 #[must_use]
 pub fn max_violation(problem: &impl NlpProblem, x: &[f64]) -> f64 {

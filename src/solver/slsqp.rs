@@ -140,7 +140,7 @@ pub fn solve_until(
     assert_eq!(x0.len(), n, "initial point has the wrong dimension");
     let bounds = problem.bounds();
     assert_eq!(bounds.len(), n, "bounds have the wrong dimension");
-    let x_start: Vec<f64> = x0.iter().zip(&bounds).map(|(v, (lo, hi))| v.clamp(*lo, *hi)).collect();
+    let x_start = super::clamp_into(x0, &bounds);
 
     let f_start = problem.objective(&x_start, None);
     let tolerances: Vec<f64> = (0..m).map(|k| problem.row_tolerance(k)).collect();

@@ -93,11 +93,7 @@ impl Volume {
     /// a radar, which has no distance a horizon keeps.
     #[must_use]
     pub fn signed_distance_with_gradient(&self, p: Vec2, z_m: f64) -> Option<(f64, Vec3)> {
-        let Volume::Prism { shape, floor_m, ceiling_m } = self else { return None };
-        let (h, g) = shape.signed_distance_with_gradient(p);
-        let (below, above) = (floor_m - z_m, z_m - ceiling_m);
-        let (v, gz) = if below > above { (below, -1.0) } else { (above, 1.0) };
-        Some(if v > h { (v, Vec3::new(0.0, 0.0, gz)) } else { (h, Vec3::new(g.x, g.y, 0.0)) })
+        self.signed_distance_along(p, z_m, &mut None)
     }
 
     /// As [`Volume::signed_distance_with_gradient`], along a run of nearby points: `last`
@@ -105,7 +101,8 @@ impl Volume {
     /// footprint's signed distance is 1-Lipschitz, so where `last`'s distance plus the way
     /// from it is below the vertical gap, the gap is the answer and the footprint is not
     /// priced: under a floor or over a ceiling that spans the flight, nearly every sample.
-    /// The answer is the one [`Volume::signed_distance_with_gradient`] gives, bit for bit.
+    /// The answer is the one [`Volume::signed_distance_with_gradient`] gives (this with no
+    /// run before `p`), bit for bit.
     #[must_use]
     pub fn signed_distance_along(&self, p: Vec2, z_m: f64, last: &mut Option<(Vec2, f64)>) -> Option<(f64, Vec3)> {
         let Volume::Prism { shape, floor_m, ceiling_m } = self else { return None };

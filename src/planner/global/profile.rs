@@ -59,6 +59,11 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
     profile_with(airspace, points, limits, true)
 }
 
+/// The altitude of level `j` above the lowest, `z_min`, m.
+fn level_m(z_min: f64, j: usize) -> f64 {
+    z_min + j as f64 * LEVEL_M
+}
+
 /// How many levels the program holds: up to the lowest level at or above the start and every
 /// floor that no volume covers, or all `levels` when that level is above the ceiling.
 ///
@@ -72,8 +77,7 @@ pub fn profile(airspace: &Airspace, points: &[Vec2], limits: &ProfileLimits) -> 
 fn top_level(airspace: &Airspace, floor: &[f64], z_min: f64, ceiling: f64, start_m: f64, levels: usize) -> usize {
     let top = floor.iter().copied().filter(|f| f.is_finite()).fold(start_m, f64::max);
     let ranges: Vec<(f64, f64)> = airspace.volumes().iter().map(|(_, v)| v.altitude_range_m()).collect();
-    // the level's altitude as the program computes it
-    let z = |j: usize| z_min + j as f64 * LEVEL_M;
+    let z = |j: usize| level_m(z_min, j);
     let mut j = ((top - z_min) / LEVEL_M).ceil().max(0.0) as usize;
     while j < levels {
         // a radar counts as covering its whole band: exposure within it may change with
@@ -113,7 +117,7 @@ fn profile_with(
     let levels = if prune { top_level(airspace, &floor, z_min, ceiling, limits.start_m, levels) } else { levels };
     // the levels' altitudes, once: a `usize` to `f64` conversion is several instructions on
     // the baseline target, and the program reads them millions of times
-    let z_levels: Vec<f64> = (0..levels).map(|j| z_min + j as f64 * LEVEL_M).collect();
+    let z_levels: Vec<f64> = (0..levels).map(|j| level_m(z_min, j)).collect();
     let z_of = |j: usize| z_levels[j];
     // coverage of every sample at every level, from each sample's covered bands
     let mut bands = Vec::new();
@@ -180,7 +184,7 @@ fn profile_with(
         for k in 0..m {
             let (a, b) = (i + k, i + k + 1);
             let z = z0 + (z1 - z0) * steps[k] / steps[m - 1];
-            if !(z >= floor[b] && z <= ceiling) {
+            if !ok(b, z) {
                 return f64::INFINITY;
             }
             let level_b = if up { j + usize::from(2 * (k + 1) >= m) } else { j - usize::from(2 * (k + 1) > m) };
